@@ -1,0 +1,84 @@
+#!/usr/bin/env python3
+"""Set up hybridplan's environment and run its tasks, with nothing but Python 3.11+.
+
+    python3 dev.py reproduce   # create .venv, install, execute every notebook, write figures/
+    python3 dev.py test        # create .venv, install, run the unit tests and nbval on the notebooks
+    python3 dev.py bench       # create .venv, install, run the benchmark scripts
+    python3 dev.py setup       # only create .venv and install
+
+The virtual environment is ``.venv`` beside this file (``$HYBRIDPLAN_VENV``
+overrides it); it is reinstalled only when ``environment.txt`` changes.
+Extra arguments after the task go to the tool it runs (pytest, hybridplan).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import sys
+import venv
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent
+VENV = Path(os.environ.get("HYBRIDPLAN_VENV", ROOT / ".venv"))
+BIN = VENV / ("Scripts" if os.name == "nt" else "bin")
+PY = BIN / ("python.exe" if os.name == "nt" else "python")
+
+# The test command: unit tests and doctests, then the committed notebooks re-executed by nbval.
+PYTEST_ARGS = [
+    "-m", "pytest", "-p", "no:cacheprovider", "tests", "hybridplan",
+    "--nbval", "notebooks", "--nbval-current-env",
+    "--nbval-sanitize-with", "tests/nbval_sanitize.cfg",
+]
+
+
+def run(cmd, **kw):
+    print("+", " ".join(map(str, cmd)), flush=True)
+    return subprocess.run([str(c) for c in cmd], cwd=ROOT, **kw).returncode
+
+
+def setup() -> None:
+    if sys.version_info < (3, 11):
+        sys.exit(f"hybridplan needs Python 3.11 or newer; this is {sys.version.split()[0]}")
+    req = ROOT / "environment.txt"
+    digest = hashlib.sha256(req.read_bytes() + (ROOT / "pyproject.toml").read_bytes()).hexdigest()
+    stamp = VENV / ".hybridplan-installed"
+    if stamp.exists() and stamp.read_text() == digest and PY.exists():
+        return
+    if not PY.exists():
+        print(f"creating {VENV}", flush=True)
+        venv.EnvBuilder(with_pip=True).create(VENV)
+    steps = [
+        [PY, "-m", "pip", "install", "--disable-pip-version-check", "-q", "-r", req],
+        [PY, "-m", "pip", "install", "--disable-pip-version-check", "-q", "--no-deps",
+         "--no-build-isolation", "-e", ROOT],
+    ]
+    for cmd in steps:
+        if run(cmd) != 0:
+            sys.exit("installation failed")
+    stamp.write_text(digest)
+
+
+def main(argv) -> int:
+    task, rest = (argv[0], argv[1:]) if argv else ("help", [])
+    if task in ("help", "-h", "--help"):
+        print(__doc__)
+        return 0
+    if task not in ("setup", "test", "reproduce", "bench"):
+        print(f"unknown task {task!r}\n{__doc__}", file=sys.stderr)
+        return 2
+    setup()
+    env = dict(os.environ, MPLBACKEND="Agg", PYTHONHASHSEED="0")
+    if task == "test":
+        code = run([PY, *PYTEST_ARGS, *rest], env=env)
+        return 0 if code in (0,) else code
+    if task == "reproduce":
+        return run([BIN / "hybridplan", "reproduce", *rest], env=env)
+    if task == "bench":
+        return run([PY, "benchmarks/bench_astar.py", *rest], env=env)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

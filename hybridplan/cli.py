@@ -1,0 +1,158 @@
+"""The ``hybridplan`` command: ``scen``, ``plan`` and ``reproduce``.
+
+Exit status: 0 success; 1 a planner did not reach the goal, or ``scen``
+found a length off the optimum; 2 bad input (the message names the problem).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .exceptions import HybridPlanError, MapError
+
+__all__ = ["main"]
+
+
+def _scen(args) -> int:
+    from .io import read_movingai_map, read_movingai_scen
+    from .search import astar, jps
+
+    scen_path = Path(args.file)
+    rows = read_movingai_scen(scen_path)
+    if not rows:
+        raise MapError(f"{scen_path}: no scenario rows")
+    if args.map:
+        map_path = Path(args.map)
+    else:
+        beside = scen_path.with_suffix("") if scen_path.suffix == ".scen" else None
+        map_path = beside if beside and beside.exists() else scen_path.parent / Path(rows[0].map_name).name
+    grid = read_movingai_map(map_path)
+    if args.every < 1:
+        raise HybridPlanError(f"--every must be a positive whole number, got {args.every}")
+    out = []
+    for s in rows[:: args.every]:
+        if (s.width, s.height) != (grid.width, grid.height):
+            raise MapError(f"{scen_path}: row names a {s.width}x{s.height} map, {map_path} is "
+                           f"{grid.width}x{grid.height}")
+        t0 = time.perf_counter()
+        res = jps(grid, s.start, s.goal) if args.method == "jps" else astar(grid, s.start, s.goal)
+        ms = (time.perf_counter() - t0) * 1e3
+        length = res.length if res.reached else math.inf
+        err = abs(length - s.optimal)
+        out.append({"start": list(s.start_xy), "goal": list(s.goal_xy), "optimal": s.optimal,
+                    "length": round(length, 6) if res.reached else None, "time_ms": round(ms, 4),
+                    "expanded": res.expanded, "rel_error": err / s.optimal if s.optimal else err,
+                    "ok": bool(err <= s.tolerance())})
+    worst = max(r["rel_error"] for r in out)
+    median = float(np.median([r["time_ms"] for r in out]))
+    bad = sum(not r["ok"] for r in out)
+    if args.json:
+        print(json.dumps({"scen": str(scen_path), "map": str(map_path), "solved": len(out),
+                          "failures": bad, "max_rel_error": worst, "median_ms": round(median, 4),
+                          "rows": out}))
+    else:
+        print(f"{scen_path.name}: {len(out)} rows solved on {map_path.name}; "
+              f"largest relative error {worst:.3g}; median {median:.3f} ms per query; "
+              f"{bad} beyond the file's precision")
+    return 1 if bad else 0
+
+
+def _plan(args) -> int:
+    from .planners import plan_scene
+    from .scene import load_scene
+
+    scene = load_scene(args.scene)
+    params = {}
+    if args.planner == "astar":
+        params = {"moves": args.moves, "heuristic": args.heuristic, "weight": args.weight,
+                  "corner_cutting": args.corner_cutting, "six": args.six}
+    res = plan_scene(scene, args.planner, dilation=args.dilation, **params)
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from .plotting import plot_path, plot_scene, save_figure
+
+        fig, ax = plt.subplots(figsize=(9, 5))
+        plot_scene(scene, ax, dilation=args.dilation)
+        plot_path(res, ax, label=f"{args.planner} ({res.outcome})", color="#d7301f")
+        ax.legend(loc="best", fontsize=8)
+        p = Path(args.plot)
+        save_figure(fig, p.name, p.parent)
+        plt.close(fig)
+    if args.json:
+        d = res.to_dict()
+        d.pop("cells", None)
+        print(json.dumps(d))
+    else:
+        i = res.info
+        print(f"{scene.name}: {res.planner} {res.outcome}; length {res.length:.3f} m, "
+              f"{res.expanded} nodes expanded, {res.time_ms:.2f} ms, "
+              f"min clearance {i['min_clearance']:.3f} m, {i['turning_points']} turning points")
+    return 0 if res.reached else 1
+
+
+def _reproduce(args) -> int:
+    from .reproduce import reproduce
+
+    out = reproduce(notebooks=args.notebooks or None, figures_dir=args.figures,
+                    output_dir=args.output_dir)
+    print(f"wrote {out}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="hybridplan", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+
+    s = sub.add_parser("scen", help="solve a MovingAI .map.scen file and check the optimal lengths")
+    s.add_argument("file", help="the .map.scen file")
+    s.add_argument("--map", help="the .map file (default: beside the .scen file)")
+    s.add_argument("--every", type=int, default=1, metavar="K", help="solve every K-th row")
+    s.add_argument("--method", choices=("astar", "jps"), default="astar",
+                   help="A* (default) or jump point search; both are exact")
+    s.add_argument("--json", action="store_true", help="print one JSON object")
+    s.set_defaults(func=_scen)
+
+    s = sub.add_parser("plan", help="plan on a scene YAML file")
+    s.add_argument("scene", help="the scene .yaml file")
+    s.add_argument("--planner", default="astar", help="planner name: astar (default) or jps")
+    s.add_argument("--moves", type=int, choices=(4, 6, 8), default=8)
+    s.add_argument("--six", choices=("steer", "hex"), default="steer", help="six-direction reading")
+    s.add_argument("--heuristic", default="octile",
+                   help="octile, euclidean, manhattan, chebyshev or zero")
+    s.add_argument("--weight", type=float, default=1.0, help="heuristic weight gamma")
+    s.add_argument("--corner-cutting", action="store_true", help="allow diagonal moves past corners")
+    s.add_argument("--dilation", type=float, help="dilation radius in metres (default: the scene's)")
+    s.add_argument("--json", action="store_true", help="print one JSON object")
+    s.add_argument("--plot", metavar="FILE.png", help="save a figure of the scene and path")
+    s.set_defaults(func=_plan)
+
+    s = sub.add_parser("reproduce", help="execute every notebook and write figures/REPRODUCTION.md")
+    s.add_argument("notebooks", nargs="*", help="notebooks to run (default: all in notebooks/)")
+    s.add_argument("--figures", help="figures folder (default: <repo>/figures)")
+    s.add_argument("--output-dir", help="write executed notebooks here instead of in place")
+    s.set_defaults(func=_reproduce)
+    return p
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (HybridPlanError, FileNotFoundError) as e:
+        print(f"hybridplan: error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,114 @@
+"""Path quality: length, turns, turning angles and clearance.
+
+All functions take plain ``(N, 2)`` arrays of world points (metres), so they
+serve grid paths, potential-field trajectories and smoothed curves alike.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .result import PlanResult, polyline_length
+
+__all__ = ["turn_angles", "count_turns", "max_turn_deg", "sample_polyline", "min_clearance",
+           "path_metrics", "polyline_length"]
+
+
+def _segments(points) -> np.ndarray:
+    p = np.asarray(points, dtype=float)
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise ValueError(f"points must have shape (N, 2), got {p.shape}")
+    d = np.diff(p, axis=0)
+    return d[np.hypot(d[:, 0], d[:, 1]) > 1e-12]
+
+
+def turn_angles(points) -> np.ndarray:
+    """Absolute heading change (radians, in ``[0, pi]``) at each interior vertex.
+
+    Repeated points are skipped, so a vertex is where two non-degenerate
+    segments meet.
+
+    Examples
+    --------
+    >>> from hybridplan.metrics import turn_angles
+    >>> import numpy as np
+    >>> np.degrees(turn_angles([(0, 0), (1, 0), (2, 1), (2, 2)])).round(1).tolist()
+    [45.0, 45.0]
+    """
+    d = _segments(points)
+    if len(d) < 2:
+        return np.zeros(0)
+    a = np.arctan2(d[:, 1], d[:, 0])
+    return np.abs((np.diff(a) + np.pi) % (2 * np.pi) - np.pi)
+
+
+def count_turns(points, tol_deg: float = 1e-3) -> int:
+    """Number of vertices where the heading changes by more than ``tol_deg`` degrees.
+
+    On a grid path these are paper 001's "inflection points" (turning nodes).
+    """
+    return int((turn_angles(points) > math.radians(tol_deg)).sum())
+
+
+def max_turn_deg(points) -> float:
+    """Largest heading change at one vertex, in degrees (0 for a straight path)."""
+    t = turn_angles(points)
+    return float(np.degrees(t.max())) if len(t) else 0.0
+
+
+def sample_polyline(points, step: float) -> np.ndarray:
+    """Points along the polyline no further than ``step`` apart, vertices included."""
+    p = np.asarray(points, dtype=float)
+    if step <= 0:
+        raise ValueError(f"sampling step must be positive, got {step}")
+    if len(p) < 2:
+        return p.copy()
+    out = [p[:1]]
+    for a, b in zip(p[:-1], p[1:]):
+        n = max(int(math.ceil(np.hypot(*(b - a)) / step)), 1)
+        t = np.arange(1, n + 1)[:, None] / n
+        out.append(a + t * (b - a))
+    return np.vstack(out)
+
+
+def min_clearance(points, clearance_fn, step: float) -> float:
+    """Smallest obstacle distance along a polyline, sampled every ``step`` metres.
+
+    ``clearance_fn`` maps an ``(N, 2)`` array of world points to distances,
+    e.g. :meth:`hybridplan.scene.Scene.clearance` or
+    ``functools.partial(hybridplan.maps.point_clearance, grid)``.
+    """
+    p = np.asarray(points, dtype=float)
+    if len(p) == 0:
+        return math.nan
+    return float(np.min(clearance_fn(sample_polyline(p, step))))
+
+
+def path_metrics(result_or_points, clearance_fn=None, step: float = 0.05) -> dict:
+    """The standard report of a path: length, turns, largest turn, clearance.
+
+    Parameters
+    ----------
+    result_or_points : PlanResult or (N, 2) array
+    clearance_fn : callable, optional
+        Distance to the real obstacles (``Scene.clearance``); if given,
+        ``min_clearance`` is measured every ``step`` metres along the path.
+
+    Returns
+    -------
+    dict
+        ``length``, ``turning_points``, ``max_turn_deg``, ``min_clearance``
+        (``nan`` without ``clearance_fn`` or path).
+    """
+    pts = result_or_points.points if isinstance(result_or_points, PlanResult) else result_or_points
+    pts = np.asarray(pts, dtype=float)
+    if len(pts) == 0:
+        return {"length": math.nan, "turning_points": 0, "max_turn_deg": math.nan, "min_clearance": math.nan}
+    return {
+        "length": polyline_length(pts),
+        "turning_points": count_turns(pts),
+        "max_turn_deg": max_turn_deg(pts),
+        "min_clearance": min_clearance(pts, clearance_fn, step) if clearance_fn is not None else math.nan,
+    }

@@ -1,0 +1,73 @@
+"""Planners by name, run on a :class:`~hybridplan.scene.Scene`.
+
+This is the layer the command line and the notebooks share: it turns a scene
+into a planning grid (dilated by the scene's radius), runs the named planner
+between the scene's start and goal, and adds the clearance to the real
+obstacles to the result.  New planner families register here.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+from .exceptions import ParameterError
+from .metrics import path_metrics
+from .result import PlanResult
+from .scene import Scene
+from .search import astar, jps
+
+__all__ = ["PLANNERS", "plan_scene", "register"]
+
+#: name -> callable(scene, grid, start_cell, goal_cell, **params) -> PlanResult
+PLANNERS: dict[str, Callable[..., PlanResult]] = {}
+
+
+def register(name: str):
+    """Decorator adding a planner to :data:`PLANNERS`."""
+
+    def deco(fn):
+        PLANNERS[name] = fn
+        return fn
+
+    return deco
+
+
+@register("astar")
+def _astar(scene: Scene, grid, start, goal, moves=8, heuristic="octile", weight=1.0,
+           corner_cutting=False, six="steer"):
+    return astar(grid, start, goal, moves=moves, heuristic=heuristic, weight=weight,
+                 corner_cutting=corner_cutting, six=six, start_heading=scene.start_heading)
+
+
+@register("jps")
+def _jps(scene: Scene, grid, start, goal):
+    return jps(grid, start, goal)
+
+
+def plan_scene(scene: Scene, planner: str = "astar", *, dilation: float | None = None, **params) -> PlanResult:
+    """Plan on ``scene`` with the named planner.
+
+    The grid is the scene's obstacles dilated by ``dilation`` (default: the
+    scene's own ``dilation``, normally its robot radius).  The result's
+    ``info`` gains ``min_clearance`` (metres from the path to the nearest real
+    obstacle, sampled every tenth of a cell), ``turning_points``,
+    ``max_turn_deg``, ``dilation`` and ``scene``.
+
+    Examples
+    --------
+    >>> from hybridplan import data_path, load_scene
+    >>> from hybridplan.planners import plan_scene
+    >>> res = plan_scene(load_scene(data_path("patrol-100x50.yaml")), "astar", moves=8)
+    >>> res.reached, res.info["min_clearance"] >= 1.5
+    (True, True)
+    """
+    if planner not in PLANNERS:
+        raise ParameterError(f"unknown planner {planner!r}; choose from {sorted(PLANNERS)}")
+    grid = scene.planning_grid(dilation)
+    start, goal = scene.endpoint_cells(grid)
+    res = PLANNERS[planner](scene, grid, start, goal, **params)
+    m = path_metrics(res, scene.clearance, step=grid.resolution / 10)
+    res.info.update(scene=scene.name, dilation=scene.dilation if dilation is None else float(dilation),
+                    min_clearance=m["min_clearance"], turning_points=m["turning_points"],
+                    max_turn_deg=m["max_turn_deg"])
+    return res

@@ -1,0 +1,62 @@
+"""Execute the notebooks and gather their verdicts into ``figures/REPRODUCTION.md``."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from .report import collect_verdicts, write_report
+
+__all__ = ["reproduce", "shared_dir", "ROOT"]
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def shared_dir() -> Path | None:
+    """The project's ``shared/`` folder (``$HYBRIDPLAN_SHARED`` or ``../shared`` beside the repo)."""
+    for cand in (os.environ.get("HYBRIDPLAN_SHARED"), ROOT.parent / "shared"):
+        if cand and Path(cand).is_dir():
+            return Path(cand)
+    return None
+
+
+def reproduce(notebooks=None, notebooks_dir=None, figures_dir=None, output_dir=None,
+              progress=True) -> Path:
+    """Run every notebook with papermill and write ``REPRODUCTION.md``.
+
+    Parameters
+    ----------
+    notebooks : list of paths, optional
+        Default: every ``*.ipynb`` in ``notebooks_dir`` (``<repo>/notebooks``).
+    figures_dir : path, optional
+        Where the notebooks save figures and the report goes (``<repo>/figures``);
+        passed to each notebook as its ``figures_dir`` parameter.
+    output_dir : path, optional
+        Write the executed notebooks here; by default they replace the inputs,
+        so the committed notebooks carry the fresh outputs.
+
+    Returns
+    -------
+    Path of the report.
+    """
+    import papermill as pm
+    from tqdm.auto import tqdm
+
+    nb_dir = Path(notebooks_dir or ROOT / "notebooks").resolve()
+    fig_dir = Path(figures_dir or ROOT / "figures").resolve()
+    paths = [Path(p).resolve() for p in notebooks] if notebooks else sorted(nb_dir.glob("*.ipynb"))
+    if not paths:
+        raise FileNotFoundError(f"no notebooks found in {nb_dir}")
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    records = []
+    for nb in tqdm(paths, desc="notebooks", unit="nb", disable=not progress):
+        out = Path(output_dir).resolve() / nb.name if output_dir else nb
+        out.parent.mkdir(parents=True, exist_ok=True)
+        pm.execute_notebook(
+            str(nb), str(out), cwd=str(nb.parent), progress_bar=progress,
+            parameters={"figures_dir": os.path.relpath(fig_dir, nb.parent)},
+        )
+        records += collect_verdicts(out)
+    shared = shared_dir()
+    targets = shared / "REPRODUCTION-TARGETS.md" if shared else None
+    return write_report(records, fig_dir / "REPRODUCTION.md", targets)

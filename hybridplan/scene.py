@@ -1,0 +1,374 @@
+"""Scenes: a map, obstacles, a robot radius, a start and a goal, read from YAML.
+
+A scene file (read with ``yaml.safe_load``)::
+
+    name: patrol-100x50
+    size: [100, 50]          # width, height in cells
+    resolution: 1.0          # metres per cell
+    origin: [0, 0]           # optional: world x, y of the map's lower-left corner
+    robot_radius: 1.5        # metres
+    dilation: 2.0            # optional: dilation radius in metres (default robot_radius)
+    map: base.map            # optional: MovingAI .map or ROS map_server .yaml, relative to this file
+    obstacles:               # world coordinates, metres
+      - rect: [10, 5, 8, 20]     # x, y of the lower-left corner, width, height
+      - circle: [40, 25, 6]      # centre x, centre y, radius
+      - polygon: [[60, 5], [75, 5], [75, 30]]
+    start: [5, 25]           # x, y; a third number is a heading in radians
+    goal: [95, 25]
+
+Shapes are rasterised conservatively: every cell whose square overlaps a
+shape with positive area becomes an obstacle, so the obstacle cells cover the
+real shapes and any clearance measured against the cells is a lower bound of
+the clearance to the shapes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .exceptions import InvalidEndpointError, ParameterError, SceneError
+from .maps import GridMap, dilate, point_clearance
+
+__all__ = ["Rect", "Circle", "Polygon", "Scene", "load_scene", "scene_from_dict"]
+
+_EPS = 1e-9
+
+
+def _cell_bounds(grid: GridMap):
+    """Lower-left corners (x0, y0) of all cells as (H, W) arrays."""
+    ox, oy = grid.origin
+    res = grid.resolution
+    x0 = ox + np.arange(grid.width) * res
+    y0 = oy + np.arange(grid.height) * res
+    return np.meshgrid(x0, y0)
+
+
+@dataclass(frozen=True)
+class Rect:
+    """Axis-aligned rectangle: lower-left corner ``(x, y)``, ``width``, ``height`` (m)."""
+
+    x: float
+    y: float
+    width: float
+    height: float
+
+    def __post_init__(self):
+        if not (self.width > 0 and self.height > 0):
+            raise SceneError(f"rect width and height must be positive, got {self.width} x {self.height}")
+
+    def rasterise(self, grid: GridMap) -> np.ndarray:
+        x0, y0 = _cell_bounds(grid)
+        res = grid.resolution
+        return ((x0 < self.x + self.width - _EPS) & (x0 + res > self.x + _EPS)
+                & (y0 < self.y + self.height - _EPS) & (y0 + res > self.y + _EPS))
+
+    def distance(self, pts: np.ndarray) -> np.ndarray:
+        cx, cy = self.x + self.width / 2, self.y + self.height / 2
+        d = np.abs(pts - [cx, cy]) - [self.width / 2, self.height / 2]
+        return np.hypot(np.maximum(d[:, 0], 0), np.maximum(d[:, 1], 0))
+
+    def to_dict(self):
+        return {"rect": [self.x, self.y, self.width, self.height]}
+
+
+@dataclass(frozen=True)
+class Circle:
+    """Disc: centre ``(cx, cy)`` and ``radius`` (m)."""
+
+    cx: float
+    cy: float
+    radius: float
+
+    def __post_init__(self):
+        if not self.radius > 0:
+            raise SceneError(f"circle radius must be positive, got {self.radius}")
+
+    def rasterise(self, grid: GridMap) -> np.ndarray:
+        x0, y0 = _cell_bounds(grid)
+        res = grid.resolution
+        dx = np.maximum(np.maximum(x0 - self.cx, self.cx - (x0 + res)), 0.0)
+        dy = np.maximum(np.maximum(y0 - self.cy, self.cy - (y0 + res)), 0.0)
+        return np.hypot(dx, dy) < self.radius - _EPS
+
+    def distance(self, pts: np.ndarray) -> np.ndarray:
+        return np.maximum(np.hypot(pts[:, 0] - self.cx, pts[:, 1] - self.cy) - self.radius, 0.0)
+
+    def to_dict(self):
+        return {"circle": [self.cx, self.cy, self.radius]}
+
+
+@dataclass(frozen=True)
+class Polygon:
+    """Simple polygon given by its vertices ``[(x, y), ...]`` (m), either winding."""
+
+    vertices: tuple
+
+    def __post_init__(self):
+        v = np.asarray(self.vertices, dtype=float)
+        if v.ndim != 2 or v.shape[1] != 2 or len(v) < 3:
+            raise SceneError("polygon needs at least three [x, y] vertices")
+        if abs(_signed_area(v)) < _EPS:
+            raise SceneError("polygon has zero area")
+        object.__setattr__(self, "vertices", tuple(map(tuple, v.tolist())))
+
+    @property
+    def _v(self) -> np.ndarray:
+        return np.asarray(self.vertices, dtype=float)
+
+    def contains(self, pts: np.ndarray) -> np.ndarray:
+        from matplotlib.path import Path as MplPath
+
+        return MplPath(self._v).contains_points(pts)
+
+    def rasterise(self, grid: GridMap) -> np.ndarray:
+        res = grid.resolution
+        centres = grid.cell_to_world(np.argwhere(np.ones(grid.shape, dtype=bool)))
+        out = self.contains(centres).reshape(grid.shape)
+        v = self._v
+        ox, oy = grid.origin
+        # Cells whose open square an edge crosses (separating-axis test).
+        for p, q in zip(v, np.roll(v, -1, axis=0)):
+            c0 = max(int(math.floor((min(p[0], q[0]) - ox) / res)), 0)
+            c1 = min(int(math.floor((max(p[0], q[0]) - ox) / res)), grid.width - 1)
+            r0 = max(int(math.floor((min(p[1], q[1]) - oy) / res)), 0)
+            r1 = min(int(math.floor((max(p[1], q[1]) - oy) / res)), grid.height - 1)
+            if c0 > c1 or r0 > r1:
+                continue
+            cols, rows = np.meshgrid(np.arange(c0, c1 + 1), np.arange(r0, r1 + 1))
+            x0, y0 = ox + cols * res, oy + rows * res
+            sep = ((x0 >= max(p[0], q[0]) - _EPS) | (x0 + res <= min(p[0], q[0]) + _EPS)
+                   | (y0 >= max(p[1], q[1]) - _EPS) | (y0 + res <= min(p[1], q[1]) + _EPS))
+            n = np.array([q[1] - p[1], p[0] - q[0]])
+            s = n @ p
+            proj = np.stack([n[0] * (x0 + dx) + n[1] * (y0 + dy) for dx in (0, res) for dy in (0, res)])
+            scale = _EPS * max(np.abs(n).max(), 1.0)
+            sep |= (proj.min(axis=0) >= s - scale) | (proj.max(axis=0) <= s + scale)
+            out[r0:r1 + 1, c0:c1 + 1] |= ~sep
+        return out
+
+    def distance(self, pts: np.ndarray) -> np.ndarray:
+        v = self._v
+        a, b = v, np.roll(v, -1, axis=0)
+        ab = b - a
+        t = np.clip(((pts[:, None, :] - a) * ab).sum(-1) / (ab * ab).sum(-1), 0.0, 1.0)
+        near = a + t[..., None] * ab
+        d = np.linalg.norm(pts[:, None, :] - near, axis=-1).min(axis=1)
+        d[self.contains(pts)] = 0.0
+        return d
+
+    def to_dict(self):
+        return {"polygon": [list(p) for p in self.vertices]}
+
+
+def _signed_area(v: np.ndarray) -> float:
+    x, y = v[:, 0], v[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+def _numbers(value, n, what, at_least=None):
+    try:
+        vals = [float(v) for v in value]
+    except (TypeError, ValueError):
+        raise SceneError(f"{what} must be a list of numbers, got {value!r}") from None
+    ok = len(vals) == n if at_least is None else at_least <= len(vals) <= n
+    if not ok or not all(math.isfinite(v) for v in vals):
+        want = f"{n}" if at_least is None else f"{at_least} to {n}"
+        raise SceneError(f"{what} must be {want} finite numbers, got {value!r}")
+    return vals
+
+
+def _shape_from_dict(item) -> Rect | Circle | Polygon:
+    if not isinstance(item, dict) or len(item) != 1:
+        raise SceneError(f"each obstacle must be one of rect:, circle:, polygon:, got {item!r}")
+    (kind, value), = item.items()
+    if kind == "rect":
+        return Rect(*_numbers(value, 4, "rect"))
+    if kind == "circle":
+        return Circle(*_numbers(value, 3, "circle"))
+    if kind == "polygon":
+        if not isinstance(value, list):
+            raise SceneError("polygon must be a list of [x, y] vertices")
+        return Polygon(tuple(tuple(_numbers(p, 2, "polygon vertex")) for p in value))
+    raise SceneError(f"unknown obstacle kind {kind!r} (expected rect, circle or polygon)")
+
+
+@dataclass(eq=False)
+class Scene:
+    """A planning problem: the real obstacles, the robot and its endpoints.
+
+    Attributes
+    ----------
+    grid : GridMap
+        The real obstacles rasterised (base map plus shapes), not dilated.
+    robot_radius : float
+        Metres.
+    dilation : float
+        Radius (m) by which :meth:`planning_grid` grows the obstacles.
+    start, goal : tuple
+        World ``(x, y)`` or ``(x, y, heading)``.
+    shapes : list
+        The geometric obstacles, for exact clearance.
+    base : GridMap or None
+        The base occupancy from a ``map:`` file, if any.
+    """
+
+    name: str
+    grid: GridMap
+    robot_radius: float
+    dilation: float
+    start: tuple
+    goal: tuple
+    shapes: list = field(default_factory=list)
+    base: GridMap | None = None
+    source: Path | None = None
+    extra: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        for what, v in (("robot_radius", self.robot_radius), ("dilation", self.dilation)):
+            if not math.isfinite(v) or v < 0:
+                raise ParameterError(f"{what} must be a finite number >= 0 metres, got {v!r}")
+        self._planning = {}
+
+    @property
+    def start_xy(self) -> tuple[float, float]:
+        return (float(self.start[0]), float(self.start[1]))
+
+    @property
+    def goal_xy(self) -> tuple[float, float]:
+        return (float(self.goal[0]), float(self.goal[1]))
+
+    @property
+    def start_heading(self) -> float | None:
+        return float(self.start[2]) if len(self.start) > 2 else None
+
+    def planning_grid(self, dilation: float | None = None) -> GridMap:
+        """The grid the planners use: obstacles grown by ``dilation`` (default: the scene's)."""
+        r = self.dilation if dilation is None else float(dilation)
+        if r not in self._planning:
+            self._planning[r] = dilate(self.grid, r) if r > 0 else self.grid
+        return self._planning[r]
+
+    def endpoint_cells(self, grid: GridMap | None = None) -> tuple[tuple[int, int], tuple[int, int]]:
+        """Start and goal cells on ``grid`` (default the planning grid), checked free."""
+        grid = self.planning_grid() if grid is None else grid
+        cells = []
+        for what, p in (("start", self.start_xy), ("goal", self.goal_xy)):
+            cell = grid.world_to_cell(p)
+            if not grid.in_bounds(cell):
+                raise InvalidEndpointError(f"{what} {p} is off the map (extent {grid.extent})")
+            if self.grid.occupancy[cell]:
+                raise InvalidEndpointError(f"{what} {p} is inside an obstacle")
+            if grid.occupancy[cell]:
+                raise InvalidEndpointError(
+                    f"{what} {p} is within the dilation radius ({self.dilation:g} m) of an obstacle"
+                )
+            cells.append(cell)
+        return cells[0], cells[1]
+
+    def clearance(self, points) -> np.ndarray:
+        """Distance (m) from world points to the nearest *real* obstacle.
+
+        Exact against the geometric shapes; against the cells of a base map
+        (``map:`` key) it is the distance to those cells' squares.
+        """
+        pts = np.atleast_2d(np.asarray(points, dtype=float))
+        d = np.full(len(pts), np.inf)
+        if self.base is not None:
+            d = np.minimum(d, point_clearance(self.base, pts))
+        for s in self.shapes:
+            d = np.minimum(d, s.distance(pts))
+        return d
+
+
+def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
+    """Build a :class:`Scene` from the mapping a scene YAML file holds."""
+    from .io import read_map
+
+    if not isinstance(data, dict):
+        raise SceneError("a scene must be a mapping of keys (name, size, resolution, ...)")
+    known = {"name", "size", "resolution", "origin", "robot_radius", "dilation", "map", "obstacles",
+             "start", "goal", "description", "paper", "moving_obstacles", "planner"}
+    unknown = set(data) - known
+    if unknown:
+        raise SceneError(f"unknown scene key(s) {sorted(unknown)}; known keys: {sorted(known)}")
+    for key in ("start", "goal"):
+        if key not in data:
+            raise SceneError(f"scene lacks {key!r}")
+    res = float(_numbers([data.get("resolution", 1.0)], 1, "resolution")[0])
+    if res <= 0:
+        raise ParameterError(f"resolution must be positive, got {res}")
+    origin = tuple(_numbers(data.get("origin", [0.0, 0.0]), 2, "origin"))
+    base = None
+    if "map" in data:
+        mp = Path(str(data["map"]))
+        if not mp.is_absolute() and base_dir is not None:
+            mp = base_dir / mp
+        base = read_map(mp, resolution=res if mp.suffix == ".map" else None)
+        if mp.suffix == ".map":
+            base = GridMap(base.occupancy, res, origin, base.name)
+        res, origin = base.resolution, base.origin
+        if "size" in data and list(data["size"]) != [base.width, base.height]:
+            raise SceneError(f"size {data['size']} disagrees with the map file ({base.width} x {base.height})")
+        occ = base.occupancy.copy()
+    else:
+        if "size" not in data:
+            raise SceneError("scene needs 'size: [width, height]' (cells) or a 'map:' file")
+        size = _numbers(data["size"], 2, "size")
+        if not all(s >= 1 and float(s).is_integer() for s in size):
+            raise SceneError(f"size must be two positive whole numbers of cells, got {data['size']!r}")
+        occ = np.zeros((int(size[1]), int(size[0])), dtype=bool)
+    grid = GridMap(occ, res, origin)
+    obstacles = data.get("obstacles") or []
+    if not isinstance(obstacles, list):
+        raise SceneError("obstacles must be a list")
+    shapes = [_shape_from_dict(o) for o in obstacles]
+    for s in shapes:
+        occ |= s.rasterise(grid)
+    name = str(data.get("name", "scene"))
+    radius = float(_numbers([data.get("robot_radius", 0.0)], 1, "robot_radius")[0])
+    dilation = float(_numbers([data.get("dilation", radius)], 1, "dilation")[0])
+    extra = {k: data[k] for k in ("description", "paper", "moving_obstacles", "planner") if k in data}
+    return Scene(
+        name=name,
+        grid=GridMap(occ, res, origin, name),
+        robot_radius=radius,
+        dilation=dilation,
+        start=tuple(_numbers(data["start"], 3, "start", at_least=2)),
+        goal=tuple(_numbers(data["goal"], 3, "goal", at_least=2)),
+        shapes=shapes,
+        base=base,
+        extra=extra,
+    )
+
+
+def load_scene(path) -> Scene:
+    """Read a scene YAML file (see the module docstring for its keys).
+
+    Examples
+    --------
+    >>> from hybridplan import data_path, load_scene
+    >>> scene = load_scene(data_path("patrol-100x50.yaml"))
+    >>> scene.grid.shape
+    (50, 100)
+    """
+    import yaml
+
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise SceneError(f"scene file not found: {path}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise SceneError(f"{path}: invalid YAML: {e}") from None
+    try:
+        scene = scene_from_dict(data, base_dir=path.parent)
+    except SceneError as e:
+        raise SceneError(f"{path}: {e}") from None
+    scene.source = path
+    return scene

@@ -1,0 +1,86 @@
+"""Shared fixtures for the hybridplan test suite.
+
+* ``shared_dir``: the project's ``shared/`` folder (``$HYBRIDPLAN_SHARED``, or
+  ``../shared`` next to the repository root); tests that need it are skipped
+  when it is absent.
+* ``movingai_pair``: parametrised over every ``.map`` / ``.map.scen`` pair in
+  ``shared/movingai/`` (one skipped case when there is none).
+* The ``slow`` marker: tests marked with it are skipped unless ``--runslow`` is
+  given, ``HYBRIDPLAN_RUN_SLOW=1`` is set, or they are selected with ``-m slow``.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+from hypothesis import settings
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+
+
+# No example database: the suite writes nothing outside tests; deadline off for numba's first-call JIT.
+settings.register_profile("hybridplan", database=None, deadline=None)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "hybridplan"))
+
+
+def find_shared_dir() -> Path | None:
+    """The shared folder, or None when it does not exist."""
+    env = os.environ.get("HYBRIDPLAN_SHARED")
+    candidates = [Path(env)] if env else []
+    candidates.append(REPO_ROOT.parent / "shared")
+    for c in candidates:
+        if c.is_dir():
+            return c.resolve()
+    return None
+
+
+def movingai_pairs() -> list[tuple[Path, Path]]:
+    shared = find_shared_dir()
+    if shared is None or not (shared / "movingai").is_dir():
+        return []
+    out = []
+    for m in sorted((shared / "movingai").glob("*.map")):
+        scen = m.with_name(m.name + ".scen")
+        if scen.is_file():
+            out.append((m, scen))
+    return out
+
+
+def pytest_addoption(parser):
+    parser.addoption("--runslow", action="store_true", default=False,
+                     help="also run tests marked slow (e.g. every row of every MovingAI scenario file)")
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "slow: long-running test, skipped unless --runslow (or -m slow)")
+
+
+def pytest_collection_modifyitems(config, items):
+    if config.getoption("--runslow") or os.environ.get("HYBRIDPLAN_RUN_SLOW") == "1":
+        return
+    if "slow" in (config.getoption("-m") or "") and "not slow" not in config.getoption("-m"):
+        return
+    skip = pytest.mark.skip(reason="slow test: run with --runslow, HYBRIDPLAN_RUN_SLOW=1 or -m slow")
+    for item in items:
+        if "slow" in item.keywords:
+            item.add_marker(skip)
+
+
+def pytest_generate_tests(metafunc):
+    if "movingai_pair" in metafunc.fixturenames:
+        pairs = movingai_pairs()
+        if pairs:
+            metafunc.parametrize("movingai_pair", pairs, ids=[m.name for m, _ in pairs])
+        else:
+            metafunc.parametrize("movingai_pair", [pytest.param(
+                None, marks=pytest.mark.skip(reason="no shared/movingai/*.map + .map.scen pairs found"))])
+
+
+@pytest.fixture(scope="session")
+def shared_dir() -> Path:
+    d = find_shared_dir()
+    if d is None:
+        pytest.skip("shared folder not found (set HYBRIDPLAN_SHARED or place it at ../shared)")
+    return d

@@ -1,0 +1,64 @@
+"""Verdict records, the REPRODUCTION.md report, and `hybridplan reproduce` on a tiny notebook."""
+
+import json
+
+import nbformat
+import pytest
+
+from hybridplan.report import collect_verdicts, read_targets, report_target, write_report
+from hybridplan.reproduce import reproduce
+
+
+def test_report_target_rejects_unknown_verdicts_and_ids():
+    with pytest.raises(ValueError, match="verdict"):
+        report_target("T000-F1", "c", {}, "sort of")
+    with pytest.raises(ValueError, match="target id"):
+        report_target("F1", "c", {}, "reproduced")
+
+
+def test_report_target_prints_and_appends_results(tmp_path, capsys):
+    f = tmp_path / "res.jsonl"
+    report_target("T001-E2", "claim text", {"nodes": 12, "ratio": 1.23456}, "partly", note="n", results_file=str(f))
+    report_target("T001-F2", "other", {"x": 1}, "reproduced", results_file=str(f))
+    out = capsys.readouterr().out
+    assert "T001-E2: PARTLY" in out and "ratio = 1.235" in out
+    recs = [json.loads(line) for line in f.read_text().splitlines()]
+    assert [r["target"] for r in recs] == ["T001-E2", "T001-F2"]
+
+
+def test_read_targets_parses_the_table(tmp_path):
+    p = tmp_path / "T.md"
+    p.write_text("| id | fig | claim |\n|---|---|---|\n| T000-F1 | Fig. 1 | paths keep clear |\n| x | y | z |\n")
+    assert read_targets(p) == {"T000-F1": "paths keep clear"}
+
+
+def test_write_report_orders_rows_and_lists_missing(tmp_path):
+    targets = tmp_path / "T.md"
+    targets.write_text("| T000-F10 | a | c10 |\n| T000-F2 | b | c2 |\n| T001-F1 | c | c1 |\n")
+    recs = [dict(target=t, claim="nb claim", verdict="reproduced", note="", measured=[["m", "1"]], notebook="n")
+            for t in ("T000-F10", "T000-F2")]
+    text = write_report(recs, tmp_path / "R.md", targets).read_text()
+    assert text.index("T000-F2") < text.index("T000-F10")
+    assert "| c2 |" in text  # the claim comes from the targets file
+    assert "Not yet covered by a notebook: T001-F1" in text
+
+
+def test_reproduce_runs_a_notebook_and_gathers_its_verdict(tmp_path):
+    nb = nbformat.v4.new_notebook()
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    params = nbformat.v4.new_code_cell('figures_dir = "nowhere"')
+    params.metadata["tags"] = ["parameters"]
+    nb.cells = [params, nbformat.v4.new_code_cell(
+        "import pathlib\nfrom hybridplan.report import report_target\n"
+        "pathlib.Path(figures_dir, 'f.txt').write_text('x')\n"
+        "report_target('T003-T1', 'lengths', {'A* (m)': 1.5}, 'not reproduced', note='why');")]
+    nb_dir = tmp_path / "nbs"
+    nb_dir.mkdir()
+    path = nb_dir / "tiny.ipynb"
+    nbformat.write(nb, path)
+    figs = tmp_path / "figs"
+    report = reproduce(notebooks=[path], figures_dir=figs, progress=False)
+    assert (figs / "f.txt").exists()  # the notebook got the figures folder as a parameter
+    assert collect_verdicts(path)[0]["measured"] == [["A* (m)", "1.5"]]  # executed in place
+    text = report.read_text()
+    assert "T003-T1" in text and "not reproduced" in text and "tiny.ipynb" in text
