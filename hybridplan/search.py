@@ -62,6 +62,7 @@ _HEURISTIC_ALIASES = {"dijkstra": "zero", "none": "zero", "euclid": "euclidean",
 
 SIX_MODES = ("steer", "hex")
 _SQRT2 = math.sqrt(2.0)
+_EMPTY = np.empty(0, dtype=np.float64)
 
 
 # ---------------------------------------------------------------------------
@@ -144,85 +145,6 @@ def _heap_push(heap_key, heap_state, size, key, state):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _astar_kernel(moves_ok, width, start, goal, n_head, start_heading, dir_mask, turn_mask,
-                  hcode, h_weight, f_bias, cell_cost, g, parent, stamp, heap_key, heap_state, cur,
-                  size, expanded):
-    """A* over states ``cell * n_head + heading`` (``n_head`` 1: cells only; 9: with heading).
-
-    ``moves_ok[cell]`` has bit ``d`` set where move ``d`` (``DIRECTIONS``) from
-    the cell is legal (on the map, free, corner rule applied), so the loop
-    makes no bounds or obstacle test.  Heading 8 is "no previous move".
-    ``stamp[s] == cur`` marks an open state (``g``, ``parent`` valid),
-    ``-cur`` a closed one.  The heap is lazy: a state improved while open is
-    pushed again and its stale entry skipped when popped.  Returns
-    ``(goal_state, expanded, heap_size)``: ``goal_state`` is -1 when the open
-    list runs dry, -2 when the heap is full (grow it and call again with the
-    returned size and count to resume).  The heap is 4-ary (fewer levels than
-    a binary heap, for the same comparisons).
-    """
-    gr = goal // width
-    gc = goal - gr * width
-    inv_width = 1.0 / width
-    use_bias = f_bias.shape[0] > 0
-    use_cost = cell_cost.shape[0] > 0
-    if size == 0:  # a new search; otherwise resume one whose heap was grown
-        s0 = start * n_head + start_heading if n_head > 1 else start
-        stamp[s0] = cur
-        g[s0] = 0.0
-        parent[s0] = -1
-        sr = start // width
-        heap_key[0] = h_weight * _heuristic(hcode, sr, start - sr * width, gr, gc)
-        heap_state[0] = s0
-        size = 1
-    while size > 0:
-        if size + 8 > heap_key.shape[0]:  # an expansion pushes at most 8 entries
-            return -2, expanded, size
-        s, size = _heap_pop(heap_key, heap_state, size)
-        if stamp[s] != cur:  # a stale entry of a state already closed
-            continue
-        stamp[s] = -cur
-        if n_head == 1:
-            cell = s
-            head = 8
-        else:
-            cell = s // n_head
-            head = s - cell * n_head
-        if cell == goal:
-            return s, expanded, size
-        expanded += 1
-        m = moves_ok[cell] & dir_mask
-        if head < 8:  # heading-relative rule: rotate the allowed turns onto this heading
-            m &= ((turn_mask << head) | (turn_mask >> (8 - head))) & 0xFF
-        if m == 0:
-            continue
-        r = int((cell + 0.5) * inv_width)  # exact, and cheaper than an integer division
-        c = cell - r * width
-        gs = g[s]
-        for k in range(_BIT_COUNT[m]):
-            d = _BIT_LIST[m, k]
-            nr = r + DIR_R[d]
-            nc = c + DIR_C[d]
-            ncell = nr * width + nc
-            ns = ncell if n_head == 1 else ncell * n_head + d
-            if stamp[ns] == -cur:
-                continue
-            step = _STEP[d]
-            if use_cost:
-                step *= 1.0 + cell_cost[ncell]
-            ng = gs + step
-            if stamp[ns] == cur and ng >= g[ns]:
-                continue
-            stamp[ns] = cur
-            g[ns] = ng
-            parent[ns] = s
-            key = ng + h_weight * _heuristic(hcode, nr, nc, gr, gc)
-            if use_bias:
-                key += f_bias[ncell]
-            size = _heap_push(heap_key, heap_state, size, key, ns)
-    return -1, expanded, size
-
-
-@nb.njit(cache=True, error_model="numpy")
 def _jump_straight(moves_ok, off, cell, d, goal):
     """Walk straight in direction ``d`` from ``cell``; the first jump point, or -1.
 
@@ -262,101 +184,120 @@ def _jump(moves_ok, off, cell, d, goal):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _jps_kernel(moves_ok, width, start, goal, g, parent, stamp, came, heap_key, heap_state, cur, size, expanded):
-    """Jump point search (Harabor and Grastien) under the no-corner-cutting rule.
+def _jps_directions(moves_ok, off, cell, d_in):
+    """Directions jump point search keeps at ``cell`` after arriving in direction ``d_in``."""
+    if d_in & 1:  # diagonal arrival: the diagonal and its two straight components
+        return (1 << d_in) | (1 << ((d_in + 1) & 7)) | (1 << ((d_in + 7) & 7))
+    keep = 1 << d_in  # straight arrival: straight on, and each forced side with its diagonal
+    m = moves_ok[cell]
+    mb = moves_ok[cell - off[d_in]]
+    left = (d_in + 2) & 7
+    right = (d_in + 6) & 7
+    if (m >> left) & 1 and not (mb >> left) & 1:
+        keep |= (1 << left) | (1 << ((d_in + 1) & 7))
+    if (m >> right) & 1 and not (mb >> right) & 1:
+        keep |= (1 << right) | (1 << ((d_in + 7) & 7))
+    return keep
 
-    Same bookkeeping as :func:`_astar_kernel` over cells; ``came[cell]`` is
-    the direction the search arrived in, which prunes the directions tried
-    from it: straight on, plus the forced side and its diagonal for a
-    straight arrival; the diagonal and its two components for a diagonal one.
+
+@nb.njit(cache=True, error_model="numpy")
+def _astar_kernel(moves_ok, width, start, goal, n_head, start_heading, dir_mask, turn_mask,
+                  hcode, h_weight, f_bias, cell_cost, jump_points, g, parent, stamp, came,
+                  heap_key, heap_state, cur, size, expanded):
+    """A* over states ``cell * n_head + heading`` (``n_head`` 1: cells only; 9: with heading).
+
+    ``moves_ok[cell]`` has bit ``d`` set where move ``d`` (``DIRECTIONS``) from
+    the cell is legal (on the map, free, corner rule applied), so the loop
+    makes no bounds or obstacle test.  Heading 8 is "no previous move".
+    ``stamp[s] == cur`` marks an open state (``g``, ``parent`` valid),
+    ``-cur`` a closed one.  The heap is lazy: a state improved while open is
+    pushed again and its stale entry skipped when popped.  Returns
+    ``(goal_state, expanded, heap_size)``: ``goal_state`` is -1 when the open
+    list runs dry, -2 when the heap is full (grow it and call again with the
+    returned size and count to resume).  The heap is 4-ary (fewer levels than
+    a binary heap, for the same comparisons).
+
+    With ``jump_points`` the successors of a cell are not its neighbours but
+    the jump points found along the directions that survive pruning (jump
+    point search, Harabor and Grastien): straight on, plus each forced side
+    and its diagonal, after a straight arrival; the diagonal and its two
+    components after a diagonal one.  ``came[cell]`` keeps the arrival
+    direction; ``n_head`` must be 1 and the heuristic octile.
     """
+    off = DIR_R * width + DIR_C
     gr = goal // width
     gc = goal - gr * width
-    off = DIR_R * width + DIR_C
-    if size == 0:
-        stamp[start] = cur
-        g[start] = 0.0
-        parent[start] = -1
-        came[start] = 8
+    inv_width = 1.0 / width
+    use_bias = f_bias.shape[0] > 0
+    use_cost = cell_cost.shape[0] > 0
+    if size == 0:  # a new search; otherwise resume one whose heap was grown
+        s0 = start * n_head + start_heading if n_head > 1 else start
+        stamp[s0] = cur
+        g[s0] = 0.0
+        parent[s0] = -1
+        came[s0] = 8
         sr = start // width
-        heap_key[0] = (1.0 + _TIE) * _heuristic(3, sr, start - sr * width, gr, gc)
-        heap_state[0] = start
+        heap_key[0] = h_weight * _heuristic(hcode, sr, start - sr * width, gr, gc)
+        heap_state[0] = s0
         size = 1
     while size > 0:
-        if size + 8 > heap_key.shape[0]:
+        if size + 8 > heap_key.shape[0]:  # an expansion pushes at most 8 entries
             return -2, expanded, size
-        s = heap_state[0]
-        size -= 1
-        if size > 0:  # 4-ary heap pop, written out as in _astar_kernel (a call costs 25 % there)
-            key = heap_key[size]
-            st = heap_state[size]
-            i = 0
-            while True:
-                child = 4 * i + 1
-                if child >= size:
-                    break
-                best = child
-                bk = heap_key[child]
-                last = min(child + 4, size)
-                for j in range(child + 1, last):
-                    if heap_key[j] < bk:
-                        bk = heap_key[j]
-                        best = j
-                if bk < key:
-                    heap_key[i] = bk
-                    heap_state[i] = heap_state[best]
-                    i = best
-                else:
-                    break
-            heap_key[i] = key
-            heap_state[i] = st
-        if stamp[s] != cur:
+        s, size = _heap_pop(heap_key, heap_state, size)
+        if stamp[s] != cur:  # a stale entry of a state already closed
             continue
         stamp[s] = -cur
-        if s == goal:
+        if n_head == 1:
+            cell = s
+            head = 8
+        else:
+            cell = s // n_head
+            head = s - cell * n_head
+        if cell == goal:
             return s, expanded, size
         expanded += 1
-        m = moves_ok[s]
-        d_in = came[s]
-        if d_in < 8:
-            if d_in & 1:  # diagonal arrival: the diagonal and its two straight components
-                keep = (1 << d_in) | (1 << ((d_in + 1) & 7)) | (1 << ((d_in + 7) & 7))
-            else:  # straight arrival: straight on, and each forced side with its diagonal
-                keep = 1 << d_in
-                back = s - off[d_in]
-                mb = moves_ok[back]
-                for side, diag in (((d_in + 2) & 7, (d_in + 1) & 7), ((d_in + 6) & 7, (d_in + 7) & 7)):
-                    if (m >> side) & 1 and not (mb >> side) & 1:
-                        keep |= (1 << side) | (1 << diag)
-            m &= keep
+        m = moves_ok[cell] & dir_mask
+        if head < 8:  # heading-relative rule: rotate the allowed turns onto this heading
+            m &= ((turn_mask << head) | (turn_mask >> (8 - head))) & 0xFF
+        if jump_points and came[cell] < 8:
+            m &= _jps_directions(moves_ok, off, cell, came[cell])
+        if m == 0:
+            continue
+        r = int((cell + 0.5) * inv_width)  # exact, and cheaper than an integer division
+        c = cell - r * width
         gs = g[s]
-        for d in range(8):
-            if not (m >> d) & 1:
+        for k in range(_BIT_COUNT[m]):
+            d = _BIT_LIST[m, k]
+            if jump_points:
+                ncell = _jump(moves_ok, off, cell, d, goal)
+                if ncell < 0:
+                    continue
+                n_steps = (ncell - cell) // off[d]
+                nr = r + n_steps * DIR_R[d]
+                nc = c + n_steps * DIR_C[d]
+                step = n_steps * _STEP[d]
+            else:
+                nr = r + DIR_R[d]
+                nc = c + DIR_C[d]
+                ncell = nr * width + nc
+                step = _STEP[d]
+            ns = ncell if n_head == 1 else ncell * n_head + d
+            if stamp[ns] == -cur:
                 continue
-            jp = _jump(moves_ok, off, s, d, goal)
-            if jp < 0 or stamp[jp] == -cur:
+            if use_cost:
+                step *= 1.0 + cell_cost[ncell]
+            ng = gs + step
+            if stamp[ns] == cur and ng >= g[ns]:
                 continue
-            ng = gs + ((jp - s) // off[d]) * _STEP[d]
-            if stamp[jp] == cur and ng >= g[jp]:
-                continue
-            stamp[jp] = cur
-            g[jp] = ng
-            parent[jp] = s
-            came[jp] = d
-            jr = jp // width
-            key = ng + (1.0 + _TIE) * _heuristic(3, jr, jp - jr * width, gr, gc)
-            i = size
-            size += 1
-            while i > 0:
-                p = (i - 1) >> 2
-                if key < heap_key[p]:
-                    heap_key[i] = heap_key[p]
-                    heap_state[i] = heap_state[p]
-                    i = p
-                else:
-                    break
-            heap_key[i] = key
-            heap_state[i] = jp
+            stamp[ns] = cur
+            g[ns] = ng
+            parent[ns] = s
+            if jump_points:
+                came[ns] = d
+            key = ng + h_weight * _heuristic(hcode, nr, nc, gr, gc)
+            if use_bias:
+                key += f_bias[ncell]
+            size = _heap_push(heap_key, heap_state, size, key, ns)
     return -1, expanded, size
 
 
@@ -563,8 +504,8 @@ def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_
     while True:
         goal_state, expanded, size = _astar_kernel(
             moves_ok, w, s_idx, g_idx, n_head, head0, dir_mask, turn_mask,
-            HEURISTICS[hname], weight + _TIE, bias, cost,
-            ws.g, ws.parent, ws.stamp, ws.heap_key, ws.heap_state, cur, size, expanded,
+            HEURISTICS[hname], weight + _TIE, bias, cost, False,
+            ws.g, ws.parent, ws.stamp, ws.came, ws.heap_key, ws.heap_state, cur, size, expanded,
         )
         if goal_state != -2:
             break
@@ -626,8 +567,9 @@ def jps(grid, start, goal, *, record_searched=False, name="jps") -> PlanResult:
     cur = ws.next_stamp()
     size = expanded = 0
     while True:
-        goal_state, expanded, size = _jps_kernel(moves_ok, w, s_idx, g_idx, ws.g, ws.parent, ws.stamp, ws.came,
-                                                 ws.heap_key, ws.heap_state, cur, size, expanded)
+        goal_state, expanded, size = _astar_kernel(
+            moves_ok, w, s_idx, g_idx, 1, 8, 0xFF, 0xFF, HEURISTICS["octile"], 1.0 + _TIE, _EMPTY, _EMPTY, True,
+            ws.g, ws.parent, ws.stamp, ws.came, ws.heap_key, ws.heap_state, cur, size, expanded)
         if goal_state != -2:
             break
         ws.grow_heap()
@@ -668,12 +610,11 @@ def _warm_up():
     _WARM = True
     moves_ok = move_masks(GridMap(np.zeros((1, 2), dtype=bool)), False)
     ws = _Workspace(2)
-    empty = np.empty(0, dtype=np.float64)
-    gs, _, _ = _astar_kernel(moves_ok, 2, 0, 1, 1, 8, 0xFF, 0xFF, 3, 1.0, empty, empty,
-                             ws.g, ws.parent, ws.stamp, ws.heap_key, ws.heap_state, ws.next_stamp(), 0, 0)
+    for jump_points in (False, True):
+        gs, _, _ = _astar_kernel(moves_ok, 2, 0, 1, 1, 8, 0xFF, 0xFF, 3, 1.0, _EMPTY, _EMPTY, jump_points,
+                                 ws.g, ws.parent, ws.stamp, ws.came, ws.heap_key, ws.heap_state,
+                                 ws.next_stamp(), 0, 0)
     _trace(ws.parent, gs, 1)
-    _jps_kernel(moves_ok, 2, 0, 1, ws.g, ws.parent, ws.stamp, ws.came, ws.heap_key, ws.heap_state,
-                ws.next_stamp(), 0, 0)
 
 
 def move_masks(grid: GridMap, corner_cutting: bool = False) -> np.ndarray:
