@@ -146,13 +146,15 @@ class GridMap:
 
     def cell_to_world(self, cell):
         """World ``(x, y)`` of a cell centre; one ``(row, col)`` or an ``(N, 2)`` array."""
-        c = np.asarray(cell, dtype=float)
         ox, oy = self.origin
-        x = ox + (c[..., 1] + 0.5) * self.resolution
-        y = oy + (c[..., 0] + 0.5) * self.resolution
+        res = self.resolution
+        c = np.asarray(cell, dtype=float)
         if c.ndim == 1:
-            return (float(x), float(y))
-        return np.stack([x, y], axis=-1)
+            return (float(ox + (c[1] + 0.5) * res), float(oy + (c[0] + 0.5) * res))
+        out = np.empty(c.shape)
+        out[..., 0] = ox + (c[..., 1] + 0.5) * res
+        out[..., 1] = oy + (c[..., 0] + 0.5) * res
+        return out
 
     def in_bounds(self, cell) -> bool:
         r, c = cell

@@ -72,15 +72,15 @@ _EMPTY = np.empty(0, dtype=np.float64)
 def _heuristic(code, r, c, gr, gc):
     dr = abs(r - gr)
     dc = abs(c - gc)
+    if code == 3:  # octile first: the default
+        lo = min(dr, dc)
+        return float(max(dr, dc) - lo) + 1.4142135623730951 * lo
     if code == 0:
         return 0.0
     if code == 1:
         return float(dr + dc)
     if code == 2:
         return math.sqrt(float(dr * dr + dc * dc))
-    if code == 3:
-        lo = min(dr, dc)
-        return float(max(dr, dc) - lo) + 1.4142135623730951 * lo
     return float(max(dr, dc))
 
 
@@ -95,53 +95,6 @@ DIR_C = DIRECTIONS[:, 1].copy()
 _BIT_COUNT = np.array([bin(m).count("1") for m in range(256)], dtype=np.int64)
 _BIT_LIST = np.array([[d for d in range(8) if m >> d & 1] + [0] * (8 - bin(m).count("1")) for m in range(256)],
                      dtype=np.int64)
-
-
-@nb.njit(cache=True)
-def _heap_pop(heap_key, heap_state, size):
-    """Remove the root of the 4-ary min-heap; return ``(state, new_size)``."""
-    top = heap_state[0]
-    size -= 1
-    if size > 0:  # move the last entry down from the root
-        key = heap_key[size]
-        st = heap_state[size]
-        i = 0
-        while True:
-            child = 4 * i + 1
-            if child >= size:
-                break
-            best = child
-            bk = heap_key[child]
-            for j in range(child + 1, min(child + 4, size)):
-                if heap_key[j] < bk:
-                    bk = heap_key[j]
-                    best = j
-            if bk < key:
-                heap_key[i] = bk
-                heap_state[i] = heap_state[best]
-                i = best
-            else:
-                break
-        heap_key[i] = key
-        heap_state[i] = st
-    return top, size
-
-
-@nb.njit(cache=True)
-def _heap_push(heap_key, heap_state, size, key, state):
-    """Insert ``state`` with ``key`` (capacity is the caller's check); return the new size."""
-    i = size
-    while i > 0:  # sift the new entry up
-        p = (i - 1) >> 2
-        if key < heap_key[p]:
-            heap_key[i] = heap_key[p]
-            heap_state[i] = heap_state[p]
-            i = p
-        else:
-            break
-    heap_key[i] = key
-    heap_state[i] = state
-    return size + 1
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -243,7 +196,32 @@ def _astar_kernel(moves_ok, width, start, goal, n_head, start_heading, dir_mask,
     while size > 0:
         if size + 8 > heap_key.shape[0]:  # an expansion pushes at most 8 entries
             return -2, expanded, size
-        s, size = _heap_pop(heap_key, heap_state, size)
+        # pop the 4-ary heap, written out: as a function call it costs a quarter of the run time
+        s = heap_state[0]
+        size -= 1
+        if size > 0:  # move the last entry down from the root
+            key = heap_key[size]
+            st = heap_state[size]
+            i = 0
+            while True:
+                child = 4 * i + 1
+                if child >= size:
+                    break
+                best = child
+                bk = heap_key[child]
+                last = min(child + 4, size)
+                for j in range(child + 1, last):
+                    if heap_key[j] < bk:
+                        bk = heap_key[j]
+                        best = j
+                if bk < key:
+                    heap_key[i] = bk
+                    heap_state[i] = heap_state[best]
+                    i = best
+                else:
+                    break
+            heap_key[i] = key
+            heap_state[i] = st
         if stamp[s] != cur:  # a stale entry of a state already closed
             continue
         stamp[s] = -cur
@@ -297,7 +275,18 @@ def _astar_kernel(moves_ok, width, start, goal, n_head, start_heading, dir_mask,
             key = ng + h_weight * _heuristic(hcode, nr, nc, gr, gc)
             if use_bias:
                 key += f_bias[ncell]
-            size = _heap_push(heap_key, heap_state, size, key, ns)
+            i = size  # push: sift the new entry up
+            size += 1
+            while i > 0:
+                p = (i - 1) >> 2
+                if key < heap_key[p]:
+                    heap_key[i] = heap_key[p]
+                    heap_state[i] = heap_state[p]
+                    i = p
+                else:
+                    break
+            heap_key[i] = key
+            heap_state[i] = ns
     return -1, expanded, size
 
 
@@ -521,14 +510,14 @@ def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_
         cells_closed = np.unique(closed // n_head)
         if goal_state >= 0:
             cells_closed = cells_closed[cells_closed != g_idx]
-        arrays["searched"] = np.stack(np.divmod(cells_closed, w), axis=1)
+        arrays["searched"] = _unflatten(cells_closed, w)
     if goal_state < 0:
         return PlanResult(name, False, "no_path", expanded=int(expanded),
                           time_ms=(time.perf_counter() - t0) * 1e3, info=info, arrays=arrays)
-    flat = _trace(ws.parent, goal_state, n_head)
-    cells = np.stack(np.divmod(flat, w), axis=1)
+    cells = _unflatten(_trace(ws.parent, goal_state, n_head), w)
     points = grid.cell_to_world(cells)
-    length = _cells_length(cells) * grid.resolution
+    # g is the path's step sum unless cell costs were added to it
+    length = (_cells_length(cells) if cost.size else float(ws.g[goal_state])) * grid.resolution
     return PlanResult(name, True, "reached", cells=cells, points=points, length=length,
                       expanded=int(expanded), time_ms=(time.perf_counter() - t0) * 1e3, info=info,
                       arrays=arrays)
@@ -577,11 +566,11 @@ def jps(grid, start, goal, *, record_searched=False, name="jps") -> PlanResult:
     arrays = {}
     if record_searched:
         closed = np.flatnonzero(ws.stamp == -cur)
-        arrays["searched"] = np.stack(np.divmod(closed[closed != g_idx], w), axis=1)
+        arrays["searched"] = _unflatten(closed[closed != g_idx], w)
     if goal_state < 0:
         return PlanResult(name, False, "no_path", expanded=int(expanded),
                           time_ms=(time.perf_counter() - t0) * 1e3, info=info, arrays=arrays)
-    jumps = np.stack(np.divmod(_trace(ws.parent, goal_state, 1), w), axis=1)
+    jumps = _unflatten(_trace(ws.parent, goal_state, 1), w)
     cells = _fill_rays(jumps)
     return PlanResult(name, True, "reached", cells=cells, points=grid.cell_to_world(cells),
                       length=float(ws.g[goal_state]) * grid.resolution, expanded=int(expanded),
@@ -645,6 +634,14 @@ def move_masks(grid: GridMap, corner_cutting: bool = False) -> np.ndarray:
         masks.setflags(write=False)
         grid._cache[key] = masks
     return masks
+
+
+def _unflatten(flat: np.ndarray, width: int) -> np.ndarray:
+    """Flat cell indices to an ``(N, 2)`` array of ``(row, col)``."""
+    cells = np.empty((len(flat), 2), dtype=np.int64)
+    cells[:, 0] = flat // width
+    cells[:, 1] = flat - cells[:, 0] * width
+    return cells
 
 
 def _cell_array(a, shape, what):
