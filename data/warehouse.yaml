@@ -1,7 +1,7 @@
 # A scene on a ROS map_server base map, with one extra obstacle (a parked cart) drawn on top.
 name: warehouse
 description: shelf rows from a map_server PGM; the cart is added in world coordinates
-map: warehouse-map.yaml
+map: maps/warehouse.yaml
 robot_radius: 0.3
 dilation: 0.35
 obstacles:
