@@ -17,7 +17,8 @@ from pathlib import Path
 import pytest
 from hypothesis import settings
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
+from hybridplan.reproduce import shared_dir as shared_dir_lookup
+
 
 
 # No example database: the suite writes nothing outside tests; deadline off for numba's first-call JIT.
@@ -26,14 +27,9 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "hybridplan"))
 
 
 def find_shared_dir() -> Path | None:
-    """The shared folder, or None when it does not exist."""
-    env = os.environ.get("HYBRIDPLAN_SHARED")
-    candidates = [Path(env)] if env else []
-    candidates.append(REPO_ROOT.parent / "shared")
-    for c in candidates:
-        if c.is_dir():
-            return c.resolve()
-    return None
+    """The shared folder, or None when it does not exist (the library's own lookup)."""
+    d = shared_dir_lookup()
+    return d.resolve() if d is not None else None
 
 
 def movingai_pairs() -> list[tuple[Path, Path]]:
