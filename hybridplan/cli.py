@@ -73,6 +73,7 @@ def _plan(args) -> int:
     if args.planner == "astar":
         params = {"moves": args.moves, "heuristic": args.heuristic, "weight": args.weight,
                   "corner_cutting": args.corner_cutting, "six": args.six}
+    params.update(_parse_params(args.param))
     res = plan_scene(scene, args.planner, dilation=args.dilation, **params)
     if args.plot:
         import matplotlib
@@ -95,10 +96,24 @@ def _plan(args) -> int:
         print(json.dumps(d))
     else:
         i = res.info
+        unit = "steps" if res.planner in ("apf", "iapf", "iapf-ia*") else "nodes expanded"
         print(f"{scene.name}: {res.planner} {res.outcome}; length {res.length:.3f} m, "
-              f"{res.expanded} nodes expanded, {res.time_ms:.2f} ms, "
+              f"{res.expanded} {unit}, {res.time_ms:.2f} ms, "
               f"min clearance {i['min_clearance']:.3f} m, {i['turning_points']} turning points")
     return 0 if res.reached else 1
+
+
+def _parse_params(items) -> dict:
+    """``NAME=VALUE`` pairs; values are read as YAML scalars (numbers, true/false, null, text)."""
+    import yaml
+
+    out = {}
+    for item in items or []:
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip():
+            raise HybridPlanError(f"--param takes NAME=VALUE, got {item!r}")
+        out[name.strip()] = yaml.safe_load(value)
+    return out
 
 
 def _reproduce(args) -> int:
@@ -125,7 +140,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("plan", help="plan on a scene YAML file")
     s.add_argument("scene", help="the scene .yaml file")
-    s.add_argument("--planner", default="astar", help="planner name: astar (default) or jps")
+    s.add_argument("--planner", default="astar",
+                   help="astar (default), jps, apf, iapf, iapf-ia* or apf-grid")
+    s.add_argument("--param", action="append", metavar="NAME=VALUE",
+                   help="a planner parameter, e.g. --param k_rep=50 (repeatable); overrides the scene's planner: key")
     s.add_argument("--moves", type=int, choices=(4, 6, 8), default=8)
     s.add_argument("--six", choices=("steer", "hex"), default="steer", help="six-direction reading")
     s.add_argument("--heuristic", default="octile",

@@ -12,7 +12,7 @@ import numpy as np
 
 from .result import PlanResult, polyline_length
 
-__all__ = ["turn_angles", "count_turns", "max_turn_deg", "sample_polyline", "min_clearance",
+__all__ = ["turn_angles", "count_turns", "max_turn_deg", "heading_reversals", "sample_polyline", "min_clearance",
            "path_metrics", "polyline_length"]
 
 
@@ -58,6 +58,27 @@ def max_turn_deg(points) -> float:
     return float(np.degrees(t.max())) if len(t) else 0.0
 
 
+def heading_reversals(points, min_deg: float = 10.0) -> int:
+    """How often the path swings the other way: sign changes between successive turns above ``min_deg``.
+
+    A path that weaves from side to side (paper 001, Fig. 5b) scores high;
+    a smooth bend scores 0.
+
+    Examples
+    --------
+    >>> from hybridplan.metrics import heading_reversals
+    >>> heading_reversals([(0, 0), (1, 1), (2, 0), (3, 1), (4, 0)])
+    2
+    """
+    d = _segments(points)
+    if len(d) < 3:
+        return 0
+    a = np.arctan2(d[:, 1], d[:, 0])
+    t = (np.diff(a) + np.pi) % (2 * np.pi) - np.pi
+    t = t[np.abs(t) > math.radians(min_deg)]
+    return int((np.sign(t[1:]) != np.sign(t[:-1])).sum())
+
+
 def sample_polyline(points, step: float) -> np.ndarray:
     """Points along the polyline no further than ``step`` apart, vertices included."""
     p = np.asarray(points, dtype=float)
@@ -99,16 +120,18 @@ def path_metrics(result_or_points, clearance_fn=None, step: float = 0.05) -> dic
     Returns
     -------
     dict
-        ``length``, ``turning_points``, ``max_turn_deg``, ``min_clearance``
+        ``length``, ``turning_points``, ``max_turn_deg``, ``heading_reversals``, ``min_clearance``
         (``nan`` without ``clearance_fn`` or path).
     """
     pts = result_or_points.points if isinstance(result_or_points, PlanResult) else result_or_points
     pts = np.asarray(pts, dtype=float)
     if len(pts) == 0:
-        return {"length": math.nan, "turning_points": 0, "max_turn_deg": math.nan, "min_clearance": math.nan}
+        return {"length": math.nan, "turning_points": 0, "max_turn_deg": math.nan, "heading_reversals": 0,
+                "min_clearance": math.nan}
     return {
         "length": polyline_length(pts),
         "turning_points": count_turns(pts),
         "max_turn_deg": max_turn_deg(pts),
+        "heading_reversals": heading_reversals(pts),
         "min_clearance": min_clearance(pts, clearance_fn, step) if clearance_fn is not None else math.nan,
     }

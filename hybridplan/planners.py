@@ -14,9 +14,11 @@ from .exceptions import ParameterError
 from .metrics import path_metrics
 from .result import PlanResult
 from .scene import Scene
+from .hybrid import iapf_ia_star
+from .potential import apf, apf_grid, iapf
 from .search import astar, jps
 
-__all__ = ["PLANNERS", "plan_scene", "register"]
+__all__ = ["PLANNERS", "plan_scene", "register", "planner_defaults"]
 
 #: name -> callable(scene, grid, start_cell, goal_cell, **params) -> PlanResult
 PLANNERS: dict[str, Callable[..., PlanResult]] = {}
@@ -44,11 +46,43 @@ def _jps(scene: Scene, grid, start, goal):
     return jps(grid, start, goal)
 
 
+@register("apf")
+def _apf(scene: Scene, grid, start, goal, **params):
+    return apf(grid, scene.start, scene.goal, collision_grid=scene.grid, **params)
+
+
+@register("iapf")
+def _iapf(scene: Scene, grid, start, goal, **params):
+    return iapf(grid, scene.start, scene.goal, collision_grid=scene.grid, **params)
+
+
+@register("iapf-ia*")
+def _iapf_ia_star(scene: Scene, grid, start, goal, moves=6, heuristic="manhattan", six="steer", **params):
+    return iapf_ia_star(grid, scene.start, scene.goal, collision_grid=scene.grid, apf_params=params,
+                        moves=moves, heuristic=heuristic, six=six)
+
+
+@register("apf-grid")
+def _apf_grid(scene: Scene, grid, start, goal, **params):
+    return apf_grid(grid, start, goal, **params)
+
+
+def planner_defaults(scene: Scene, planner: str) -> dict:
+    """Parameters the scene file suggests for a planner (its ``planner:`` mapping)."""
+    table = scene.extra.get("planner") or {}
+    if not isinstance(table, dict):
+        raise ParameterError("a scene's 'planner:' key must map planner names to parameter mappings")
+    return dict(table.get(planner) or {})
+
+
 def plan_scene(scene: Scene, planner: str = "astar", *, dilation: float | None = None, **params) -> PlanResult:
     """Plan on ``scene`` with the named planner.
 
     The grid is the scene's obstacles dilated by ``dilation`` (default: the
-    scene's own ``dilation``, normally its robot radius).  The result's
+    scene's own ``dilation``, normally its robot radius).  Potential-field
+    planners sense that grid and check each step against the real obstacles.
+    Parameters come from the scene's ``planner:`` mapping, overridden by
+    ``params``.  The result's
     ``info`` gains ``min_clearance`` (metres from the path to the nearest real
     obstacle, sampled every tenth of a cell), ``turning_points``,
     ``max_turn_deg``, ``dilation`` and ``scene``.
@@ -65,9 +99,13 @@ def plan_scene(scene: Scene, planner: str = "astar", *, dilation: float | None =
         raise ParameterError(f"unknown planner {planner!r}; choose from {sorted(PLANNERS)}")
     grid = scene.planning_grid(dilation)
     start, goal = scene.endpoint_cells(grid)
-    res = PLANNERS[planner](scene, grid, start, goal, **params)
+    params = {**planner_defaults(scene, planner), **params}
+    try:
+        res = PLANNERS[planner](scene, grid, start, goal, **params)
+    except TypeError as e:  # an unknown keyword: name it, do not show a traceback from deep inside
+        raise ParameterError(f"planner {planner!r}: {e}") from None
     m = path_metrics(res, scene.clearance, step=grid.resolution / 10)
     res.info.update(scene=scene.name, dilation=scene.dilation if dilation is None else float(dilation),
                     min_clearance=m["min_clearance"], turning_points=m["turning_points"],
-                    max_turn_deg=m["max_turn_deg"])
+                    max_turn_deg=m["max_turn_deg"], heading_reversals=m["heading_reversals"])
     return res

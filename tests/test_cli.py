@@ -116,10 +116,15 @@ def test_plan_writes_a_plot(tmp_path, capsys):
 
 @pytest.mark.parametrize("scene_file", sorted(p.name for p in data_path().glob("*.yaml")))
 def test_every_data_scene_plans_clear_of_real_obstacles(scene_file):
+    from scipy import ndimage
+
     scene = load_scene(data_path(scene_file))
     res = plan_scene(scene, "astar")
-    assert res.reached
-    if scene.dilation >= scene.robot_radius:
+    # oracle for reachability: 4-connected regions are exactly what 8 moves without corner cutting reach
+    labels, _ = ndimage.label(~scene.planning_grid().occupancy)
+    s, g = scene.endpoint_cells()
+    assert res.reached == (labels[s] == labels[g])
+    if res.reached and scene.dilation >= scene.robot_radius:
         assert res.info["min_clearance"] >= scene.robot_radius - 1e-9
 
 

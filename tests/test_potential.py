@@ -1,0 +1,226 @@
+"""Potential fields and the IAPF-IA* hybrid: the traps, safety, the steering limit, bad input."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from hybridplan import data_path, load_scene
+from hybridplan.exceptions import InvalidEndpointError, ParameterError
+from hybridplan.maps import GridMap, dilate
+from hybridplan.metrics import sample_polyline
+from hybridplan.planners import plan_scene
+from hybridplan.potential import apf, apf_grid, force_field, iapf
+from hybridplan.scene import scene_from_dict
+
+# The eight moves (drow, dcol) counter-clockwise from east, for checking the hybrid's A* part.
+CCW = [(0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1)]
+
+
+def scene(name):
+    return load_scene(data_path(f"{name}.yaml"))
+
+
+def enters_obstacle(grid: GridMap, points) -> bool:
+    """Independent check: does the polyline, sampled every twentieth of a cell, touch an obstacle cell or leave the map?"""
+    pts = sample_polyline(np.asarray(points), grid.resolution / 20)
+    col = np.floor((pts[:, 0] - grid.origin[0]) / grid.resolution).astype(int)
+    row = np.floor((pts[:, 1] - grid.origin[1]) / grid.resolution).astype(int)
+    off = (row < 0) | (row >= grid.height) | (col < 0) | (col >= grid.width)
+    if off.any():
+        return True
+    return bool(grid.occupancy[row, col].any())
+
+
+# ---------------------------------------------------------------------------
+# The traps: classic APF fails the way the papers say, the improved planners do not
+# ---------------------------------------------------------------------------
+def test_collinear_trap_stalls_classic_apf_and_iapf_escapes_by_a_virtual_target():
+    s = scene("collinear")
+    classic = plan_scene(s, "apf")
+    assert classic.outcome == "stalled" and not classic.reached
+    # it stopped on the line, in front of the obstacle, far from the goal
+    end = classic.points[-1]
+    assert abs(end[1] - s.goal[1]) < 1e-6 and end[0] < 40 - 6 and classic.info["goal_distance"] > 30
+    improved = plan_scene(s, "iapf")
+    assert improved.reached and np.allclose(improved.points[-1], s.goal_xy)
+    vt = improved.info["virtual_targets"]
+    assert len(vt) >= 1 and vt[0][1] > end[1]  # set on the robot's left when heading +x: higher y
+    without = plan_scene(s, "iapf", virtual_target=False)
+    assert not without.reached  # it is the virtual target that gets the robot out
+
+
+def test_u_trap_traps_apf_and_iapf_and_the_hybrid_switches_to_ia_star():
+    s = scene("u-trap")
+    for name in ("apf", "iapf"):
+        res = plan_scene(s, name)
+        assert res.outcome in ("stalled", "oscillating"), (name, res.outcome)
+        x, y = res.points[-1]
+        assert 34 < x < 50 and 15 < y < 35  # inside the U
+    hyb = plan_scene(s, "iapf-ia*")
+    assert hyb.reached and hyb.info["switched"] and hyb.info["switch_reason"] in ("stalled", "oscillating")
+    sx, sy = hyb.info["switch_point"]
+    assert 34 < sx < 50 and 15 < sy < 35
+    assert not enters_obstacle(s.grid, hyb.points)
+
+
+def test_hybrid_astar_part_is_a_valid_six_direction_path():
+    s = scene("u-trap")
+    hyb = plan_scene(s, "iapf-ia*")
+    cells = hyb.cells
+    grid = s.planning_grid()
+    assert not grid.occupancy[cells[:, 0], cells[:, 1]].any()
+    dirs = [CCW.index((int(b[0] - a[0]), int(b[1] - a[1]))) for a, b in zip(cells[:-1], cells[1:])]
+    for a, b in zip(dirs[:-1], dirs[1:]):
+        assert (b - a) % 8 in (0, 1, 7, 2, 6, 4), "a +-135 degree turn in the six-direction part"
+    for (r, c), d in zip(cells[:-1], dirs):
+        dr, dc = CCW[d]
+        if dr and dc:
+            assert not grid.occupancy[r + dr, c] and not grid.occupancy[r, c + dc]
+
+
+def test_gap_is_passed_on_the_real_map_and_closed_on_the_dilated_one():
+    s = scene("gap")
+    real = plan_scene(s, "apf", dilation=0.0)
+    assert real.reached
+    dil = plan_scene(s, "apf")
+    assert dil.outcome == "stalled" and dil.points[-1][0] < 40
+    # nothing gets through: the hybrid says so instead of pretending
+    hyb = plan_scene(s, "iapf-ia*")
+    assert not hyb.reached and hyb.outcome == "no_path" and hyb.info["switched"]
+
+
+def test_goal_next_to_an_obstacle_classic_stops_short_distance_factor_reaches():
+    s = scene("goal-near-obstacle")
+    classic = plan_scene(s, "apf")
+    assert not classic.reached and classic.outcome == "stalled" and classic.info["goal_distance"] > 1.0
+    improved = plan_scene(s, "iapf", theta1=None, virtual_target=False)  # the distance factor alone
+    assert improved.reached
+    assert not plan_scene(s, "iapf", m_d=None, theta1=None, virtual_target=False).reached
+
+
+def test_narrow_passage_classic_heading_swings_improved_does_not():
+    s = scene("narrow-passage")
+    classic, improved = plan_scene(s, "apf"), plan_scene(s, "iapf")
+    assert improved.reached
+    assert classic.info["heading_reversals"] >= 5 * max(improved.info["heading_reversals"], 1)
+
+
+# ---------------------------------------------------------------------------
+# Safety and honesty on random scenes
+# ---------------------------------------------------------------------------
+@st.composite
+def random_scenes(draw):
+    w, h = draw(st.integers(20, 50)), draw(st.integers(15, 40))
+    obstacles = []
+    for _ in range(draw(st.integers(0, 8))):
+        if draw(st.booleans()):
+            obstacles.append({"rect": [draw(st.floats(0, w - 2)), draw(st.floats(0, h - 2)),
+                                       draw(st.floats(1, 10)), draw(st.floats(1, 10))]})
+        else:
+            obstacles.append({"circle": [draw(st.floats(0, w)), draw(st.floats(0, h)), draw(st.floats(0.5, 6))]})
+    s = scene_from_dict({"name": "random", "size": [w, h], "resolution": 1.0, "robot_radius": 0.0,
+                         "obstacles": obstacles, "start": [0.5, 0.5], "goal": [1.5, 0.5]})
+    free = np.argwhere(~s.grid.occupancy)
+    if len(free) < 2:
+        return None
+    rng = np.random.default_rng(draw(st.integers(0, 2**31)))
+    a, b = free[rng.choice(len(free), 2, replace=False)]
+    jitter = rng.uniform(0.2, 0.8, size=4)
+    start = (a[1] + jitter[0], a[0] + jitter[1])
+    goal = (b[1] + jitter[2], b[0] + jitter[3])
+    return s, start, goal, draw(st.floats(0.0, 1.5))
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(case=random_scenes(), improved=st.booleans(), k_rep=st.floats(0.0, 500.0), step=st.floats(0.1, 1.5))
+def test_no_potential_field_path_enters_a_real_obstacle(case, improved, k_rep, step):
+    if case is None:
+        return
+    s, start, goal, radius = case
+    sense = dilate(s.grid, radius)
+    if sense.occupancy[s.grid.world_to_cell(start)] or sense.occupancy[s.grid.world_to_cell(goal)]:
+        return
+    fn = iapf if improved else apf
+    res = fn(sense, start, goal, collision_grid=s.grid, k_rep=k_rep, rho0=4.0, step=step, max_steps=600)
+    assert not enters_obstacle(s.grid, res.points), res.outcome
+    gap = math.dist(res.points[-1], goal)
+    if res.reached:
+        assert gap < 1e-9 and math.dist(res.points[-2], goal) <= step + 1e-9
+    else:
+        assert res.outcome in ("stalled", "oscillating", "collided", "max_steps")
+        assert res.info["goal_distance"] > step - 1e-9
+
+
+def test_steering_limit_clips_every_heading_change():
+    s = scene("patrol-100x50")
+    theta1 = math.radians(20)
+    res = plan_scene(s, "iapf", theta1=theta1)
+    h = res.arrays["heading"]
+    assert h[0] == pytest.approx(0.0)  # the vehicle starts parallel to the x axis
+    turns = np.abs((np.diff(h) + np.pi) % (2 * np.pi) - np.pi)
+    assert turns.max() <= theta1 + 1e-12
+    free = plan_scene(s, "apf")
+    d = np.diff(free.points, axis=0)
+    a = np.arctan2(d[:, 1], d[:, 0])
+    assert np.abs((np.diff(a) + np.pi) % (2 * np.pi) - np.pi).max() > theta1  # without the limit it turns more
+
+
+def test_reached_only_within_tolerance_and_max_steps_is_an_outcome():
+    grid = GridMap(np.zeros((10, 100), dtype=bool))
+    res = apf(grid, (1.0, 5.0), (99.0, 5.0), step=0.5, max_steps=20)
+    assert res.outcome == "max_steps" and not res.reached and res.info["steps"] == 20
+    assert res.points[-1][0] == pytest.approx(11.0)
+
+
+# ---------------------------------------------------------------------------
+# Fields, the grid variant, bad input
+# ---------------------------------------------------------------------------
+def test_force_far_from_obstacles_is_pure_attraction_and_repulsion_points_away():
+    occ = np.zeros((30, 30), dtype=bool)
+    occ[14:16, 14:16] = True
+    grid = GridMap(occ)
+    goal = (25.0, 25.0)
+    f = force_field(grid, goal, [[2.0, 2.0], [17.5, 15.0]], k_att=2.0, k_rep=50.0, rho0=3.0)
+    assert np.allclose(f[0], [2 * 23.0, 2 * 23.0])
+    # 1.5 m east of the block: repulsion pushes east, more than the attraction alone would
+    assert f[1][0] > 2.0 * (25.0 - 17.5)
+
+
+def test_apf_grid_descends_the_potential_and_stalls_in_the_collinear_trap():
+    s = scene("collinear")
+    g = s.planning_grid()
+    start, goal = s.endpoint_cells(g)
+    res = apf_grid(g, start, goal, k_att=1.0, k_rep=2000.0, d0=6.0)
+    u = res.arrays["potential"]
+    vals = u[res.cells[:, 0], res.cells[:, 1]]
+    assert (np.diff(vals) < 0).all()
+    assert res.outcome == "stalled" and tuple(res.cells[-1]) != goal
+    open_grid = GridMap(np.zeros((10, 10), dtype=bool))
+    assert apf_grid(open_grid, (0, 0), (9, 7)).reached
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(step=0.0), "step"), (dict(rho0=-1.0), "rho0"), (dict(k_att=0), "k_att"), (dict(k_rep=-1.0), "k_rep"),
+    (dict(max_steps=0), "max_steps"), (dict(repulsion="all"), "repulsion"), (dict(window=1), "window"),
+])
+def test_bad_parameters_are_named(kwargs, match):
+    grid = GridMap(np.zeros((10, 10), dtype=bool))
+    with pytest.raises(ParameterError, match=match):
+        apf(grid, (1.0, 1.0), (8.0, 8.0), **kwargs)
+
+
+def test_endpoints_in_obstacles_or_off_the_map_are_errors():
+    occ = np.zeros((10, 10), dtype=bool)
+    occ[5, 5] = True
+    grid = GridMap(occ)
+    with pytest.raises(InvalidEndpointError, match="start.*inside an obstacle"):
+        iapf(grid, (5.5, 5.5), (8.0, 8.0))
+    with pytest.raises(InvalidEndpointError, match="goal.*off the map"):
+        apf(grid, (1.0, 1.0), (18.0, 8.0))
+    with pytest.raises(ParameterError, match="theta1"):
+        iapf(grid, (1.0, 1.0), (8.0, 8.0), theta1=-0.1)
