@@ -12,7 +12,7 @@ from .maps import GridMap
 from .result import PlanResult
 from .scene import Circle, Polygon, Rect, Scene
 
-__all__ = ["plot_grid", "plot_scene", "plot_path", "plot_cells", "save_figure"]
+__all__ = ["plot_grid", "plot_scene", "plot_path", "plot_cells", "plot_force_field", "save_figure"]
 
 OBSTACLE = "#3b3b3b"
 DILATED = "#8fb8ff"
@@ -86,3 +86,27 @@ def save_figure(fig, name: str, figures_dir="../figures", dpi=120) -> Path:
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=dpi, bbox_inches="tight", metadata={"Software": None})
     return out
+
+
+def plot_force_field(grid: GridMap, goal, ax=None, spacing=None, color="#7f7f7f", **params):
+    """Unit arrows of the APF resultant force (:func:`hybridplan.potential.force_field`) on a lattice.
+
+    ``spacing`` is in metres (default: a 25-arrow-wide lattice); ``params``
+    go to ``force_field`` (``k_att``, ``k_rep``, ``rho0``, ``repulsion``, ``m_d``).
+    Arrows over obstacle cells are left out.
+    """
+    from .potential import force_field
+
+    ax = ax or plt.gca()
+    x0, x1, y0, y1 = grid.extent
+    sp = spacing or (x1 - x0) / 25
+    xs, ys = np.meshgrid(np.arange(x0 + sp / 2, x1, sp), np.arange(y0 + sp / 2, y1, sp))
+    pts = np.stack([xs.ravel(), ys.ravel()], axis=1)
+    rc = grid.world_to_cell(pts)
+    pts = pts[~grid.occupancy[rc[:, 0], rc[:, 1]]]
+    f = force_field(grid, goal, pts, **params)
+    n = np.hypot(f[:, 0], f[:, 1])
+    n[n == 0] = 1.0
+    ax.quiver(pts[:, 0], pts[:, 1], f[:, 0] / n, f[:, 1] / n, color=color, angles="xy", scale_units="xy",
+              scale=1.4 / sp, width=0.002, zorder=3)
+    return ax
