@@ -96,7 +96,7 @@ def _plan(args) -> int:
         print(json.dumps(d))
     else:
         i = res.info
-        unit = "steps" if res.planner in ("apf", "iapf", "iapf-ia*") else "nodes expanded"
+        unit = "steps" if res.planner in ("apf", "iapf", "iapf-ia*", "astar-apf") else "nodes expanded"
         print(f"{scene.name}: {res.planner} {res.outcome}; length {res.length:.3f} m, "
               f"{res.expanded} {unit}, {res.time_ms:.2f} ms, "
               f"min clearance {i['min_clearance']:.3f} m, {i['turning_points']} turning points")
@@ -141,7 +141,7 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("plan", help="plan on a scene YAML file")
     s.add_argument("scene", help="the scene .yaml file")
     s.add_argument("--planner", default="astar",
-                   help="astar (default), jps, apf, iapf, iapf-ia* or apf-grid")
+                   help="astar (default), jps, apf, iapf, iapf-ia*, astar-apf, astar-apf-search or apf-grid")
     s.add_argument("--param", action="append", metavar="NAME=VALUE",
                    help="a planner parameter, e.g. --param k_rep=50 (repeatable); overrides the scene's planner: key")
     s.add_argument("--moves", type=int, choices=(4, 6, 8), default=8)

@@ -1,9 +1,13 @@
 """Hybrids of potential fields and grid search.
 
-:func:`iapf_ia_star` is paper 000's IAPF-IA* (section 3 and the Experiment's
-steps 1-9): the improved APF drives the robot until it stops making progress
-(a U-shaped trap, say); from where it stands, IA* (six directions, Manhattan
-heuristic) plans the rest, and the two parts are joined.
+* :func:`iapf_ia_star` is paper 000's IAPF-IA* (section 3 and the
+  Experiment's steps 1-9): the improved APF drives the robot until it stops
+  making progress (a U-shaped trap, say); from where it stands, IA* (six
+  directions, Manhattan heuristic) plans the rest, and the two parts are joined.
+* :func:`astar_apf_search` is paper 001's A*_APF search (eqs. 12-13): A* whose
+  evaluation adds the potential ``P(n)``.
+* :func:`astar_apf` is paper 001's fusion in a trap (Fig. 7a): the global A*
+  path's inflection points serve the APF as virtual goals, one after another.
 """
 
 from __future__ import annotations
@@ -19,7 +23,8 @@ from .potential import iapf
 from .result import PlanResult, polyline_length
 from .search import astar
 
-__all__ = ["iapf_ia_star", "nearest_free_cell"]
+__all__ = ["iapf_ia_star", "nearest_free_cell", "astar_apf", "astar_apf_search", "apf_potential_cost",
+           "inflection_points"]
 
 
 def nearest_free_cell(grid: GridMap, point) -> tuple[int, int] | None:
@@ -109,3 +114,105 @@ def _segment_blocked(grid: GridMap, a, b) -> bool:
     rc = grid.world_to_cell(pts)
     inside = (rc[:, 0] >= 0) & (rc[:, 0] < grid.height) & (rc[:, 1] >= 0) & (rc[:, 1] < grid.width)
     return bool((~inside).any() or grid.occupancy[rc[:, 0], rc[:, 1]].any())
+
+
+def apf_potential_cost(grid: GridMap, goal_cell, k_att: float, k_rep: float, min_distance: float = None):
+    """Paper 001's ``P(n) = k_att d(n, g) + k_rep / d(n, b)^2`` (eq. 13) on every cell.
+
+    ``d(n, g)`` is the Euclidean distance (m) to the goal cell's centre and
+    ``d(n, b)`` the distance to the nearest obstacle from the exact clearance
+    field: the nearest obstacle point stands for the sum over obstacles,
+    whose other terms are smaller.  ``min_distance`` (default half a cell)
+    keeps the term finite next to obstacles; obstacle cells get ``inf``.
+    """
+    from .maps import clearance_field
+
+    rows, cols = np.indices(grid.shape)
+    gr, gc = goal_cell
+    d_goal = np.hypot(rows - gr, cols - gc) * grid.resolution
+    d_obs = np.maximum(clearance_field(grid), grid.resolution / 2 if min_distance is None else min_distance)
+    p = k_att * d_goal + k_rep / d_obs**2
+    p[grid.occupancy] = np.inf
+    return p
+
+
+def astar_apf_search(grid: GridMap, start, goal, *, k_att=0.0, k_rep=1.0, moves=8, heuristic="euclidean",
+                     accumulate=False) -> PlanResult:
+    """A* guided by the potential field (paper 001, eqs. 12-13): ``f(n) = g(n) + H_new(n) + P(n)``.
+
+    As the paper writes it, ``P(n)`` is added to ``f`` only (``accumulate=False``),
+    which reorders the search without changing what a path costs.  With
+    ``accumulate=True`` the repulsive part ``k_rep / d(n, b)^2`` is a cost of
+    entering each cell instead, which the path's length has to pay.  ``start``
+    and ``goal`` are cells.  The result's ``info["potential"]`` names the mode.
+    """
+    goal = tuple(int(v) for v in goal)
+    p = apf_potential_cost(grid, goal, k_att, k_rep)
+    free = ~grid.occupancy
+    if accumulate:
+        rep = np.where(free, k_rep / np.maximum(grid.clearance, grid.resolution / 2) ** 2, 0.0)
+        res = astar(grid, start, goal, moves=moves, heuristic=heuristic, cell_cost=rep, name="astar-apf")
+    else:
+        res = astar(grid, start, goal, moves=moves, heuristic=heuristic, f_bias=np.where(free, p, 0.0),
+                    name="astar-apf")
+    res.info.update(k_att=k_att, k_rep=k_rep, potential="cost" if accumulate else "f")
+    return res
+
+
+def inflection_points(cells) -> np.ndarray:
+    """Indices of the path cells where the move direction changes (paper 001's inflection points)."""
+    c = np.asarray(cells)
+    if len(c) < 3:
+        return np.zeros(0, dtype=np.int64)
+    d = np.diff(c, axis=0)
+    return 1 + np.flatnonzero(np.any(d[1:] != d[:-1], axis=1))
+
+
+def astar_apf(grid: GridMap, start, goal, *, collision_grid=None, k_att=15.0, k_rep=50.0, rho0=2.5, step=0.2,
+              waypoint_tolerance=None, max_steps=5000, moves=8, repulsion="boundary", window=40) -> PlanResult:
+    """Global A*, local APF: the A* path's inflection points are the APF's goals in turn (paper 001, Fig. 7).
+
+    A* plans on ``grid``; its turning cells become virtual goals, and the
+    classic APF drives the robot to each in turn (within
+    ``waypoint_tolerance``, default ``rho0``: a waypoint hugs the obstacle it
+    turns round, where repulsion would stall the robot) and finally to the goal.  The
+    defaults are paper 001's Table 1 (m = 15, k = 50, influence distance 2.5,
+    step 0.2), used with paper 000's force law.  A leg that fails ends the run
+    with that leg's outcome; ``info["legs"]`` lists each leg's outcome.
+    """
+    t0 = time.perf_counter()
+    from .potential import apf
+
+    s_cell = grid.world_to_cell(start[:2])
+    g_cell = grid.world_to_cell(goal[:2])
+    glob = astar(grid, s_cell, g_cell, moves=moves)
+    info = {"global_length": glob.length, "global_expanded": glob.expanded, "k_att": k_att, "k_rep": k_rep,
+            "rho0": rho0, "step": step, "legs": []}
+    if not glob.reached:
+        return PlanResult("astar-apf", False, "no_path", expanded=glob.expanded,
+                          time_ms=(time.perf_counter() - t0) * 1e3, info=info)
+    turns = glob.points[inflection_points(glob.cells)]
+    targets = [*turns, np.asarray(goal[:2], dtype=float)]
+    info["waypoints"] = [[float(x), float(y)] for x, y in turns]
+    tol = rho0 if waypoint_tolerance is None else float(waypoint_tolerance)
+    here = (float(start[0]), float(start[1]))
+    legs = [np.asarray([here])]
+    steps = 0
+    outcome = "reached"
+    for i, target in enumerate(targets):
+        last = i == len(targets) - 1
+        leg = apf(grid, here, target, collision_grid=collision_grid, k_att=k_att, k_rep=k_rep, rho0=rho0, step=step,
+                  max_steps=max_steps, goal_tolerance=None if last else tol, repulsion=repulsion, window=window)
+        info["legs"].append(leg.outcome)
+        steps += leg.info["steps"]
+        pts = leg.points if last and leg.reached else leg.points[: leg.info["steps"] + 1]
+        legs.append(pts[1:])
+        if not leg.reached:
+            outcome = leg.outcome
+            break
+        here = tuple(pts[-1])
+    path = np.vstack(legs)
+    info.update(steps=steps, global_path=glob.points.tolist())
+    return PlanResult("astar-apf", outcome == "reached", outcome, cells=glob.cells, points=path,
+                      length=polyline_length(path), expanded=steps, time_ms=(time.perf_counter() - t0) * 1e3,
+                      info=info)

@@ -14,7 +14,7 @@ from .exceptions import ParameterError
 from .metrics import path_metrics
 from .result import PlanResult
 from .scene import Scene
-from .hybrid import iapf_ia_star
+from .hybrid import astar_apf, astar_apf_search, iapf_ia_star
 from .potential import apf, apf_grid, iapf
 from .search import astar, jps
 
@@ -60,6 +60,16 @@ def _iapf(scene: Scene, grid, start, goal, **params):
 def _iapf_ia_star(scene: Scene, grid, start, goal, moves=6, heuristic="manhattan", six="steer", **params):
     return iapf_ia_star(grid, scene.start, scene.goal, collision_grid=scene.grid, apf_params=params,
                         moves=moves, heuristic=heuristic, six=six)
+
+
+@register("astar-apf")
+def _astar_apf(scene: Scene, grid, start, goal, **params):
+    return astar_apf(grid, scene.start, scene.goal, collision_grid=scene.grid, **params)
+
+
+@register("astar-apf-search")
+def _astar_apf_search(scene: Scene, grid, start, goal, **params):
+    return astar_apf_search(grid, start, goal, **params)
 
 
 @register("apf-grid")

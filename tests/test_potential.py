@@ -224,3 +224,41 @@ def test_endpoints_in_obstacles_or_off_the_map_are_errors():
         apf(grid, (1.0, 1.0), (18.0, 8.0))
     with pytest.raises(ParameterError, match="theta1"):
         iapf(grid, (1.0, 1.0), (8.0, 8.0), theta1=-0.1)
+
+
+# ---------------------------------------------------------------------------
+# Paper 001's fusion
+# ---------------------------------------------------------------------------
+def test_fusion_leaves_the_u_trap_through_the_global_paths_inflection_points():
+    s = scene("u-trap")
+    res = plan_scene(s, "astar-apf")
+    assert res.reached and set(res.info["legs"]) == {"reached"}
+    assert len(res.info["legs"]) == len(res.info["waypoints"]) + 1
+    assert not enters_obstacle(s.grid, res.points)
+    assert np.allclose(res.points[-1], s.goal_xy) and np.allclose(res.points[0], s.start_xy)
+    assert not plan_scene(s, "apf").reached  # the same APF alone stays in the trap
+
+
+def test_inflection_points_are_the_turning_cells():
+    from hybridplan.hybrid import inflection_points
+    from hybridplan.search import turning_points
+
+    s = scene("patrol-100x50")
+    res = plan_scene(s, "astar")
+    idx = inflection_points(res.cells)
+    assert len(idx) == turning_points(res.cells)
+    d = np.diff(res.cells, axis=0)
+    for i in idx:
+        assert tuple(d[i - 1]) != tuple(d[i])
+
+
+@pytest.mark.parametrize("name", ["patrol-100x50", "u-trap", "collinear", "warehouse"])
+def test_potential_guided_search_keeps_further_away_and_reduces_to_astar(name):
+    s = scene(name)
+    base = plan_scene(s, "astar", heuristic="euclidean")
+    same = plan_scene(s, "astar-apf-search", k_att=0.0, k_rep=0.0)
+    assert same.length == pytest.approx(base.length, rel=1e-9)  # no potential: plain A*
+    for kw in ({"k_rep": 5.0}, {"k_rep": 5.0, "accumulate": True}):
+        res = plan_scene(s, "astar-apf-search", **kw)
+        assert res.reached and res.length >= base.length - 1e-9  # A* is optimal
+        assert res.info["min_clearance"] >= base.info["min_clearance"] - 1e-9
