@@ -76,7 +76,7 @@ def main(argv) -> int:
     if task == "reproduce":
         return run([BIN / "hybridplan", "reproduce", *rest], env=env)
     if task == "bench":
-        return run([PY, "benchmarks/bench_astar.py", *rest], env=env)
+        return run([PY, "benchmarks/bench_astar.py", *rest], env=env) or run([PY, "benchmarks/bench_apf.py"], env=env)
     return 0
 
 

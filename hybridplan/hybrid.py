@@ -169,7 +169,8 @@ def inflection_points(cells) -> np.ndarray:
 
 
 def astar_apf(grid: GridMap, start, goal, *, collision_grid=None, k_att=15.0, k_rep=50.0, rho0=2.5, step=0.2,
-              waypoint_tolerance=None, max_steps=5000, moves=8, repulsion="boundary", window=40) -> PlanResult:
+              waypoint_tolerance=None, max_steps=5000, moves=8, repulsion="boundary", window=40, moving=(),
+              sigma=15.0, speed=1.0) -> PlanResult:
     """Global A*, local APF: the A* path's inflection points are the APF's goals in turn (paper 001, Fig. 7).
 
     A* plans on ``grid``; its turning cells become virtual goals, and the
@@ -179,6 +180,12 @@ def astar_apf(grid: GridMap, start, goal, *, collision_grid=None, k_att=15.0, k_
     defaults are paper 001's Table 1 (m = 15, k = 50, influence distance 2.5,
     step 0.2), used with paper 000's force law.  A leg that fails ends the run
     with that leg's outcome; ``info["legs"]`` lists each leg's outcome.
+
+    With ``moving`` obstacles (:class:`hybridplan.scene.MovingDisc`) the
+    global path is planned on the static map only; the APF re-reads the
+    moving discs at every step, on one clock across the legs, and they also
+    repel by their closing speed times ``sigma`` (Table 1: 15).  Running
+    into one ends the run as ``"collided"``.
     """
     t0 = time.perf_counter()
     from .potential import apf
@@ -199,12 +206,19 @@ def astar_apf(grid: GridMap, start, goal, *, collision_grid=None, k_att=15.0, k_
     legs = [np.asarray([here])]
     steps = 0
     outcome = "reached"
+    clock = [0.0]
+    moving_trace = []
     for i, target in enumerate(targets):
         last = i == len(targets) - 1
         leg = apf(grid, here, target, collision_grid=collision_grid, k_att=k_att, k_rep=k_rep, rho0=rho0, step=step,
-                  max_steps=max_steps, goal_tolerance=None if last else tol, repulsion=repulsion, window=window)
+                  max_steps=max_steps, goal_tolerance=None if last else tol, repulsion=repulsion, window=window,
+                  moving=moving, sigma=sigma, speed=speed, time_offset=steps * step / speed)
         info["legs"].append(leg.outcome)
+        if "collided_with" in leg.info:
+            info["collided_with"] = leg.info["collided_with"]
         steps += leg.info["steps"]
+        clock.extend(leg.arrays["time"][1:])
+        moving_trace.append(leg.arrays["moving"][1:] if moving_trace else leg.arrays["moving"])
         pts = leg.points if last and leg.reached else leg.points[: leg.info["steps"] + 1]
         legs.append(pts[1:])
         if not leg.reached:
@@ -213,6 +227,9 @@ def astar_apf(grid: GridMap, start, goal, *, collision_grid=None, k_att=15.0, k_
         here = tuple(pts[-1])
     path = np.vstack(legs)
     info.update(steps=steps, global_path=glob.points.tolist())
+    arrays = {"time": np.asarray(clock[: len(path)])}
+    if len(moving):
+        arrays["moving"] = np.concatenate(moving_trace)[: len(path)]
     return PlanResult("astar-apf", outcome == "reached", outcome, cells=glob.cells, points=path,
                       length=polyline_length(path), expanded=steps, time_ms=(time.perf_counter() - t0) * 1e3,
-                      info=info)
+                      info=info, arrays=arrays)

@@ -12,7 +12,7 @@ import numpy as np
 
 from .result import PlanResult, polyline_length
 
-__all__ = ["turn_angles", "count_turns", "max_turn_deg", "heading_reversals", "sample_polyline", "min_clearance",
+__all__ = ["turn_angles", "count_turns", "max_turn_deg", "heading_reversals", "point_to_polyline_distance", "sample_polyline", "min_clearance",
            "path_metrics", "polyline_length"]
 
 
@@ -105,6 +105,27 @@ def min_clearance(points, clearance_fn, step: float) -> float:
     if len(p) == 0:
         return math.nan
     return float(np.min(clearance_fn(sample_polyline(p, step))))
+
+
+def point_to_polyline_distance(points, polyline) -> np.ndarray:
+    """Distance from each of ``points`` to the nearest point of ``polyline`` (both ``(N, 2)``, metres).
+
+    Examples
+    --------
+    >>> from hybridplan.metrics import point_to_polyline_distance
+    >>> point_to_polyline_distance([(1, 1), (3, 0)], [(0, 0), (2, 0)]).tolist()
+    [1.0, 1.0]
+    """
+    p = np.atleast_2d(np.asarray(points, dtype=float))
+    line = np.asarray(polyline, dtype=float)
+    if len(line) == 1:
+        return np.hypot(*(p - line[0]).T)
+    a, b = line[:-1], line[1:]
+    ab = b - a
+    den = np.maximum((ab * ab).sum(axis=1), 1e-300)
+    t = np.clip(((p[:, None, :] - a) * ab).sum(axis=2) / den, 0.0, 1.0)
+    near = a + t[..., None] * ab
+    return np.linalg.norm(p[:, None, :] - near, axis=2).min(axis=1)
 
 
 def path_metrics(result_or_points, clearance_fn=None, step: float = 0.05) -> dict:

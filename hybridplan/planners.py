@@ -48,12 +48,12 @@ def _jps(scene: Scene, grid, start, goal):
 
 @register("apf")
 def _apf(scene: Scene, grid, start, goal, **params):
-    return apf(grid, scene.start, scene.goal, collision_grid=scene.grid, **params)
+    return apf(grid, scene.start, scene.goal, collision_grid=scene.grid, moving=scene.moving, **params)
 
 
 @register("iapf")
 def _iapf(scene: Scene, grid, start, goal, **params):
-    return iapf(grid, scene.start, scene.goal, collision_grid=scene.grid, **params)
+    return iapf(grid, scene.start, scene.goal, collision_grid=scene.grid, moving=scene.moving, **params)
 
 
 @register("iapf-ia*")
@@ -64,7 +64,7 @@ def _iapf_ia_star(scene: Scene, grid, start, goal, moves=6, heuristic="manhattan
 
 @register("astar-apf")
 def _astar_apf(scene: Scene, grid, start, goal, **params):
-    return astar_apf(grid, scene.start, scene.goal, collision_grid=scene.grid, **params)
+    return astar_apf(grid, scene.start, scene.goal, collision_grid=scene.grid, moving=scene.moving, **params)
 
 
 @register("astar-apf-search")

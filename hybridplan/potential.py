@@ -190,8 +190,15 @@ def _segment_hits(occ, ox, oy, res, x0, y0, x1, y1):
 def _run(sx, sy, gx, gy, heading0, k_att, k_rep, rho0, step, max_steps, tol, window, nearest,
          theta1, m_d, theta, n_virtual, virtual_distance,
          pts, bstart, box, boy, bsize, nbx, nby, half, weight,
-         occ, ox, oy, res, traj, virt):
-    """Step the robot; returns (outcome, steps, virtual targets used).
+         occ, ox, oy, res, traj, virt, mpos, mvel, mrad, sigma, speed):
+    """Step the robot; returns (outcome, steps, virtual targets used, what was hit).
+
+    ``mpos``/``mvel`` hold the moving discs' positions and velocities at
+    each step (``(max_steps + 1, M, 2)``), ``mrad`` their radii; they repel
+    like static points, plus ``sigma`` times the speed at which they close in
+    (paper 001, eqs. 6 and 9).  The robot moves at ``speed`` m/s, so a step
+    lasts ``step / speed`` seconds.  "What was hit": -1 nothing, 0 a static
+    obstacle or the map's edge, ``j + 1`` moving disc ``j``.
 
     ``theta1 <= 0`` means no steering limit; ``m_d < 0`` the classic
     repulsion; ``n_virtual`` how many virtual targets may be set.
@@ -210,9 +217,12 @@ def _run(sx, sy, gx, gy, heading0, k_att, k_rep, rho0, step, max_steps, tol, win
     on_virtual = False
     best = math.hypot(tx - px, ty - py)
     last_gain = 0
+    n_moving = mrad.shape[0]
+    vx = 0.0  # the robot's velocity, for the relative-velocity repulsion
+    vy = 0.0
     for it in range(1, max_steps + 1):
         if math.hypot(gx - px, gy - py) <= tol:
-            return _REACHED, it - 1, used
+            return _REACHED, it - 1, used, -1
         if on_virtual and (math.hypot(tx - px, ty - py) <= step or it - last_gain >= window):
             on_virtual = False  # the real goal takes over again
             tx = gx
@@ -225,6 +235,21 @@ def _run(sx, sy, gx, gy, heading0, k_att, k_rep, rho0, step, max_steps, tol, win
                             rho0, nearest, m_d, theta)
         fx += rx
         fy += ry
+        for j in range(n_moving):  # the moving discs where they are now
+            dx = px - mpos[it - 1, j, 0]
+            dy = py - mpos[it - 1, j, 1]
+            dc = math.hypot(dx, dy)
+            rho = dc - mrad[j]
+            if rho >= rho0 or rho <= 0.0:
+                continue
+            ex = dx / dc
+            ey = dy / dc
+            fx, fy = _add_term(fx, fy, ex, ey, rho, tx - px, ty - py, math.hypot(tx - px, ty - py), 1.0,
+                               k_rep, rho0, m_d, theta)
+            closing = (mvel[it - 1, j, 0] - vx) * ex + (mvel[it - 1, j, 1] - vy) * ey
+            if closing > 0.0:
+                fx += sigma * closing * ex
+                fy += sigma * closing * ey
         fn = math.hypot(fx, fy)
         stuck = fn <= 1e-12 * max(k_att, 1.0)
         if not stuck and it - last_gain >= window:
@@ -247,7 +272,7 @@ def _run(sx, sy, gx, gy, heading0, k_att, k_rep, rho0, step, max_steps, tol, win
                 fy = k_att * (ty - py)
                 fn = math.hypot(fx, fy)
             else:
-                return _classify(traj, it - 1, window, step), it - 1, used
+                return _classify(traj, it - 1, window, step), it - 1, used, -1
         want = math.atan2(fy, fx)
         move = step
         if theta1 > 0.0:  # steering limit, eq. 7
@@ -261,7 +286,15 @@ def _run(sx, sy, gx, gy, heading0, k_att, k_rep, rho0, step, max_steps, tol, win
         nx = px + move * math.cos(hd)
         ny = py + move * math.sin(hd)
         if _segment_hits(occ, ox, oy, res, px, py, nx, ny):
-            return _COLLIDED, it - 1, used
+            return _COLLIDED, it - 1, used, 0
+        for j in range(n_moving):
+            for f in (0.5, 1.0):  # midpoint and end of the step, the disc moving meanwhile
+                cx = mpos[it - 1, j, 0] + f * (mpos[it, j, 0] - mpos[it - 1, j, 0])
+                cy = mpos[it - 1, j, 1] + f * (mpos[it, j, 1] - mpos[it - 1, j, 1])
+                if math.hypot(px + f * (nx - px) - cx, py + f * (ny - py) - cy) <= mrad[j]:
+                    return _COLLIDED, it - 1, used, j + 1
+        vx = (nx - px) / step * speed
+        vy = (ny - py) / step * speed
         px = nx
         py = ny
         traj[it, 0] = px
@@ -272,8 +305,8 @@ def _run(sx, sy, gx, gy, heading0, k_att, k_rep, rho0, step, max_steps, tol, win
             best = d
             last_gain = it
     if math.hypot(gx - px, gy - py) <= tol:
-        return _REACHED, max_steps, used
-    return _MAX_STEPS, max_steps, used
+        return _REACHED, max_steps, used, -1
+    return _MAX_STEPS, max_steps, used, -1
 
 
 @nb.njit(cache=True)
@@ -346,12 +379,12 @@ def _warm_up():
 
 _WARM_ARGS = dict(k_att=1.0, k_rep=1.0, rho0=1.0, step=0.5, max_steps=4, goal_tolerance=None, repulsion="boundary",
                   collision_grid=None, window=2, start_heading=None, theta1=0.0, m_d=-1.0, theta=1.0,
-                  n_virtual=0, virtual_distance=1.0)
+                  n_virtual=0, virtual_distance=1.0, moving=())
 
 
 def _potential_run(name, grid, start, goal, *, k_att, k_rep, rho0, step, max_steps, goal_tolerance,
                    repulsion, collision_grid, window, start_heading, theta1, m_d, theta, n_virtual,
-                   virtual_distance):
+                   virtual_distance, moving=(), sigma=0.0, speed=1.0, time_offset=0.0):
     if name != "warm-up":
         _warm_up()
     t0 = time.perf_counter()
@@ -376,32 +409,54 @@ def _potential_run(name, grid, start, goal, *, k_att, k_rep, rho0, step, max_ste
     _check_point(grid, coll.occupancy, goal, "goal")
     heading0 = float(start_heading) if start_heading is not None else (
         float(start[2]) if len(start) > 2 else 0.0)
+    _check_positive(speed=speed)
+    if not (math.isfinite(sigma) and sigma >= 0):
+        raise ParameterError(f"sigma must be a number >= 0, got {sigma!r}")
     b = _boundary(grid, rho0)
     traj = np.empty((int(max_steps) + 1, 3))
     virt = np.empty((max(int(n_virtual), 1), 2))
-    code, n, used = _run(
+    times = float(time_offset) + np.arange(int(max_steps) + 1) * (step / speed)
+    mpos = np.zeros((len(times), len(moving), 2))
+    mvel = np.zeros_like(mpos)
+    for j, m in enumerate(moving):
+        mpos[:, j], mvel[:, j] = m.state(times)
+    mrad = np.array([m.radius for m in moving], dtype=float)
+    for j, m in enumerate(moving):
+        if math.hypot(sx - mpos[0, j, 0], sy - mpos[0, j, 1]) <= m.radius:
+            from .exceptions import InvalidEndpointError
+
+            raise InvalidEndpointError(f"start ({sx:g}, {sy:g}) is inside moving obstacle {j} at time {times[0]:g} s")
+    code, n, used, hit = _run(
         sx, sy, gx, gy, heading0, float(k_att), float(k_rep), float(rho0), float(step), int(max_steps), tol,
         int(window), repulsion == "nearest", float(theta1), float(m_d), float(theta), int(n_virtual),
         float(virtual_distance), b.points, b.start, b.origin[0], b.origin[1], b.bucket, b.nx, b.ny,
         grid.resolution / 2.0, grid.resolution, coll.occupancy, coll.origin[0], coll.origin[1],
-        coll.resolution, traj, virt)
+        coll.resolution, traj, virt, mpos, mvel, mrad, float(sigma), float(speed))
     pts = traj[: n + 1, :2]
     outcome = OUTCOMES[code]
     if outcome == "reached":
         pts = np.vstack([pts, [[gx, gy]]])
     info = {"k_att": k_att, "k_rep": k_rep, "rho0": rho0, "step": step, "repulsion": repulsion,
             "steps": int(n), "end": [float(pts[-1, 0]), float(pts[-1, 1])],
-            "goal_distance": float(math.hypot(gx - traj[n, 0], gy - traj[n, 1]))}
+            "goal_distance": float(math.hypot(gx - traj[n, 0], gy - traj[n, 1])),
+            "end_time": float(times[n])}
+    if hit >= 0:
+        info["collided_with"] = "static obstacle" if hit == 0 else f"moving obstacle {hit - 1}"
+    if len(moving):
+        info["moving_obstacles"] = len(moving)
+        info["sigma"] = sigma
     if theta1 > 0 or m_d >= 0 or n_virtual > 0:
         info.update(theta1=theta1, m_d=m_d if m_d >= 0 else None, theta=theta,
                     virtual_targets=virt[:used].tolist())
     return PlanResult(name, outcome == "reached", outcome, points=pts, length=polyline_length(pts),
                       expanded=int(n), time_ms=(time.perf_counter() - t0) * 1e3, info=info,
-                      arrays={"heading": traj[: n + 1, 2].copy()})
+                      arrays={"heading": traj[: n + 1, 2].copy(), "time": times[: n + 1],
+                              "moving": mpos[: n + 1]})
 
 
 def apf(grid, start, goal, *, k_att=1.0, k_rep=100.0, rho0=5.0, step=0.5, max_steps=2000,
-        goal_tolerance=None, repulsion="boundary", collision_grid=None, window=40) -> PlanResult:
+        goal_tolerance=None, repulsion="boundary", collision_grid=None, window=40, moving=(), sigma=0.0,
+        speed=1.0, time_offset=0.0) -> PlanResult:
     """Classic artificial potential field (paper 000, eqs. 2-6).
 
     Parameters
@@ -423,6 +478,13 @@ def apf(grid, start, goal, *, k_att=1.0, k_rep=100.0, rho0=5.0, step=0.5, max_st
     window : int
         Steps without progress (the distance to the target not falling by a
         quarter step) after which the run ends as stalled or oscillating.
+    moving : list of :class:`hybridplan.scene.MovingDisc`
+        Obstacles that move; their positions are re-read at every step, and
+        running into one is the outcome ``"collided"`` (``info["collided_with"]``).
+    sigma : float
+        Gain of the relative-velocity repulsion of moving obstacles (paper 001, eq. 9).
+    speed, time_offset : float
+        The robot's speed (m/s; a step lasts ``step / speed`` s) and the clock at the start.
 
     Returns
     -------
@@ -443,13 +505,15 @@ def apf(grid, start, goal, *, k_att=1.0, k_rep=100.0, rho0=5.0, step=0.5, max_st
     return _potential_run("apf", grid, start, goal, k_att=k_att, k_rep=k_rep, rho0=rho0, step=step,
                           max_steps=max_steps, goal_tolerance=goal_tolerance, repulsion=repulsion,
                           collision_grid=collision_grid, window=window, start_heading=None, theta1=0.0,
-                          m_d=-1.0, theta=math.pi / 2, n_virtual=0, virtual_distance=0.0)
+                          m_d=-1.0, theta=math.pi / 2, n_virtual=0, virtual_distance=0.0, moving=moving,
+                          sigma=sigma, speed=speed, time_offset=time_offset)
 
 
 def iapf(grid, start, goal, *, k_att=1.0, k_rep=100.0, rho0=5.0, step=0.5, max_steps=2000,
          goal_tolerance=None, repulsion="boundary", collision_grid=None, window=40,
          theta1=math.radians(30), m_d=0.6, theta=math.pi / 2, virtual_target=True, max_virtual=5,
-         virtual_distance=None, start_heading=None) -> PlanResult:
+         virtual_distance=None, start_heading=None, moving=(), sigma=0.0, speed=1.0,
+         time_offset=0.0) -> PlanResult:
     """Improved APF (paper 000, section 3.1): steering limit, distance factor, virtual target.
 
     Parameters are those of :func:`apf`, plus
@@ -492,7 +556,8 @@ def iapf(grid, start, goal, *, k_att=1.0, k_rep=100.0, rho0=5.0, step=0.5, max_s
                           max_steps=max_steps, goal_tolerance=goal_tolerance, repulsion=repulsion,
                           collision_grid=collision_grid, window=window, start_heading=start_heading,
                           theta1=theta1, m_d=-1.0 if m_d is None else float(m_d), theta=float(theta),
-                          n_virtual=int(max_virtual) if virtual_target else 0, virtual_distance=vd)
+                          n_virtual=int(max_virtual) if virtual_target else 0, virtual_distance=vd,
+                          moving=moving, sigma=sigma, speed=speed, time_offset=time_offset)
 
 
 # ---------------------------------------------------------------------------

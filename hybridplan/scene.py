@@ -15,6 +15,12 @@ A scene file (read with ``yaml.safe_load``)::
       - polygon: [[60, 5], [75, 5], [75, 30]]
     start: [5, 25]           # x, y; a third number is a heading in radians
     goal: [95, 25]
+    moving_obstacles:        # optional: discs on straight or back-and-forth tracks
+      - circle: [50, 10, 1]      # position at time 0, radius
+        velocity: [0, 0.5]       # m/s, straight on
+      - circle: [70, 40, 1]
+        track: [[70, 40], [70, 10]]
+        speed: 0.8               # m/s, back and forth between the two points
 
 Shapes are rasterised conservatively: every cell whose square overlaps a
 shape with positive area becomes an obstacle, so the obstacle cells cover the
@@ -33,7 +39,7 @@ import numpy as np
 from .exceptions import InvalidEndpointError, ParameterError, SceneError
 from .maps import GridMap, dilate, point_clearance
 
-__all__ = ["Rect", "Circle", "Polygon", "Scene", "load_scene", "scene_from_dict"]
+__all__ = ["Rect", "Circle", "Polygon", "MovingDisc", "Scene", "load_scene", "scene_from_dict"]
 
 _EPS = 1e-9
 
@@ -164,6 +170,74 @@ class Polygon:
         return {"polygon": [list(p) for p in self.vertices]}
 
 
+@dataclass(frozen=True)
+class MovingDisc:
+    """A disc obstacle that moves: on a straight line, or back and forth along a segment.
+
+    ``centre`` is its position at time 0 and ``radius`` its size (m).  Either
+    ``velocity`` ``(vx, vy)`` (m/s, straight on for ever) or ``track``, two
+    points it shuttles between at ``speed`` m/s, starting at the first one.
+    """
+
+    radius: float
+    centre: tuple = (0.0, 0.0)
+    velocity: tuple | None = None
+    track: tuple | None = None
+    speed: float = 0.0
+
+    def __post_init__(self):
+        if not self.radius > 0:
+            raise SceneError(f"moving obstacle radius must be positive, got {self.radius}")
+        if (self.velocity is None) == (self.track is None):
+            raise SceneError("a moving obstacle needs exactly one of velocity: [vx, vy] or track: [[x0, y0], [x1, y1]]")
+        if self.track is not None and not self.speed > 0:
+            raise SceneError(f"a tracked obstacle needs speed > 0, got {self.speed}")
+
+    def state(self, times) -> tuple[np.ndarray, np.ndarray]:
+        """Positions and velocities at ``times`` (s): two ``(T, 2)`` arrays."""
+        t = np.asarray(times, dtype=float)[:, None]
+        if self.velocity is not None:
+            v = np.asarray(self.velocity, dtype=float)
+            return np.asarray(self.centre, dtype=float) + t * v, np.broadcast_to(v, (len(t), 2)).copy()
+        a, b = (np.asarray(p, dtype=float) for p in self.track)
+        length = float(np.hypot(*(b - a)))
+        if length == 0:
+            return np.broadcast_to(a, (len(t), 2)).copy(), np.zeros((len(t), 2))
+        u = (b - a) / length
+        s = (t[:, 0] * self.speed) % (2 * length)  # a triangle wave along the segment
+        forward = s <= length
+        d = np.where(forward, s, 2 * length - s)
+        vel = np.where(forward[:, None], u, -u) * self.speed
+        return a + d[:, None] * u, vel
+
+    def to_dict(self):
+        out = {"circle": [*self.centre, self.radius]}
+        if self.velocity is not None:
+            out["velocity"] = list(self.velocity)
+        else:
+            out.update(track=[list(p) for p in self.track], speed=self.speed)
+        return out
+
+
+def _moving_from_dict(item) -> MovingDisc:
+    if not isinstance(item, dict) or "circle" not in item:
+        raise SceneError(f"a moving obstacle needs circle: [x, y, r] and a velocity or track, got {item!r}")
+    unknown = set(item) - {"circle", "velocity", "track", "speed"}
+    if unknown:
+        raise SceneError(f"unknown moving-obstacle key(s) {sorted(unknown)}")
+    x, y, r = _numbers(item["circle"], 3, "moving circle")
+    if ("track" in item) == ("velocity" in item):
+        raise SceneError("a moving obstacle needs exactly one of velocity: [vx, vy] or track: [[x0, y0], [x1, y1]]")
+    if "track" in item:
+        track = item["track"]
+        if not isinstance(track, list) or len(track) != 2:
+            raise SceneError("track must be two points [[x0, y0], [x1, y1]]")
+        pts = tuple(tuple(_numbers(p, 2, "track point")) for p in track)
+        speed = _numbers([item.get("speed", 0.0)], 1, "speed")[0]
+        return MovingDisc(r, pts[0], None, pts, speed)
+    return MovingDisc(r, (x, y), tuple(_numbers(item.get("velocity"), 2, "velocity")), None)
+
+
 def _signed_area(v: np.ndarray) -> float:
     x, y = v[:, 0], v[:, 1]
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
@@ -212,6 +286,9 @@ class Scene:
         World ``(x, y)`` or ``(x, y, heading)``.
     shapes : list
         The geometric obstacles, for exact clearance.
+    moving : list of MovingDisc
+        Obstacles that move (``moving_obstacles:``); planners that know about
+        time re-read them every step.
     base : GridMap or None
         The base occupancy from a ``map:`` file, if any.
     """
@@ -226,6 +303,7 @@ class Scene:
     base: GridMap | None = None
     source: Path | None = None
     extra: dict = field(default_factory=dict)
+    moving: list = field(default_factory=list)
 
     def __post_init__(self):
         for what, v in (("robot_radius", self.robot_radius), ("dilation", self.dilation)):
@@ -331,7 +409,10 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
     name = str(data.get("name", "scene"))
     radius = float(_numbers([data.get("robot_radius", 0.0)], 1, "robot_radius")[0])
     dilation = float(_numbers([data.get("dilation", radius)], 1, "dilation")[0])
-    extra = {k: data[k] for k in ("description", "paper", "moving_obstacles", "planner") if k in data}
+    extra = {k: data[k] for k in ("description", "paper", "planner") if k in data}
+    moving = data.get("moving_obstacles") or []
+    if not isinstance(moving, list):
+        raise SceneError("moving_obstacles must be a list")
     return Scene(
         name=name,
         grid=GridMap(occ, res, origin, name),
@@ -342,6 +423,7 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
         shapes=shapes,
         base=base,
         extra=extra,
+        moving=[_moving_from_dict(m) for m in moving],
     )
 
 

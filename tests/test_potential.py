@@ -262,3 +262,70 @@ def test_potential_guided_search_keeps_further_away_and_reduces_to_astar(name):
         res = plan_scene(s, "astar-apf-search", **kw)
         assert res.reached and res.length >= base.length - 1e-9  # A* is optimal
         assert res.info["min_clearance"] >= base.info["min_clearance"] - 1e-9
+
+
+# ---------------------------------------------------------------------------
+# Moving obstacles
+# ---------------------------------------------------------------------------
+def test_moving_disc_tracks_by_hand():
+    from hybridplan.scene import MovingDisc
+
+    shuttle = MovingDisc(0.5, (0.0, 0.0), None, ((0.0, 0.0), (0.0, 4.0)), 2.0)
+    pos, vel = shuttle.state([0.0, 1.0, 2.0, 3.0, 4.0, 5.0])
+    assert np.allclose(pos[:, 1], [0, 2, 4, 2, 0, 2]) and np.allclose(pos[:, 0], 0)
+    assert vel[1, 1] == pytest.approx(2.0) and vel[3, 1] == pytest.approx(-2.0)
+    straight = MovingDisc(1.0, (1.0, 2.0), (0.5, -1.0))
+    pos, _ = straight.state([0.0, 2.0])
+    assert np.allclose(pos, [[1, 2], [2, 0]])
+
+
+@pytest.mark.parametrize("item, match", [
+    ({"circle": [1, 1, 0.5]}, "exactly one of"),
+    ({"circle": [1, 1, 0.5], "track": [[0, 0], [1, 1]]}, "speed"),
+    ({"circle": [1, 1, -1], "velocity": [1, 0]}, "radius"),
+    ({"circle": [1, 1, 1], "velocity": [1, 0], "colour": "red"}, "colour"),
+])
+def test_bad_moving_obstacles_are_named(item, match):
+    from hybridplan.exceptions import SceneError
+
+    with pytest.raises(SceneError, match=match):
+        scene_from_dict({"size": [10, 10], "start": [1, 1], "goal": [8, 8], "moving_obstacles": [item]})
+
+
+def _crossing_scene(vy):
+    return scene_from_dict({"name": "crossing", "size": [40, 20], "resolution": 1.0, "start": [2.0, 10.0],
+                            "goal": [38.0, 10.0],
+                            "moving_obstacles": [{"circle": [20.0, 0.0, 1.0], "velocity": [0.0, vy]}]})
+
+
+def test_a_robot_that_sees_a_crossing_disc_does_not_run_into_it():
+    s = _crossing_scene(0.55)  # timed so that the straight line meets the disc
+    g = s.planning_grid()
+    blind = apf(g, s.start, s.goal, k_rep=20.0, rho0=4.0, step=0.25)
+    t = blind.arrays["time"]
+    centre = s.moving[0].state(t)[0]
+    assert (np.hypot(*(blind.points[: len(t)] - centre).T) <= 1.0).any()  # the blind line goes through it
+    seen = apf(g, s.start, s.goal, k_rep=20.0, rho0=4.0, step=0.25, moving=s.moving, sigma=2.0)
+    t = seen.arrays["time"]
+    centre = s.moving[0].state(t)[0]
+    assert seen.outcome != "collided"
+    assert (np.hypot(*(seen.points[: len(t)] - centre).T) > 1.0).all()
+
+
+def test_running_into_a_moving_disc_is_the_outcome_collided():
+    s = scene_from_dict({"name": "head-on", "size": [40, 20], "start": [2.0, 10.0], "goal": [38.0, 10.0],
+                         "moving_obstacles": [{"circle": [30.0, 10.0, 1.0], "velocity": [-3.0, 0.0]}]})
+    res = apf(s.planning_grid(), s.start, s.goal, k_rep=0.0, step=0.5, moving=s.moving)
+    assert res.outcome == "collided" and not res.reached
+    assert res.info["collided_with"] == "moving obstacle 0"
+
+
+def test_fusion_among_moving_obstacles_reaches_without_touching_them():
+    s = scene("dynamic-12m")
+    res = plan_scene(s, "astar-apf")
+    assert res.reached and "collided_with" not in res.info
+    p = s.extra["planner"]["astar-apf"]
+    t = np.arange(len(res.points)) * p["step"] / p["speed"]
+    for m in s.moving:
+        assert (np.hypot(*(res.points - m.state(t)[0]).T) > m.radius).all()
+    assert not enters_obstacle(s.grid, res.points)
