@@ -96,7 +96,8 @@ def _plan(args) -> int:
         print(json.dumps(d))
     else:
         i = res.info
-        unit = "steps" if res.planner in ("apf", "iapf", "iapf-ia*", "astar-apf") else "nodes expanded"
+        unit = {"apf": "steps", "iapf": "steps", "astar-apf": "steps",
+                "iapf-ia*": "steps and nodes expanded"}.get(res.planner, "nodes expanded")
         print(f"{scene.name}: {res.planner} {res.outcome}; length {res.length:.3f} m, "
               f"{res.expanded} {unit}, {res.time_ms:.2f} ms, "
               f"min clearance {i['min_clearance']:.3f} m, {i['turning_points']} turning points")

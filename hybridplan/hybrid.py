@@ -19,6 +19,7 @@ import numpy as np
 from scipy import ndimage
 
 from .maps import GridMap
+from . import potential, search
 from .potential import iapf
 from .result import PlanResult, polyline_length
 from .search import astar
@@ -69,6 +70,7 @@ def iapf_ia_star(grid: GridMap, start, goal, *, collision_grid=None, apf_params=
         ``info["astar_expanded"]``.  ``reached`` only if the joined path ends
         at the goal.
     """
+    _warm_up()
     t0 = time.perf_counter()
     params = {"virtual_target": False, **(apf_params or {})}
     part1 = iapf(grid, start, goal, collision_grid=collision_grid, **params)
@@ -98,6 +100,12 @@ def iapf_ia_star(grid: GridMap, start, goal, *, collision_grid=None, apf_params=
     return PlanResult("iapf-ia*", True, "reached", cells=part2.cells, points=pts, length=polyline_length(pts),
                       expanded=part1.expanded + part2.expanded, time_ms=(time.perf_counter() - t0) * 1e3,
                       info=info)
+
+
+def _warm_up():
+    """Load both compiled cores before a hybrid starts its clock."""
+    search._warm_up()
+    potential._warm_up()
 
 
 def _last_heading(points, start):
@@ -151,10 +159,10 @@ def astar_apf_search(grid: GridMap, start, goal, *, k_att=0.0, k_rep=1.0, moves=
     free = ~grid.occupancy
     if accumulate:
         rep = np.where(free, k_rep / np.maximum(grid.clearance, grid.resolution / 2) ** 2, 0.0)
-        res = astar(grid, start, goal, moves=moves, heuristic=heuristic, cell_cost=rep, name="astar-apf")
+        res = astar(grid, start, goal, moves=moves, heuristic=heuristic, cell_cost=rep, name="astar-apf-search")
     else:
         res = astar(grid, start, goal, moves=moves, heuristic=heuristic, f_bias=np.where(free, p, 0.0),
-                    name="astar-apf")
+                    name="astar-apf-search")
     res.info.update(k_att=k_att, k_rep=k_rep, potential="cost" if accumulate else "f")
     return res
 
@@ -187,6 +195,7 @@ def astar_apf(grid: GridMap, start, goal, *, collision_grid=None, k_att=15.0, k_
     repel by their closing speed times ``sigma`` (Table 1: 15).  Running
     into one ends the run as ``"collided"``.
     """
+    _warm_up()
     t0 = time.perf_counter()
     from .potential import apf
 

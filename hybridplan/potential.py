@@ -632,6 +632,15 @@ def _descend(u, start, goal, max_steps):
     return path, _MAX_STEPS
 
 
+_WARM_DESCEND = False
+
+
+def _warm_descend():
+    global _WARM_DESCEND
+    _WARM_DESCEND = True
+    _descend(np.array([[1.0, 0.0]]), np.array([0, 0]), np.array([0, 1]), 2)
+
+
 def apf_grid(grid: GridMap, start, goal, *, k_att=1.0, k_rep=1.0, d0=0.5, max_steps=100000) -> PlanResult:
     """Steepest descent on the grid potential of paper 003 (eqs. 3-4).
 
@@ -640,6 +649,8 @@ def apf_grid(grid: GridMap, start, goal, *, k_att=1.0, k_rep=1.0, d0=0.5, max_st
     cell with no lower neighbour that is not the goal ends the run as
     ``"stalled"``.  The potential is ``result.arrays["potential"]``.
     """
+    if not _WARM_DESCEND:
+        _warm_descend()
     t0 = time.perf_counter()
     start = grid.check_free(start, "start")
     goal = grid.check_free(goal, "goal")
