@@ -1,7 +1,8 @@
 """The ``hybridplan`` command: ``scen``, ``plan`` and ``reproduce``.
 
-Exit status: 0 success; 1 a planner did not reach the goal, or ``scen``
-found a length off the optimum; 2 bad input (the message names the problem).
+Exit status: 0 success; 1 a planner did not reach the goal, a smoothed curve
+collides with the dilated map, or ``scen`` found a length off the optimum;
+2 bad input (the message names the problem).
 """
 
 from __future__ import annotations
@@ -75,6 +76,19 @@ def _plan(args) -> int:
                   "corner_cutting": args.corner_cutting, "six": args.six}
     params.update(_parse_params(args.param))
     res = plan_scene(scene, args.planner, dilation=args.dilation, **params)
+    smoothed = None
+    if args.smooth:
+        from .smoothing import smooth
+
+        if not res.reached:
+            raise HybridPlanError(f"nothing to smooth: the planner's outcome is {res.outcome!r}")
+        sp = {}
+        if args.degree is not None:
+            sp = {"degree": args.degree} if args.smooth == "poly" else {"order": args.degree}
+        if args.smooth == "polyline" and sp:
+            raise HybridPlanError("--degree does not apply to the polyline smoother")
+        smoothed = smooth(res.points, args.smooth, collision_grid=scene.planning_grid(args.dilation),
+                          clearance_fn=scene.clearance, **sp)
     if args.plot:
         import matplotlib
 
@@ -86,6 +100,8 @@ def _plan(args) -> int:
         fig, ax = plt.subplots(figsize=(9, 5))
         plot_scene(scene, ax, dilation=args.dilation)
         plot_path(res, ax, label=f"{args.planner} ({res.outcome})", color="#d7301f")
+        if smoothed is not None:
+            plot_path(smoothed.curve, ax, label=f"{args.smooth}", color="#313695", ls="--")
         ax.legend(loc="best", fontsize=8)
         p = Path(args.plot)
         save_figure(fig, p.name, p.parent)
@@ -93,6 +109,9 @@ def _plan(args) -> int:
     if args.json:
         d = res.to_dict()
         d.pop("cells", None)
+        if smoothed is not None:
+            d["smoothing"] = {"method": smoothed.method, **smoothed.params, **smoothed.report,
+                              "curve": [[round(float(x), 6), round(float(y), 6)] for x, y in smoothed.curve]}
         print(json.dumps(d))
     else:
         i = res.info
@@ -101,6 +120,15 @@ def _plan(args) -> int:
         print(f"{scene.name}: {res.planner} {res.outcome}; length {res.length:.3f} m, "
               f"{res.expanded} {unit}, {res.time_ms:.2f} ms, "
               f"min clearance {i['min_clearance']:.3f} m, {i['turning_points']} turning points")
+        if smoothed is not None:
+            r = smoothed.report
+            print(f"  {smoothed.method}: length {r['length']:.3f} m, max curvature {r['max_curvature']:.3f} 1/m, "
+                  f"{r['turning_points']} turning points, leaves the path by {r['max_deviation']:.3f} m, "
+                  f"min clearance {r['min_clearance']:.3f} m, "
+                  + (f"COLLIDES with the dilated map at {tuple(round(v, 3) for v in r['first_collision'])}"
+                     if r["collides"] else "clear of the dilated map"))
+    if smoothed is not None and smoothed.report["collides"]:
+        return 1
     return 0 if res.reached else 1
 
 
@@ -152,6 +180,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--weight", type=float, default=1.0, help="heuristic weight gamma")
     s.add_argument("--corner-cutting", action="store_true", help="allow diagonal moves past corners")
     s.add_argument("--dilation", type=float, help="dilation radius in metres (default: the scene's)")
+    s.add_argument("--smooth", choices=("polyline", "bezier", "bspline", "poly"),
+                   help="smooth the path and report what the curve does")
+    s.add_argument("--degree", type=int, metavar="K", help="polynomial degree (poly) or B-spline order (bspline)")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.add_argument("--plot", metavar="FILE.png", help="save a figure of the scene and path")
     s.set_defaults(func=_plan)
