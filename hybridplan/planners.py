@@ -14,6 +14,7 @@ from .exceptions import ParameterError
 from .metrics import path_metrics
 from .result import PlanResult
 from .scene import Scene
+from .dstar import dstar
 from .hybrid import astar_apf, astar_apf_search, iapf_ia_star
 from .potential import apf, apf_grid, iapf
 from .search import astar, jps
@@ -44,6 +45,11 @@ def _astar(scene: Scene, grid, start, goal, moves=8, heuristic="octile", weight=
 @register("jps")
 def _jps(scene: Scene, grid, start, goal):
     return jps(grid, start, goal)
+
+
+@register("dstar")
+def _dstar(scene: Scene, grid, start, goal):
+    return dstar(grid, start, goal)
 
 
 @register("apf")

@@ -1,0 +1,94 @@
+"""D* Lite: after any edit its path is as long as a fresh A* on the edited map."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from hybridplan import data_path, load_scene
+from hybridplan.dstar import DStarLite
+from hybridplan.maps import GridMap
+from hybridplan.planners import plan_scene
+from hybridplan.search import astar
+
+
+def check_same_as_astar(d: DStarLite, res):
+    fresh = astar(GridMap(d.blocked), d.start, d.goal)
+    assert res.reached == fresh.reached
+    if fresh.reached:
+        assert res.length == pytest.approx(fresh.length, rel=1e-9)
+        cells = res.cells
+        assert tuple(cells[0]) == d.start and tuple(cells[-1]) == d.goal
+        assert not d.blocked[cells[:, 0], cells[:, 1]].any()
+        steps = np.abs(np.diff(cells, axis=0))
+        assert (steps.max(axis=1) == 1).all()
+        for (r, c), (dr, dc) in zip(cells[:-1], np.diff(cells, axis=0)):
+            if dr and dc:
+                assert not d.blocked[r + dr, c] and not d.blocked[r, c + dc]
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**31), h=st.integers(3, 18), w=st.integers(3, 18), density=st.floats(0, 0.35),
+       rounds=st.integers(1, 4), move=st.booleans())
+def test_replanning_after_edits_matches_a_fresh_astar(seed, h, w, density, rounds, move):
+    rng = np.random.default_rng(seed)
+    occ = rng.random((h, w)) < density
+    free = np.argwhere(~occ)
+    if len(free) < 2:
+        return
+    s, g = (tuple(int(v) for v in free[i]) for i in rng.choice(len(free), 2, replace=False))
+    d = DStarLite(GridMap(occ), s, g)
+    res = d.plan()
+    check_same_as_astar(d, res)
+    for _ in range(rounds):
+        if move and res.reached and len(res.cells) > 2:
+            d.move_to(tuple(res.cells[len(res.cells) // 2]))  # the robot drives half way first
+        # obstacles appear, preferably on the current path, and some old ones vanish
+        cand = [tuple(c) for c in (res.cells[1:-1] if res.reached else [])] + [tuple(c) for c in np.argwhere(~d.blocked)]
+        cand = [c for c in cand if c not in (d.start, d.goal)]
+        if cand:
+            pick = [cand[i] for i in rng.choice(len(cand), min(3, len(cand)), replace=False)]
+            d.set_blocked(pick)
+        gone = np.argwhere(d.blocked)
+        if len(gone) and rng.random() < 0.5:
+            d.set_blocked([tuple(gone[rng.integers(len(gone))])], blocked=False)
+        res = d.plan()
+        check_same_as_astar(d, res)
+
+
+def test_incremental_replanning_expands_less_than_planning_from_scratch():
+    s = load_scene(data_path("patrol-100x50.yaml"))
+    grid = s.planning_grid()
+    a, b = s.endpoint_cells(grid)
+    d = DStarLite(grid, a, b)
+    first = d.plan()
+    # the robot drives a quarter of the way; then an obstacle appears a few cells ahead of it
+    k = len(first.cells) // 4
+    d.move_to(tuple(first.cells[k]))
+    d.set_blocked([tuple(first.cells[k + 3])])
+    again = d.plan()
+    fresh = astar(GridMap(d.blocked), d.start, d.goal, heuristic="zero")
+    assert again.reached and again.length == pytest.approx(fresh.length, rel=1e-9)
+    assert again.info["expanded_this_plan"] < first.info["expanded_this_plan"] / 2
+
+
+def test_walled_off_goal_is_no_path_and_edits_are_checked():
+    occ = np.zeros((5, 5), dtype=bool)
+    d = DStarLite(GridMap(occ), (2, 0), (2, 4))
+    assert d.plan().reached
+    res = d.set_blocked([(r, 3) for r in range(5)]).plan()
+    assert not res.reached and res.outcome == "no_path" and math.isnan(res.length)
+    assert d.set_blocked([(0, 3)], blocked=False).plan().reached
+    with pytest.raises(ValueError, match="goal"):
+        d.set_blocked([(2, 4)])
+    with pytest.raises(ValueError, match="off the map"):
+        d.set_blocked([(9, 9)])
+
+
+def test_dstar_planner_on_a_scene_equals_astar():
+    s = load_scene(data_path("u-trap.yaml"))
+    assert plan_scene(s, "dstar").length == pytest.approx(plan_scene(s, "astar").length, rel=1e-9)
