@@ -170,7 +170,8 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("plan", help="plan on a scene YAML file")
     s.add_argument("scene", help="the scene .yaml file")
     s.add_argument("--planner", default="astar",
-                   help="astar (default), jps, apf, iapf, iapf-ia*, astar-apf, astar-apf-search or apf-grid")
+                   help="astar (default), jps, apf, iapf, iapf-ia*, astar-apf, astar-apf-search, apf-grid, "
+                        "dstar, rrt, rrtconnect, rrtstar, prm or bitstar")
     s.add_argument("--param", action="append", metavar="NAME=VALUE",
                    help="a planner parameter, e.g. --param k_rep=50 (repeatable); overrides the scene's planner: key")
     s.add_argument("--moves", type=int, choices=(4, 6, 8), default=8)

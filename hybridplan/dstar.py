@@ -27,6 +27,11 @@ __all__ = ["DStarLite", "dstar"]
 
 _SQRT2 = math.sqrt(2.0)
 _INF = math.inf
+# Costs in integer units of 2**-30 cells, so that every g, rhs, key and k_m is a whole number below
+# 2**53 and float arithmetic on them is exact: with rounded sums of sqrt(2) two equal keys can differ
+# in the last bit, and the search then stops before a cell it needed (found by the hypothesis test).
+_UNIT = float(2**30)
+_DIAG = float(round(math.sqrt(2.0) * 2**30))
 
 
 class DStarLite:
@@ -73,7 +78,7 @@ class DStarLite:
     # -- the graph -------------------------------------------------------------
     def _h(self, a, b) -> float:
         dr, dc = abs(a[0] - b[0]), abs(a[1] - b[1])
-        return max(dr, dc) + (_SQRT2 - 1.0) * min(dr, dc)
+        return (max(dr, dc) - min(dr, dc)) * _UNIT + min(dr, dc) * _DIAG
 
     def _neighbours(self, u):
         h, w = self.blocked.shape
@@ -90,8 +95,8 @@ class DStarLite:
         if dr and dc:
             if b[u[0] + dr, u[1]] or b[u[0], u[1] + dc]:  # no corner cutting
                 return _INF
-            return _SQRT2
-        return 1.0
+            return _DIAG
+        return _UNIT
 
     # -- the priority queue (lazy deletion) -----------------------------------
     def _key(self, u):

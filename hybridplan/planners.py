@@ -14,6 +14,7 @@ from .exceptions import ParameterError
 from .metrics import path_metrics
 from .result import PlanResult
 from .scene import Scene
+from .baselines import OMPL_PLANNERS, ompl_plan
 from .dstar import dstar
 from .hybrid import astar_apf, astar_apf_search, iapf_ia_star
 from .potential import apf, apf_grid, iapf
@@ -81,6 +82,16 @@ def _astar_apf_search(scene: Scene, grid, start, goal, **params):
 @register("apf-grid")
 def _apf_grid(scene: Scene, grid, start, goal, **params):
     return apf_grid(grid, start, goal, **params)
+
+
+def _register_ompl(name):
+    @register(name)
+    def _ompl(scene: Scene, grid, start, goal, **params):
+        return ompl_plan(grid, scene.start_xy, scene.goal_xy, name, **params)
+
+
+for _name in OMPL_PLANNERS:
+    _register_ompl(_name)
 
 
 def planner_defaults(scene: Scene, planner: str) -> dict:

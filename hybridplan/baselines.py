@@ -1,0 +1,153 @@
+"""Sampling-based baselines from OMPL (RRT, RRTConnect, RRT*, PRM, BIT*) on the same grid maps.
+
+Uses the ``ompl`` wheel's nanobind API (OMPL 2.0).  What makes the runs
+trustworthy and repeatable:
+
+* the state validity check looks at the whole square of half-width ``d/2``
+  around a state, where ``d`` is the motion-checking step, so two consecutive
+  checked states cover the segment between them and no motion slips through
+  an obstacle corner between checks;
+* OMPL's log is set to warnings, so its Info lines do not land in notebooks;
+* the RNG is seeded, and the optimizing planners (RRT*, BIT*) stop after a
+  fixed number of termination checks rather than after a time, which makes
+  them repeat exactly; PRM does not repeat (OMPL's roadmap grows in a thread)
+  and is stopped by time;
+* every returned path is checked again, independently, against the grid.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from .exceptions import InvalidEndpointError, ParameterError
+from .maps import GridMap
+from .metrics import sample_polyline
+from .result import PlanResult, polyline_length
+
+__all__ = ["ompl_plan", "OMPL_PLANNERS"]
+
+OMPL_PLANNERS = {"rrt": "RRT", "rrtconnect": "RRTConnect", "rrtstar": "RRTstar", "prm": "PRM", "bitstar": "BITstar"}
+_OPTIMIZING = {"rrtstar", "bitstar"}
+
+
+def _square_free(occ: np.ndarray, grid: GridMap, x: float, y: float, half: float) -> bool:
+    ox, oy = grid.origin
+    res = grid.resolution
+    c0 = int(math.floor((x - half - ox) / res))
+    c1 = int(math.floor((x + half - ox) / res))
+    r0 = int(math.floor((y - half - oy) / res))
+    r1 = int(math.floor((y + half - oy) / res))
+    if r0 < 0 or c0 < 0 or r1 >= grid.height or c1 >= grid.width:
+        return False
+    return not occ[r0:r1 + 1, c0:c1 + 1].any()
+
+
+def _path_valid(grid: GridMap, pts: np.ndarray) -> bool:
+    dense = sample_polyline(pts, grid.resolution / 20)
+    rc = grid.world_to_cell(dense)
+    inside = (rc[:, 0] >= 0) & (rc[:, 0] < grid.height) & (rc[:, 1] >= 0) & (rc[:, 1] < grid.width)
+    return bool(inside.all() and not grid.occupancy[rc[:, 0], rc[:, 1]].any())
+
+
+def ompl_plan(grid: GridMap, start, goal, planner: str = "rrt", *, seed: int = 1, iterations: int = 20000,
+              time_limit: float = 1.0, range_: float | None = None, simplify: bool = True,
+              check_step: float | None = None) -> PlanResult:
+    """Plan with an OMPL planner between world points ``start`` and ``goal`` on ``grid``.
+
+    Parameters
+    ----------
+    planner : {"rrt", "rrtconnect", "rrtstar", "prm", "bitstar"}
+    seed : int
+        OMPL's RNG seed (RRT, RRTConnect, RRT*, BIT* then repeat exactly).
+    iterations : int
+        Termination checks before an optimizing planner (RRT*, BIT*) stops,
+        and the cap for RRT and RRTConnect.
+    time_limit : float
+        Seconds, for PRM only.
+    range_ : float, optional
+        The planners' step (OMPL's ``range``), metres.
+    simplify : bool
+        Also report OMPL's simplified path (``info["simplified_length"]``);
+        ``points`` stay the raw path.
+    check_step : float, optional
+        Motion-checking step in metres (default a quarter cell).
+
+    Returns
+    -------
+    PlanResult
+        ``reached`` only for an exact solution whose path passes the
+        independent check; ``info`` holds ``raw_length``,
+        ``simplified_length``, ``simplified_path``, ``solve_ms`` (OMPL's own
+        planning time) and ``seed``.
+    """
+    import ompl.base as ob
+    import ompl.geometric as og
+    import ompl.util as ou
+
+    name = str(planner).lower()
+    if name not in OMPL_PLANNERS:
+        raise ParameterError(f"unknown OMPL planner {planner!r}; choose from {sorted(OMPL_PLANNERS)}")
+    if int(iterations) != iterations or iterations < 1:
+        raise ParameterError(f"iterations must be a positive whole number, got {iterations!r}")
+    t0 = time.perf_counter()
+    occ = grid.occupancy
+    step = grid.resolution / 4 if check_step is None else float(check_step)
+    if not step > 0:
+        raise ParameterError(f"check_step must be positive, got {check_step!r}")
+    half = step / 2
+    for what, p in (("start", start), ("goal", goal)):
+        if not _square_free(occ, grid, float(p[0]), float(p[1]), 0.0):
+            raise InvalidEndpointError(f"{what} ({p[0]:g}, {p[1]:g}) is off the map or inside an obstacle")
+    # re-seeding once OMPL's RNG exists works but logs an Error line: silence the log around it
+    ou.setLogLevel(ou.LogLevel.LOG_NONE)
+    ou.RNG.setSeed(int(seed))
+    ou.setLogLevel(ou.LogLevel.LOG_WARN)
+    x0, x1, y0, y1 = grid.extent
+    space = ob.RealVectorStateSpace(2)
+    bounds = ob.RealVectorBounds(2)
+    bounds.setLow(0, x0)
+    bounds.setHigh(0, x1)
+    bounds.setLow(1, y0)
+    bounds.setHigh(1, y1)
+    space.setBounds(bounds)
+    ss = og.SimpleSetup(space)
+    ss.setStateValidityChecker(lambda s: _square_free(occ, grid, s[0], s[1], half))
+    a = space.allocState()
+    a[0], a[1] = float(start[0]), float(start[1])
+    b = space.allocState()
+    b[0], b[1] = float(goal[0]), float(goal[1])
+    ss.setStartAndGoalStates(a, b)
+    si = ss.getSpaceInformation()
+    si.setStateValidityCheckingResolution(step / space.getMaximumExtent())
+    p = getattr(og, OMPL_PLANNERS[name])(si)
+    if range_ is not None and hasattr(p, "setRange"):
+        p.setRange(float(range_))
+    ss.setPlanner(p)
+    if name == "prm":
+        solved = ss.solve(float(time_limit))
+    else:
+        count = [0]
+
+        def stop():
+            count[0] += 1
+            return count[0] > iterations
+
+        solved = ss.solve(ob.PlannerTerminationCondition(stop))
+    info = {"seed": int(seed), "solve_ms": ss.getLastPlanComputationTime() * 1e3, "ompl_planner": OMPL_PLANNERS[name]}
+    if not (bool(solved) and ss.haveExactSolutionPath()):
+        return PlanResult(name, False, "no_path", time_ms=(time.perf_counter() - t0) * 1e3, info=info)
+    path = ss.getSolutionPath()
+    pts = np.array([[s[0], s[1]] for s in path.getStates()])
+    info["raw_length"] = polyline_length(pts)
+    if simplify:
+        ss.simplifySolution()
+        simple = np.array([[s[0], s[1]] for s in ss.getSolutionPath().getStates()])
+        info["simplified_length"] = polyline_length(simple)
+        info["simplified_path"] = simple.tolist()
+        info["simplified_valid"] = _path_valid(grid, simple)
+    ok = _path_valid(grid, pts)
+    return PlanResult(name, ok, "reached" if ok else "collided", points=pts, length=info["raw_length"],
+                      time_ms=(time.perf_counter() - t0) * 1e3, info=info)
