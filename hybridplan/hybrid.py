@@ -124,6 +124,12 @@ def _segment_blocked(grid: GridMap, a, b) -> bool:
     return bool((~inside).any() or grid.occupancy[rc[:, 0], rc[:, 1]].any())
 
 
+def _repulsion_cost(grid: GridMap, k_rep: float, min_distance: float | None = None) -> np.ndarray:
+    """``k_rep / d(n, b)^2`` on every cell, ``d`` from the map's cached clearance field (at least ``min_distance``)."""
+    d_obs = np.maximum(grid.clearance, grid.resolution / 2 if min_distance is None else min_distance)
+    return k_rep / d_obs**2
+
+
 def apf_potential_cost(grid: GridMap, goal_cell, k_att: float, k_rep: float, min_distance: float = None):
     """Paper 001's ``P(n) = k_att d(n, g) + k_rep / d(n, b)^2`` (eq. 13) on every cell.
 
@@ -133,13 +139,10 @@ def apf_potential_cost(grid: GridMap, goal_cell, k_att: float, k_rep: float, min
     whose other terms are smaller.  ``min_distance`` (default half a cell)
     keeps the term finite next to obstacles; obstacle cells get ``inf``.
     """
-    from .maps import clearance_field
-
     rows, cols = np.indices(grid.shape)
     gr, gc = goal_cell
     d_goal = np.hypot(rows - gr, cols - gc) * grid.resolution
-    d_obs = np.maximum(clearance_field(grid), grid.resolution / 2 if min_distance is None else min_distance)
-    p = k_att * d_goal + k_rep / d_obs**2
+    p = k_att * d_goal + _repulsion_cost(grid, k_rep, min_distance)
     p[grid.occupancy] = np.inf
     return p
 
@@ -155,12 +158,12 @@ def astar_apf_search(grid: GridMap, start, goal, *, k_att=0.0, k_rep=1.0, moves=
     and ``goal`` are cells.  The result's ``info["potential"]`` names the mode.
     """
     goal = tuple(int(v) for v in goal)
-    p = apf_potential_cost(grid, goal, k_att, k_rep)
     free = ~grid.occupancy
     if accumulate:
-        rep = np.where(free, k_rep / np.maximum(grid.clearance, grid.resolution / 2) ** 2, 0.0)
+        rep = np.where(free, _repulsion_cost(grid, k_rep), 0.0)
         res = astar(grid, start, goal, moves=moves, heuristic=heuristic, cell_cost=rep, name="astar-apf-search")
     else:
+        p = apf_potential_cost(grid, goal, k_att, k_rep)
         res = astar(grid, start, goal, moves=moves, heuristic=heuristic, f_bias=np.where(free, p, 0.0),
                     name="astar-apf-search")
     res.info.update(k_att=k_att, k_rep=k_rep, potential="cost" if accumulate else "f")

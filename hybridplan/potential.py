@@ -66,8 +66,8 @@ import time
 import numba as nb
 import numpy as np
 
-from .exceptions import ParameterError
-from .maps import GridMap, clearance_field
+from .exceptions import InvalidEndpointError, ParameterError
+from .maps import GridMap
 from .result import PlanResult, polyline_length
 
 __all__ = ["apf", "iapf", "apf_grid", "attractive_potential", "repulsive_potential", "OUTCOMES",
@@ -352,12 +352,8 @@ def _check_point(grid: GridMap, occ: np.ndarray, p, what):
         raise ParameterError(f"{what} must be a world point (x, y), got {p!r}") from None
     r, c = grid.world_to_cell((x, y))
     if not grid.in_bounds((r, c)):
-        from .exceptions import InvalidEndpointError
-
         raise InvalidEndpointError(f"{what} ({x:g}, {y:g}) is off the map (extent {grid.extent})")
     if occ[r, c]:
-        from .exceptions import InvalidEndpointError
-
         raise InvalidEndpointError(f"{what} ({x:g}, {y:g}) is inside an obstacle")
     return x, y
 
@@ -423,8 +419,6 @@ def _potential_run(name, grid, start, goal, *, k_att, k_rep, rho0, step, max_ste
     mrad = np.array([m.radius for m in moving], dtype=float)
     for j, m in enumerate(moving):
         if math.hypot(sx - mpos[0, j, 0], sy - mpos[0, j, 1]) <= m.radius:
-            from .exceptions import InvalidEndpointError
-
             raise InvalidEndpointError(f"start ({sx:g}, {sy:g}) is inside moving obstacle {j} at time {times[0]:g} s")
     code, n, used, hit = _run(
         sx, sy, gx, gy, heading0, float(k_att), float(k_rep), float(rho0), float(step), int(max_steps), tol,
@@ -576,7 +570,7 @@ def repulsive_potential(grid: GridMap, k_rep: float, d0: float) -> np.ndarray:
 
     ``d_obs`` is the exact clearance field; obstacle cells get ``inf``.
     """
-    d = clearance_field(grid)
+    d = grid.clearance
     with np.errstate(divide="ignore"):
         u = np.where(d <= d0, 0.5 * k_rep * (1.0 / d - 1.0 / d0) ** 2, 0.0)
     u[grid.occupancy] = np.inf
