@@ -1,4 +1,4 @@
-"""The ``hybridplan`` command: ``scen``, ``plan`` and ``reproduce``.
+"""The ``hybridplan`` command: ``scen``, ``plan``, ``sweep`` and ``reproduce``.
 
 Exit status: 0 success; 1 a planner did not reach the goal, a smoothed curve
 collides with the dilated map, or ``scen`` found a length off the optimum;
@@ -145,6 +145,51 @@ def _parse_params(items) -> dict:
     return out
 
 
+def _sweep(args) -> int:
+    import yaml
+
+    from .sweep import notebook_sweep, sweep
+
+    params = {}
+    for name, *values in args.p or []:
+        if not values:
+            raise HybridPlanError(f"-p {name} needs at least one value")
+        if name in params:
+            raise HybridPlanError(f"-p {name} given twice")
+        params[name] = [yaml.safe_load(v) for v in values]
+    if args.workers is not None and args.scheduler:
+        raise HybridPlanError("give --workers or --scheduler, not both")
+    common = {"workers": args.workers, "scheduler": args.scheduler, "table": args.format,
+              "progress": not args.no_progress}
+    if args.notebook:
+        if args.planner or args.scenes or args.random is not None:
+            raise HybridPlanError("a notebook sweep takes no --planner, --scenes or --random")
+        if not args.out:
+            raise HybridPlanError("a notebook sweep needs --out DIR for the executed notebooks")
+        df = notebook_sweep(args.notebook, params, args.out, **common)
+        failed = int((df["status"] == "error").sum())
+    else:
+        if not args.planner:
+            raise HybridPlanError("give a NOTEBOOK, or --planner with --scenes and/or --random")
+        options = {}
+        if args.size:
+            options["size"] = args.size
+        for key in ("density", "resolution", "robot_radius"):
+            if getattr(args, key) is not None:
+                options[key] = getattr(args, key)
+        if options and args.random is None:
+            raise HybridPlanError("--size, --density, --resolution and --robot-radius shape --random scenes")
+        df = sweep(args.planner, args.scenes, params, random=args.random, seed=args.seed,
+                   scene_options=options or None, out=args.out, **common)
+        failed = int((df["outcome"] == "error").sum())
+    where = f"; table {Path(args.out) / ('results.' + args.format)}" if args.out else ""
+    print(f"{len(df)} runs ({df.attrs['computed']} computed, {len(df) - df.attrs['computed']} already done), "
+          f"{failed} failed{where}")
+    if not args.out:
+        print(df.to_string(index=False))
+    return 0
+
+
 def _reproduce(args) -> int:
     from .reproduce import reproduce
 
@@ -187,6 +232,28 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.add_argument("--plot", metavar="FILE.png", help="save a figure of the scene and path")
     s.set_defaults(func=_plan)
+
+    s = sub.add_parser("sweep", help="run a notebook (papermill) or a planner over a product of parameter values",
+                       description="Sweep a notebook through papermill (NOTEBOOK), or a planner over scenes "
+                                   "(--planner with --scenes and/or --random).  Resumable: run it again with "
+                                   "the same --out and only the missing runs are computed.")
+    s.add_argument("notebook", nargs="?", help="the notebook to sweep")
+    s.add_argument("-p", nargs="+", action="append", metavar=("NAME", "VALUE"),
+                   help="a parameter and its values (YAML scalars), repeatable: -p k_rep 50 100 -p rho0 5")
+    s.add_argument("--planner", help="sweep this planner (see 'plan --help' for the names)")
+    s.add_argument("--scenes", nargs="+", metavar="FILE", help="scene .yaml files")
+    s.add_argument("--random", type=int, metavar="N", help="add N random scenes of rectangles and circles")
+    s.add_argument("--seed", type=int, default=0, help="seed of the random scenes (default 0)")
+    s.add_argument("--size", type=int, nargs=2, metavar=("W", "H"), help="random scenes' size in cells (100 50)")
+    s.add_argument("--density", type=float, help="random scenes' obstacle fraction (0.15)")
+    s.add_argument("--resolution", type=float, help="random scenes' metres per cell (1.0)")
+    s.add_argument("--robot-radius", type=float, help="random scenes' robot radius (1.0)")
+    s.add_argument("--out", metavar="DIR", help="folder for runs.jsonl, results.csv and executed notebooks")
+    s.add_argument("--format", choices=("csv", "parquet"), default="csv", help="results table format")
+    s.add_argument("--workers", type=int, metavar="N", help="run on a local Dask cluster of N processes")
+    s.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on this Dask scheduler")
+    s.add_argument("--no-progress", action="store_true", help="no progress bar")
+    s.set_defaults(func=_sweep)
 
     s = sub.add_parser("reproduce", help="execute every notebook and write figures/REPRODUCTION.md")
     s.add_argument("notebooks", nargs="*", help="notebooks to run (default: all in notebooks/)")

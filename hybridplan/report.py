@@ -25,6 +25,12 @@ def _fmt(v) -> str:
     return str(v)
 
 
+def _raw(v):
+    if hasattr(v, "item") and getattr(v, "ndim", 1) == 0:  # numpy scalar
+        v = v.item()
+    return v if isinstance(v, (bool, int, float)) else str(v)
+
+
 def report_target(target: str, claim: str, measured: dict, verdict: str, note: str = "",
                   figure: str | None = None, results_file: str | None = None) -> dict:
     """State the verdict on one reproduction target.
@@ -44,7 +50,7 @@ def report_target(target: str, claim: str, measured: dict, verdict: str, note: s
         File name of the figure in ``figures/``.
     results_file : str, optional
         If given, the record is also appended to this JSON-lines file (the
-        hook parameter sweeps use).
+        hook parameter sweeps use), with numbers as given, not formatted.
 
     Returns
     -------
@@ -76,8 +82,10 @@ def report_target(target: str, claim: str, measured: dict, verdict: str, note: s
     else:
         print(text)
     if results_file:
+        # sweeps read this file: numbers go in unrounded, as numbers
+        raw = dict(record, measured=[[k, _raw(v)] for k, v in measured.items()])
         with open(results_file, "a") as fh:
-            fh.write(json.dumps(record) + "\n")
+            fh.write(json.dumps(raw) + "\n")
     return record
 
 

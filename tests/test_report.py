@@ -24,6 +24,8 @@ def test_report_target_prints_and_appends_results(tmp_path, capsys):
     assert "T001-E2: PARTLY" in out and "ratio = 1.235" in out
     recs = [json.loads(line) for line in f.read_text().splitlines()]
     assert [r["target"] for r in recs] == ["T001-E2", "T001-F2"]
+    # the file keeps numbers whole (sweeps compute with them); the printout rounds
+    assert recs[0]["measured"] == [["nodes", 12], ["ratio", 1.23456]]
 
 
 def test_read_targets_parses_the_table(tmp_path):
