@@ -76,7 +76,12 @@ def main(argv) -> int:
     if task == "reproduce":
         return run([BIN / "hybridplan", "reproduce", *rest], env=env)
     if task == "bench":
-        return run([PY, "benchmarks/bench_astar.py", *rest], env=env) or run([PY, "benchmarks/bench_apf.py"], env=env)
+        # bench_astar.py takes the extra arguments; the others run with their defaults
+        code = run([PY, "benchmarks/bench_astar.py", *rest], env=env)
+        for script in ("bench_apf.py", "bench_smoothing.py", "bench_ompl.py", "bench_sweep.py"):
+            if not code and (ROOT / "benchmarks" / script).exists():
+                code = run([PY, f"benchmarks/{script}"], env=env)
+        return code
     return 0
 
 

@@ -86,12 +86,13 @@ def sample_polyline(points, step: float) -> np.ndarray:
         raise ValueError(f"sampling step must be positive, got {step}")
     if len(p) < 2:
         return p.copy()
-    out = [p[:1]]
-    for a, b in zip(p[:-1], p[1:]):
-        n = max(int(math.ceil(np.hypot(*(b - a)) / step)), 1)
-        t = np.arange(1, n + 1)[:, None] / n
-        out.append(a + t * (b - a))
-    return np.vstack(out)
+    seg = np.diff(p, axis=0)
+    n = np.maximum(np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / step).astype(np.int64), 1)
+    # sample j of segment i sits at fraction (j + 1) / n[i] along it: one vectorised pass
+    i = np.repeat(np.arange(len(seg)), n)
+    j = np.arange(len(i)) - np.repeat(np.cumsum(n) - n, n)
+    t = ((j + 1) / n[i])[:, None]
+    return np.vstack([p[:1], p[:-1][i] + t * seg[i]])
 
 
 def min_clearance(points, clearance_fn, step: float) -> float:

@@ -13,7 +13,7 @@ import json
 import re
 from pathlib import Path
 
-__all__ = ["report_target", "collect_verdicts", "write_report", "read_targets", "VERDICTS", "MIME"]
+__all__ = ["report_target", "record_numbers", "collect_verdicts", "write_report", "read_targets", "VERDICTS", "MIME"]
 
 MIME = "application/vnd.hybridplan.verdict+json"
 VERDICTS = ("reproduced", "partly", "not reproduced")
@@ -86,6 +86,28 @@ def report_target(target: str, claim: str, measured: dict, verdict: str, note: s
         raw = dict(record, measured=[[k, _raw(v)] for k, v in measured.items()])
         with open(results_file, "a") as fh:
             fh.write(json.dumps(raw) + "\n")
+    return record
+
+
+def record_numbers(label: str, measured: dict, results_file: str | None = None) -> dict:
+    """Print a notebook's headline numbers and, for sweeps, append them to ``results_file``.
+
+    For numbers that are not a verdict on a target (a sweep's summary): a
+    notebook swept with ``hybridplan sweep`` gets one column
+    ``"<label>: <name>"`` per number.  Nothing goes into ``REPRODUCTION.md``.
+
+    Examples
+    --------
+    >>> rec = record_numbers("summary", {"success (%)": 64.2})
+    summary: success (%) = 64.2
+    """
+    if not label or not isinstance(label, str):
+        raise ValueError(f"label must be a non-empty string, got {label!r}")
+    record = {"target": label, "verdict": None, "measured": [[k, _raw(v)] for k, v in measured.items()]}
+    print("\n".join(f"{label}: {k} = {_fmt(v)}" for k, v in measured.items()))
+    if results_file:
+        with open(results_file, "a") as fh:
+            fh.write(json.dumps(record) + "\n")
     return record
 
 

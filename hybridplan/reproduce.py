@@ -40,7 +40,8 @@ def reproduce(notebooks=None, notebooks_dir=None, figures_dir=None, output_dir=N
     Path of the report.
     """
     import papermill as pm
-    from tqdm.auto import tqdm
+
+    from .sweep import progress_bar
 
     nb_dir = Path(notebooks_dir or ROOT / "notebooks").resolve()
     fig_dir = Path(figures_dir or ROOT / "figures").resolve()
@@ -49,7 +50,7 @@ def reproduce(notebooks=None, notebooks_dir=None, figures_dir=None, output_dir=N
         raise FileNotFoundError(f"no notebooks found in {nb_dir}")
     fig_dir.mkdir(parents=True, exist_ok=True)
     records = []
-    for nb in tqdm(paths, desc="notebooks", unit="nb", disable=not progress):
+    for nb in progress_bar(iterable=paths, desc="notebooks", unit="nb", disable=not progress):
         out = Path(output_dir).resolve() / nb.name if output_dir else nb
         out.parent.mkdir(parents=True, exist_ok=True)
         pm.execute_notebook(

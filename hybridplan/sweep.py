@@ -192,6 +192,19 @@ def _frame(rows: list[dict], first: list[str]) -> pd.DataFrame:
 # ---------------------------------------------------------------- the engine
 
 
+def progress_bar(*, disable=False, **kw):
+    """A tqdm bar: a widget in Jupyter when ipywidgets is there, text otherwise, without warnings."""
+    import warnings
+
+    if disable:
+        from tqdm import tqdm
+    else:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # tqdm.auto warns when ipywidgets is missing, then falls back
+            from tqdm.auto import tqdm
+    return tqdm(disable=disable, **kw)
+
+
 def _chunks(seq, n):
     return [seq[i:i + n] for i in range(0, len(seq), n)]
 
@@ -202,12 +215,10 @@ def _run_batch(fn, tasks):
 
 def _execute(tasks, fn, store: ResultStore, table_of, *, workers=None, scheduler=None, progress=True,
              desc="runs", table_every: float = 5.0):
-    """Run the ``tasks`` (dicts with a ``key``) that the store lacks; return (rows, computed)."""
-    from tqdm.auto import tqdm
-
+    """Run the ``tasks`` (dicts with a ``key``) that the store lacks; return (table, computed)."""
     done = store.rows()
     todo = [t for t in tasks if t["key"] not in done]
-    bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc=desc, unit="run",
+    bar = progress_bar(total=len(tasks), initial=len(tasks) - len(todo), desc=desc, unit="run",
                disable=not progress, smoothing=0.05)
     last = time.monotonic()
 
@@ -228,8 +239,9 @@ def _execute(tasks, fn, store: ResultStore, table_of, *, workers=None, scheduler
                 finished(fn(t))
     finally:
         bar.close()
-        store.write_table(table_of(done))
-    return done, len(todo)
+        final = table_of(done)
+        store.write_table(final)
+    return final, len(todo)
 
 
 def _execute_dask(todo, fn, finished, workers, scheduler):
@@ -408,15 +420,12 @@ def _run_tasks(tasks, fn, first, out, table, workers, scheduler, progress, desc)
     def table_of(done):
         return _frame([done[k] for k in order if k in done], first)
 
+    kw = dict(workers=workers, scheduler=scheduler, progress=progress, desc=desc)
     if out is None:
-        store = _MemoryStore()
-        done, computed = _execute(tasks, fn, store, table_of, workers=workers, scheduler=scheduler,
-                                  progress=progress, desc=desc)
+        df, computed = _execute(tasks, fn, _MemoryStore(), table_of, **kw)
     else:
         with ResultStore(out, table) as store:
-            done, computed = _execute(tasks, fn, store, table_of, workers=workers, scheduler=scheduler,
-                                      progress=progress, desc=desc)
-    df = table_of(done)
+            df, computed = _execute(tasks, fn, store, table_of, **kw)
     df.attrs["computed"] = computed
     return df
 
@@ -478,7 +487,8 @@ def _notebook_task(task) -> dict:
     if results.exists():
         for line in results.read_text().splitlines():
             rec = json.loads(line)
-            row[f"{rec['target']} verdict"] = rec["verdict"]
+            if rec.get("verdict") is not None:
+                row[f"{rec['target']} verdict"] = rec["verdict"]
             for name, value in rec["measured"]:
                 row[f"{rec['target']}: {name}"] = _number(value)
     return row

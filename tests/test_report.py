@@ -28,6 +28,18 @@ def test_report_target_prints_and_appends_results(tmp_path, capsys):
     assert recs[0]["measured"] == [["nodes", 12], ["ratio", 1.23456]]
 
 
+def test_record_numbers_appends_without_a_verdict(tmp_path, capsys):
+    from hybridplan.report import record_numbers
+
+    f = tmp_path / "res.jsonl"
+    record_numbers("summary", {"rate (%)": 64.25, "n": 3}, str(f))
+    assert "summary: rate (%) = 64.25" in capsys.readouterr().out
+    rec = json.loads(f.read_text())
+    assert rec["verdict"] is None and rec["measured"] == [["rate (%)", 64.25], ["n", 3]]
+    with pytest.raises(ValueError):
+        record_numbers("", {"x": 1})
+
+
 def test_read_targets_parses_the_table(tmp_path):
     p = tmp_path / "T.md"
     p.write_text("| id | fig | claim |\n|---|---|---|\n| T000-F1 | Fig. 1 | paths keep clear |\n| x | y | z |\n")

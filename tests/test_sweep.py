@@ -231,7 +231,9 @@ def _tiny_notebook(path):
             "from hybridplan.report import report_target\n"
             "if k < 0:\n    raise ValueError('k must not be negative')\n"
             "record = report_target('T000-F1', 'squares', {'square': k * k, 'text': 'ok'}, 'reproduced',\n"
-            "                       results_file=results_file)"),
+            "                       results_file=results_file)\n"
+            "from hybridplan.report import record_numbers\n"
+            "record_numbers('summary', {'double': 2 * k}, results_file)"),
     ]
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
     nbformat.write(nb, path)
@@ -247,6 +249,7 @@ def test_notebook_sweep_collects_numbers_and_errors(tmp_path):
     assert "k must not be negative" in df.error[1]
     assert df["T000-F1: square"][0] == 4 and df["T000-F1: square"][2] == 9
     assert df["T000-F1 verdict"][0] == "reproduced"
+    assert list(df["summary: double"][[0, 2]]) == [4, 6] and "summary verdict" not in df
     assert len(list((out / "notebooks").glob("tiny-*.ipynb"))) == 3
     table = pd.read_csv(out / "results.csv")
     assert list(table["T000-F1: square"].fillna(0)) == [4, 0, 9]
@@ -278,3 +281,14 @@ def test_cli_sweep_writes_the_table(tmp_path, capsys):
 def test_cli_sweep_bad_input_exits_2(argv, message, capsys):
     assert main(argv) == 2
     assert message in capsys.readouterr().err
+
+
+def test_cli_sweep_on_a_running_scheduler(tmp_path, capsys):
+    from dask.distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        rc = main(["sweep", "--planner", "astar", "--random", "3", "--seed", "9", "-p", "moves", "4", "8",
+                   "--out", str(tmp_path), "--scheduler", cluster.scheduler_address, "--no-progress"])
+    assert rc == 0 and "6 runs (6 computed" in capsys.readouterr().out
+    ref = sweep("astar", random=3, seed=9, params={"moves": [4, 8]}, progress=False)
+    assert_same_runs(pd.read_csv(tmp_path / "results.csv"), ref)
