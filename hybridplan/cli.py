@@ -112,7 +112,7 @@ def _plan(args) -> int:
         if smoothed is not None:
             d["smoothing"] = {"method": smoothed.method, **smoothed.params, **smoothed.report,
                               "curve": [[round(float(x), 6), round(float(y), 6)] for x, y in smoothed.curve]}
-        print(json.dumps(d))
+        print(json.dumps(_strict(d), allow_nan=False))
     else:
         i = res.info
         unit = {"apf": "steps", "iapf": "steps", "astar-apf": "steps",
@@ -130,6 +130,17 @@ def _plan(args) -> int:
     if smoothed is not None and smoothed.report["collides"]:
         return 1
     return 0 if res.reached else 1
+
+
+def _strict(obj):
+    """Non-finite numbers (a polyline corner's infinite curvature) as ``null``: strict JSON."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _strict(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_strict(v) for v in obj]
+    return obj
 
 
 def _parse_params(items) -> dict:

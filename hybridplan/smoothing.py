@@ -1,26 +1,33 @@
 """Path smoothing: polyline, Bezier, quasi-uniform B-spline and polynomial fitting, each with a report.
 
 Every smoother takes the planned waypoints (an ``(N, 2)`` array, world
-metres) and returns a densely sampled curve; :func:`smooth` adds the report
-that says what the curve does to the path: length, curvature, turning points,
-how far it leaves the path, its clearance, and whether it collides with the
-dilated map (with the first colliding point).  A colliding curve is reported
-as such, never as safe.
+metres).  :func:`fit_curve` returns the fitted :class:`Curve`, a parametric
+curve ``p(u)``, ``0 <= u <= 1``, that knows its own derivatives; the
+``*_curve`` functions return it sampled.  :func:`smooth` adds the report that
+says what the curve does to the path: length, exact curvature, turning
+points, how far it leaves the path, its clearance, and whether it collides
+with the dilated map (with the first colliding point).  A colliding curve is
+reported as such, never as safe.
 
 * :func:`polyline` drops the redundant collinear nodes (paper 001's
-  "inflection points" are what remains).
+  "inflection points" are what remains).  Its corners have no finite
+  curvature, and the report says so (``max_curvature = inf``).
 * :func:`bezier_curve`: one Bezier curve with the waypoints as control points,
-  through ``scipy.interpolate.BPoly`` (Bernstein basis).
+  through ``scipy.interpolate.BPoly`` (Bernstein basis), or with
+  ``segment=m`` a chain of Bezier pieces of degree ``m`` that share their end
+  points (only C0 where pieces meet: a corner there stays a corner).
 * :func:`bspline_curve`: a quasi-uniform (clamped) B-spline of order ``k``
   (paper 000, eqs. 13-15: ``B_{i,1}`` is piecewise constant, so the degree is
   ``k - 1``) through ``scipy.interpolate.BSpline``, with the waypoints as
   control points, or fitted to them by least squares (``make_lsq_spline``).
-* :func:`polynomial_curve`: paper 004's least-squares polynomials; ``x`` and
-  ``y`` are each fitted as a polynomial of the chord-length parameter (a single
-  ``y = f(x)`` cannot follow a path that turns back), by the normal equations
-  as the paper writes them (eqs. 4-7) or by ``numpy.polynomial`` (the checked
-  implementation), and refitted ``refits`` times on the fitted curve's own
-  chord-length parameter.
+* :func:`polynomial_curve`: paper 004's least-squares polynomials (eqs. 2-7).
+  By default ``x`` and ``y`` are each fitted as a polynomial of the
+  chord-length parameter; ``parameter="x"`` fits the single ``y = f(x)`` of
+  eq. 2, which cannot follow a path that turns back in ``x``.  The
+  coefficients come from the normal equations as the paper writes them
+  (eq. 6, :func:`normal_equations`) or from ``numpy.polynomial`` (the checked
+  implementation), and the fit is repeated ``refits`` times on the fitted
+  curve, the paper's iterative optimisation (section 4).
 """
 
 from __future__ import annotations
@@ -29,15 +36,24 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import pandas as pd
 from numpy.polynomial import Polynomial
 from scipy.interpolate import BPoly, BSpline, make_lsq_spline
+from scipy.spatial import cKDTree
 
 from .exceptions import ParameterError
 from .maps import GridMap
 from .metrics import point_to_polyline_distance, polyline_length, sample_polyline
 
-__all__ = ["polyline", "bezier_curve", "bspline_curve", "polynomial_curve", "smooth", "curve_report",
-           "SmoothResult", "curvature", "SMOOTHERS"]
+__all__ = ["polyline", "bezier_curve", "bspline_curve", "polynomial_curve", "fit_curve", "normal_equations",
+           "least_squares_fit", "chord_parameter", "smooth", "smooth_variants", "smoothing_survey", "curve_report",
+           "report_table", "summarise_survey", "waypoint_influence", "Curve", "SmoothResult", "curvature",
+           "SMOOTHERS", "REPORT_COLUMNS"]
+
+#: Tangent jumps (radians) below this are rounding, not corners.
+_KINK_TOL = 1e-7
+#: Heading changes (radians) per sample below this count as straight.
+_STRAIGHT_TOL = 1e-9
 
 
 def _waypoints(points) -> np.ndarray:
@@ -46,6 +62,119 @@ def _waypoints(points) -> np.ndarray:
         raise ParameterError(f"waypoints must be a finite (N >= 2, 2) array, got shape {p.shape}")
     keep = np.r_[True, np.hypot(*np.diff(p, axis=0).T) > 1e-12]  # repeated points carry no direction
     return p[keep]
+
+
+def _headings(points: np.ndarray) -> np.ndarray:
+    """Signed heading change (rad, in ``(-pi, pi]``) at each interior vertex; repeated points are skipped."""
+    d = np.diff(points, axis=0)
+    d = d[np.hypot(d[:, 0], d[:, 1]) > 1e-12]
+    a = np.arctan2(d[:, 1], d[:, 0])
+    return (np.diff(a) + np.pi) % (2 * np.pi) - np.pi
+
+
+class Curve:
+    """A fitted planar curve ``p(u)``, ``0 <= u <= 1``, with its derivatives.
+
+    Parameters
+    ----------
+    fn : callable, optional
+        ``u -> (len(u), 2)`` points with a ``derivative(nu)`` method
+        (``BPoly``, ``BSpline`` or a polynomial pair).  ``None`` makes the
+        curve the polyline through ``vertices``.
+    vertices : (N, 2) array, optional
+        The polyline's vertices when ``fn`` is ``None``.
+    kinks : array, optional
+        Tangent jumps (radians) where pieces of ``fn`` meet with only C0
+        continuity.
+    """
+
+    def __init__(self, fn=None, vertices=None, kinks=()):
+        if (fn is None) == (vertices is None):
+            raise ParameterError("a Curve is either a function of u or a polyline's vertices")
+        self.fn = fn
+        self.vertices = None if vertices is None else np.asarray(vertices, dtype=float)
+        k = np.abs(np.asarray(kinks, dtype=float))
+        self.kinks = k[k > _KINK_TOL]
+        if fn is None:
+            self.pieces = len(self.vertices) - 1
+        elif isinstance(fn, BSpline):
+            self.pieces = len(np.unique(fn.t)) - 1
+        else:
+            self.pieces = len(getattr(fn, "x", (0, 1))) - 1
+
+    def _grid(self, samples: int) -> np.ndarray:
+        """At least ``samples`` evenly spaced ``u``, and at least 16 on every polynomial piece."""
+        if int(samples) != samples or samples < 2:
+            raise ParameterError(f"samples must be a whole number >= 2, got {samples!r}")
+        return np.linspace(0.0, 1.0, max(int(samples), 16 * self.pieces + 1))
+
+    @classmethod
+    def polyline(cls, vertices) -> "Curve":
+        """The polyline through ``vertices``; its kinks are its turning angles."""
+        v = _waypoints(vertices)
+        turn = _headings(v)
+        return cls(vertices=v, kinks=turn)
+
+    def sample(self, samples: int = 400) -> np.ndarray:
+        """``samples`` points at evenly spaced ``u`` (a polyline: its vertices, which are the curve exactly)."""
+        if self.fn is None:
+            return self.vertices.copy()
+        if int(samples) != samples or samples < 2:
+            raise ParameterError(f"samples must be a whole number >= 2, got {samples!r}")
+        pts = np.asarray(self.fn(np.linspace(0.0, 1.0, int(samples))), dtype=float)
+        if not np.isfinite(pts).all():
+            raise ParameterError("the curve cannot be evaluated in floating point (a Bezier of too high a degree?"
+                                 " use segment=)")
+        return pts
+
+    def _cross_speed(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``|x'y'' - y'x''|`` and ``|p'|`` at ``u``."""
+        d1, d2 = self.fn.derivative(1)(u), self.fn.derivative(2)(u)
+        return np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]), np.hypot(d1[:, 0], d1[:, 1])
+
+    def curvature(self, u) -> np.ndarray:
+        """Exact curvature (1/m) at parameters ``u``: ``|x'y'' - y'x''| / |p'|^3`` (0 on a polyline's segments)."""
+        u = np.atleast_1d(np.asarray(u, dtype=float))
+        if self.fn is None:
+            return np.zeros(len(u))
+        cross, speed = self._cross_speed(u)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(speed > 0, cross / speed**3, np.where(cross > 0, np.inf, 0.0))
+
+    def bending(self, samples: int = 2001) -> tuple[float, float]:
+        """The largest curvature (1/m) and the total absolute turning (rad), exactly.
+
+        The largest curvature is taken over ``samples`` evenly spaced ``u``
+        (more if needed for 16 on each polynomial piece);
+        it is infinite where the tangent jumps (a corner).  The total turning
+        is ``integral |kappa| ds``, the sum of the corners' angles plus the
+        integral of ``|x'y'' - y'x''| / |p'|^2 du`` along the smooth pieces.
+        """
+        corner = float(self.kinks.sum())
+        kmax = math.inf if len(self.kinks) else 0.0
+        if self.fn is None:
+            return kmax, corner
+        u = self._grid(samples)
+        cross, speed = self._cross_speed(u)
+        if (speed <= 0).any():  # a cusp: the tangent turns without the curve moving
+            return math.inf, corner + float(np.trapezoid(np.where(speed > 0, cross / np.maximum(speed, 1e-300) ** 2,
+                                                                    0.0), u))
+        k = cross / speed**3
+        return max(kmax, float(k.max())), corner + float(np.trapezoid(cross / speed**2, u))
+
+
+class _PolyPair:
+    """``u -> (x(u), y(u))`` for two ``numpy.polynomial.Polynomial`` in ``u``, closed under ``derivative``."""
+
+    def __init__(self, px: Polynomial, py: Polynomial):
+        self.px, self.py = px, py
+
+    def __call__(self, u):
+        u = np.asarray(u, dtype=float)
+        return np.stack([self.px(u), self.py(u)], axis=-1)
+
+    def derivative(self, nu: int = 1) -> "_PolyPair":
+        return _PolyPair(self.px.deriv(nu), self.py.deriv(nu))
 
 
 def polyline(points, tol: float = 1e-9) -> np.ndarray:
@@ -64,28 +193,61 @@ def polyline(points, tol: float = 1e-9) -> np.ndarray:
     return p[keep]
 
 
-def _chord_parameter(p: np.ndarray) -> np.ndarray:
+def chord_parameter(points) -> np.ndarray:
+    """Cumulative chord length of the points, scaled to ``[0, 1]``: the path parameter the fits use."""
+    p = np.asarray(points, dtype=float)
     s = np.r_[0.0, np.cumsum(np.hypot(*np.diff(p, axis=0).T))]
     return s / s[-1]
 
 
-def bezier_curve(points, samples: int = 400) -> np.ndarray:
-    """One Bezier curve of degree ``N - 1`` with the ``N`` waypoints as control points."""
+def _elevate(ctrl: np.ndarray, degree: int) -> np.ndarray:
+    """Bezier control points raised to ``degree`` (same curve): Q_i = i/(n+1) P_{i-1} + (1 - i/(n+1)) P_i."""
+    q = ctrl
+    while len(q) - 1 < degree:
+        n1 = len(q)
+        a = (np.arange(1, n1) / n1)[:, None]
+        q = np.vstack([q[:1], a * q[:-1] + (1 - a) * q[1:], q[-1:]])
+    return q
+
+
+def _bezier(points, segment: int | None = None) -> Curve:
+    """One Bezier curve through the waypoints as control points, or a chain of degree-``segment`` pieces."""
     p = _waypoints(points)
-    curve = BPoly(p[:, None, :], [0.0, 1.0])
-    return curve(np.linspace(0.0, 1.0, samples))
+    if segment is None or segment >= len(p) - 1:
+        return Curve(BPoly(p[:, None, :], [0.0, 1.0]))
+    if int(segment) != segment or segment < 1:
+        raise ParameterError(f"Bezier segment degree must be a whole number >= 1, got {segment!r}")
+    m = int(segment)
+    starts = list(range(0, len(p) - 1, m))
+    pieces = [_elevate(p[i:min(i + m, len(p) - 1) + 1], m) for i in starts]
+    kinks = []
+    for a, b in zip(pieces[:-1], pieces[1:]):  # tangent out of one piece against into the next
+        ta, tb = a[-1] - a[-2], b[1] - b[0]
+        kinks.append(math.atan2(ta[0] * tb[1] - ta[1] * tb[0], float(np.dot(ta, tb))))
+    lengths = [polyline_length(c) for c in pieces]
+    x = np.r_[0.0, np.cumsum(lengths)] / sum(lengths)  # pieces share u in proportion to their length
+    return Curve(BPoly(np.stack(pieces, axis=1), x), kinks=kinks)
 
 
-def bspline_curve(points, order: int = 4, fit: str = "control", n_control: int | None = None,
-                  samples: int = 400) -> np.ndarray:
-    """Quasi-uniform (clamped) B-spline of order ``order`` (degree ``order - 1``), paper 000 eqs. 13-15.
+def bezier_curve(points, samples: int = 400, segment: int | None = None) -> np.ndarray:
+    """Bezier curve with the waypoints as control points, sampled at ``samples`` points.
 
-    ``fit="control"`` uses the waypoints as control points (the curve starts
-    and ends on the path's ends and stays in the control polygon's convex
-    hull); ``fit="lsq"`` fits ``n_control`` control points (default: a third
-    of the waypoints, at least ``order``) by least squares on the chord-length
-    parameter.
+    Parameters
+    ----------
+    points : (N, 2) array
+        Control points (paper 000 compares the Bezier with the B-spline on
+        the planned waypoints, Figs. 13-16).
+    samples : int
+        Points returned, at evenly spaced ``u``.
+    segment : int, optional
+        ``None``: one curve of degree ``N - 1``.  ``m``: consecutive pieces of
+        degree ``m`` on ``m + 1`` waypoints each, sharing end points (the last
+        piece's degree is raised to ``m``).
     """
+    return _bezier(points, segment).sample(samples)
+
+
+def _bspline(points, order: int = 4, fit: str = "control", n_control: int | None = None) -> Curve:
     p = _waypoints(points)
     if int(order) != order or order < 2:
         raise ParameterError(f"B-spline order must be a whole number >= 2 (degree order - 1), got {order!r}")
@@ -96,34 +258,70 @@ def bspline_curve(points, order: int = 4, fit: str = "control", n_control: int |
             raise ParameterError(f"a B-spline of order {order} needs at least {order} control points, got {n}")
         inner = np.linspace(0.0, 1.0, n - k + 1)[1:-1]
         knots = np.r_[[0.0] * (k + 1), inner, [1.0] * (k + 1)]
-        return BSpline(knots, p, k)(np.linspace(0.0, 1.0, samples))
-    if fit == "lsq":
-        u = _chord_parameter(p)
+        spline = BSpline(knots, p, k)
+    elif fit == "lsq":
+        u = chord_parameter(p)
         n = max(order, len(p) // 3) if n_control is None else int(n_control)
         if not order <= n <= len(p):
             raise ParameterError(f"n_control must be between the order ({order}) and the waypoints ({len(p)})")
         inner = np.quantile(u, np.linspace(0.0, 1.0, n - k + 1)[1:-1])  # Schoenberg-Whitney: knots follow the data
         knots = np.r_[[0.0] * (k + 1), inner, [1.0] * (k + 1)]
-        return make_lsq_spline(u, p, knots, k)(np.linspace(0.0, 1.0, samples))
-    raise ParameterError(f"fit must be 'control' or 'lsq', got {fit!r}")
+        spline = make_lsq_spline(u, p, knots, k)
+    else:
+        raise ParameterError(f"fit must be 'control' or 'lsq', got {fit!r}")
+    if k == 1:  # order 2: the curve is the polygon of its control points, corners and all
+        return Curve.polyline(spline.c)
+    return Curve(spline)
 
 
-def _normal_equations(u: np.ndarray, y: np.ndarray, degree: int) -> np.ndarray:
-    """Coefficients theta_0..theta_n from (X'X) theta = X'y, the matrix method of paper 004 (eqs. 6-7)."""
-    x = np.vander(u, degree + 1, increasing=True)
-    return np.linalg.solve(x.T @ x, x.T @ y)
+def bspline_curve(points, order: int = 4, fit: str = "control", n_control: int | None = None,
+                  samples: int = 400) -> np.ndarray:
+    """Quasi-uniform (clamped) B-spline of order ``order`` (degree ``order - 1``), paper 000 eqs. 13-15.
 
-
-def polynomial_curve(points, degree: int = 5, refits: int = 0, solver: str = "numpy",
-                     samples: int = 400) -> np.ndarray:
-    """Least-squares polynomials ``x(s)``, ``y(s)`` of the chord-length parameter (paper 004).
-
-    ``solver="normal"`` solves the normal equations as the paper writes them;
-    ``"numpy"`` uses ``numpy.polynomial.Polynomial.fit`` (scaled, better
-    conditioned; the two agree to rounding for moderate degrees).  Each of
-    the ``refits`` passes fits again to the curve's values at the waypoints,
-    on the fitted curve's own chord-length parameter.
+    ``fit="control"`` uses the waypoints as control points (the curve starts
+    and ends on the path's ends and stays in the control polygon's convex
+    hull); ``fit="lsq"`` fits ``n_control`` control points (default: a third
+    of the waypoints, at least ``order``) by least squares on the chord-length
+    parameter.  The knot vector (eq. 15) repeats 0 and 1 ``order`` times and
+    spaces the inner knots evenly (``"control"``) or at quantiles of the data
+    (``"lsq"``).
     """
+    return _bspline(points, order, fit, n_control).sample(samples)
+
+
+def normal_equations(t, y, degree: int) -> tuple[np.ndarray, np.ndarray]:
+    """The matrix and right-hand side of paper 004's normal equations (eq. 6) for ``y ~ sum theta_i t^i``.
+
+    ``M[i, j] = sum_k t_k^(i + j)`` and ``rhs[i] = sum_k t_k^i y_k``; the
+    coefficients solve ``M theta = rhs``, i.e. ``theta = (X'X)^-1 X'y`` with
+    the Vandermonde matrix ``X`` of eq. 7.
+    """
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    powers = t[None, :] ** np.arange(2 * degree + 1)[:, None]  # sum_k t_k^m for m = 0..2n
+    s = powers.sum(axis=1)
+    m = s[np.arange(degree + 1)[:, None] + np.arange(degree + 1)[None, :]]
+    return m, powers[:degree + 1] @ y
+
+
+def least_squares_fit(t, y, degree: int, solver: str = "numpy") -> Polynomial:
+    """The degree-``degree`` polynomial that minimises ``H^2 = sum (f(t_i) - y_i)^2`` (paper 004, eq. 3).
+
+    ``solver="normal"`` solves eq. 6 (:func:`normal_equations`) as written;
+    ``"numpy"`` is ``Polynomial.fit``, which scales ``t`` to ``[-1, 1]`` and
+    solves by an orthogonal factorisation.
+    """
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if solver not in ("numpy", "normal"):
+        raise ParameterError(f"solver must be 'numpy' or 'normal', got {solver!r}")
+    if solver == "numpy":
+        return Polynomial.fit(t, y, degree)
+    m, rhs = normal_equations(t, y, degree)
+    return Polynomial(np.linalg.solve(m, rhs))
+
+
+def _poly(points, degree: int = 5, refits: int = 0, solver: str = "numpy", parameter: str = "chord") -> Curve:
     p = _waypoints(points)
     if int(degree) != degree or degree < 1:
         raise ParameterError(f"polynomial degree must be a whole number >= 1, got {degree!r}")
@@ -131,27 +329,84 @@ def polynomial_curve(points, degree: int = 5, refits: int = 0, solver: str = "nu
         raise ParameterError(f"degree {degree} needs more than {degree} waypoints, got {len(p)}")
     if int(refits) != refits or refits < 0:
         raise ParameterError(f"refits must be a whole number >= 0, got {refits!r}")
-    if solver not in ("numpy", "normal"):
-        raise ParameterError(f"solver must be 'numpy' or 'normal', got {solver!r}")
-
-    def fit(u, y):
-        if solver == "numpy":
-            return [Polynomial.fit(u, y[:, j], degree) for j in range(2)]
-        return [Polynomial(_normal_equations(u, y[:, j], degree)) for j in range(2)]
-
-    u = _chord_parameter(p)
-    target = p
-    polys = fit(u, target)
-    for _ in range(int(refits)):
+    degree = int(degree)
+    if parameter == "x":  # eq. 2 as written: y = f(x), sampled from the first waypoint's x to the last's
+        x = p[:, 0]
+        if len(np.unique(x)) <= degree:
+            raise ParameterError(f"y = f(x) of degree {degree} needs more than {degree} distinct x values")
+        if x[-1] == x[0]:
+            raise ParameterError("y = f(x) cannot join two ends with the same x")
+        f = least_squares_fit(x, p[:, 1], degree, solver)
+        for _ in range(int(refits)):  # the same abscissae: refitting a fitted polynomial returns it
+            f = least_squares_fit(x, f(x), degree, solver)
+        xu = Polynomial([x[0], x[-1] - x[0]])
+        return Curve(_PolyPair(xu, f(xu)))
+    if parameter != "chord":
+        raise ParameterError(f"parameter must be 'chord' or 'x', got {parameter!r}")
+    u = chord_parameter(p)
+    polys = [least_squares_fit(u, p[:, j], degree, solver) for j in range(2)]
+    for _ in range(int(refits)):  # fit again to the fitted curve, on its own chord-length parameter
         target = np.stack([q(u) for q in polys], axis=1)
-        u = _chord_parameter(target) if polyline_length(target) > 0 else u
-        polys = fit(u, target)
-    s = np.linspace(0.0, 1.0, samples)
-    return np.stack([q(s) for q in polys], axis=1)
+        u = chord_parameter(target) if polyline_length(target) > 0 else u
+        polys = [least_squares_fit(u, target[:, j], degree, solver) for j in range(2)]
+    return Curve(_PolyPair(*polys))
+
+
+def polynomial_curve(points, degree: int = 5, refits: int = 0, solver: str = "numpy", parameter: str = "chord",
+                     samples: int = 400) -> np.ndarray:
+    """Least-squares polynomial fit of the path (paper 004, eqs. 2-7), sampled at ``samples`` points.
+
+    Parameters
+    ----------
+    points : (N, 2) array
+        The A* path's waypoints (paper 004's "control points").
+    degree : int
+        Degree ``n`` of the polynomial(s), ``n < N``.
+    refits : int
+        How many times the fitted curve is fitted again (paper 004, section
+        4: the path is replaced by the fitted curve and fitted once more).
+        With ``parameter="chord"`` each pass fits to the curve's values at the
+        waypoints' parameters, re-measured as the chord length of the fitted
+        points; with ``"x"`` the abscissae do not move and a refit returns the
+        same polynomial (a least-squares fit is a projection).
+    solver : {"numpy", "normal"}
+        ``"normal"`` solves eq. 6 as the paper writes it
+        (:func:`normal_equations`); ``"numpy"`` uses
+        ``numpy.polynomial.Polynomial.fit`` (scaled, far better conditioned;
+        the two agree to rounding for moderate degrees).
+    parameter : {"chord", "x"}
+        ``"chord"``: ``x(s)`` and ``y(s)`` of the chord-length parameter
+        ``s`` in ``[0, 1]``.  ``"x"``: the single ``y = f(x)`` of eq. 2, in
+        metres; it cannot follow a path that turns back in ``x``.
+    samples : int
+        Points returned.
+    """
+    return _poly(points, degree, refits, solver, parameter).sample(samples)
+
+
+def _polyline_curve(points) -> Curve:
+    return Curve.polyline(polyline(points))
+
+
+SMOOTHERS = {"polyline": _polyline_curve, "bezier": _bezier, "bspline": _bspline, "poly": _poly}
+
+
+def fit_curve(points, method: str, **params) -> Curve:
+    """The :class:`Curve` a smoother fits to the waypoints (``polyline``, ``bezier``, ``bspline``, ``poly``)."""
+    if method not in SMOOTHERS:
+        raise ParameterError(f"unknown smoother {method!r}; choose from {sorted(SMOOTHERS)}")
+    try:
+        return SMOOTHERS[method](points, **params)
+    except TypeError as e:
+        raise ParameterError(f"smoother {method!r}: {e}") from None
 
 
 def curvature(curve) -> np.ndarray:
-    """Menger curvature (1/m) at each interior sample: 4 * area / (product of the three sides)."""
+    """Menger curvature (1/m) at each interior sample: 4 * area / (product of the three sides).
+
+    An estimate for dense samples of a smooth curve; :meth:`Curve.curvature`
+    is exact.
+    """
     c = np.asarray(curve, dtype=float)
     if len(c) < 3:
         return np.zeros(0)
@@ -163,45 +418,120 @@ def curvature(curve) -> np.ndarray:
     return k
 
 
-def _turning_points(curve, tol: float) -> int:
-    """Vertices left after Ramer-Douglas-Peucker simplification at ``tol`` metres, minus the ends."""
-    c = np.asarray(curve, dtype=float)
-    keep = np.zeros(len(c), dtype=bool)
-    keep[[0, -1]] = True
-    stack = [(0, len(c) - 1)]
-    while stack:
-        i, j = stack.pop()
-        if j <= i + 1:
-            continue
-        d = point_to_polyline_distance(c[i + 1:j], c[[i, j]])
-        k = int(np.argmax(d))
-        if d[k] > tol:
-            keep[i + 1 + k] = True
-            stack += [(i, i + 1 + k), (i + 1 + k, j)]
-    return int(keep.sum()) - 2
+def _bends(points: np.ndarray, turn_deg: float) -> int:
+    """Turning points of a densely sampled curve (or a polyline): bends of at least ``turn_deg`` degrees.
+
+    A bend is a maximal run of samples that turn the same way, with no
+    straight stretch between them: the arc a smooth curve rounds a corner
+    with is one bend, and so is an arc that rounds two corners of the same
+    sense at once.  Bends below ``turn_deg`` are not counted.  (On a
+    polyline, whose corners are apart by straight segments, every corner is
+    a turning point of its own; :func:`curve_report` counts them so.)
+    """
+    turn = _headings(points)
+    sign = np.where(np.abs(turn) > _STRAIGHT_TOL, np.sign(turn), 0.0)
+    if not sign.any():
+        return 0
+    starts = np.flatnonzero(np.r_[True, sign[1:] != sign[:-1]])
+    total = np.add.reduceat(turn, starts)
+    return int(((sign[starts] != 0) & (np.abs(total) >= math.radians(turn_deg) - 1e-12)).sum())
+
+
+def _max_miss(path: np.ndarray, dense: np.ndarray, step: float) -> float:
+    """Largest distance from the path (sampled every ``step``) to the polyline through ``dense``.
+
+    Each path point is measured against the two segments at its nearest
+    sample of ``dense`` (found with a k-d tree), so the result is within half
+    a sample spacing of the exact distance, and exact where the nearest
+    point of the curve lies on those segments.
+    """
+    pts = sample_polyline(path, step)
+    if len(dense) < 2:
+        return float(np.hypot(*(pts - dense[0]).T).max())
+    _, j = cKDTree(dense).query(pts)
+    best = np.full(len(pts), np.inf)
+    for lo in (j - 1, j):  # the segment before and the segment after the nearest sample
+        lo = np.clip(lo, 0, len(dense) - 2)
+        a, b = dense[lo], dense[lo + 1]
+        ab = b - a
+        t = np.clip(((pts - a) * ab).sum(axis=1) / np.maximum((ab * ab).sum(axis=1), 1e-300), 0.0, 1.0)
+        best = np.minimum(best, np.hypot(*(pts - a - t[:, None] * ab).T))
+    return float(best.max())
 
 
 def curve_report(curve, path, *, collision_grid: GridMap | None = None, clearance_fn=None,
-                 turn_tol: float | None = None) -> dict:
+                 turn_deg: float = 10.0, samples: int = 2001) -> dict:
     """What a smoothed curve does to the path it smooths.
 
-    Returns ``length``, ``max_curvature`` and ``mean_curvature`` (1/m, on the
-    curve resampled every tenth of a grid cell or 5 cm), ``turning_points``
-    (vertices of the curve simplified to within ``turn_tol``, default a
-    quarter cell), ``max_deviation`` (m, from the path), ``min_clearance`` (m,
-    ``clearance_fn``), ``collides`` and ``first_collision`` (against
-    ``collision_grid``, normally the dilated map).
+    Parameters
+    ----------
+    curve : Curve or (M, 2) array
+        A :class:`Curve` is measured exactly (curvature from its derivatives,
+        corners as infinite curvature); an array is taken as dense samples of
+        a smooth curve, and its curvature is estimated from them (Menger).
+    path : (N, 2) array
+        The planned path the curve smooths.
+    collision_grid : GridMap, optional
+        Normally the dilated map; a curve point in an occupied cell or off the
+        map is a collision.
+    clearance_fn : callable, optional
+        World points -> distance to the real obstacles (``Scene.clearance``).
+    turn_deg : float
+        The smallest bend counted as a turning point, degrees.
+    samples : int
+        Parameter values a :class:`Curve` is evaluated at.
+
+    Returns
+    -------
+    dict
+        ``length`` (m); ``max_curvature`` (1/m, ``inf`` at a corner);
+        ``mean_curvature`` (1/m, the total absolute turning over the length,
+        ``integral |kappa| ds / L``); ``total_turning_deg``; ``kinks``
+        (corners, where the tangent jumps); ``turning_points`` (bends of at
+        least ``turn_deg``: runs of the curve that turn the same way with no
+        straight stretch between them; each corner of a polyline is one);
+        ``max_deviation`` (m, the
+        largest distance from the curve to the path); ``max_miss`` (m, the
+        other way round: the largest distance from the path to the curve,
+        within half a sample spacing, a twentieth of a cell; a curve that
+        skips part of the path shows here); ``end_error`` (m, how
+        far the curve's ends are from the path's start and goal; a
+        least-squares fit need not pass through them); ``min_clearance`` (m);
+        ``collides`` and ``first_collision`` (the first point, from the start,
+        in an occupied cell of ``collision_grid``).
     """
-    c = np.asarray(curve, dtype=float)
+    path = _waypoints(path)
+    if isinstance(curve, Curve):
+        c = curve.sample(len(curve._grid(samples)))
+        kmax, turning = curve.bending(samples)
+        kinks = len(curve.kinks)
+    else:
+        c = np.asarray(curve, dtype=float)
+        k = curvature(c)
+        kmax = float(k.max()) if len(k) else 0.0
+        turning = float(np.abs(_headings(c)).sum()) if len(c) > 2 else 0.0
+        kinks = 0
+    if isinstance(curve, Curve) and curve.fn is None:  # a polyline: each corner is a turning point of its own
+        turns = int((curve.kinks >= math.radians(turn_deg) - 1e-12).sum())
+    else:
+        turns = _bends(c, turn_deg)
     res = collision_grid.resolution if collision_grid is not None else 0.5
-    dense = sample_polyline(c, res / 10)
-    k = curvature(sample_polyline(c, max(res / 10, polyline_length(c) / 4000)))
+    chords = np.hypot(*np.diff(c, axis=0).T)
+    length = float(chords.sum())
+    if len(chords) and 0 < chords.max() <= res / 10:  # dense already: keep every j-th, still res/10 apart
+        dense = np.vstack([c[::max(1, int(res / 10 // chords.max()))], c[-1:]])
+    else:
+        dense = sample_polyline(c, res / 10)
     out = {
-        "length": polyline_length(c),
-        "max_curvature": float(k.max()) if len(k) else 0.0,
-        "mean_curvature": float(k.mean()) if len(k) else 0.0,
-        "turning_points": _turning_points(c, res / 4 if turn_tol is None else turn_tol),
-        "max_deviation": float(point_to_polyline_distance(dense, path).max()),
+        "length": length,
+        "max_curvature": kmax,
+        "mean_curvature": turning / length if length > 0 else 0.0,
+        "total_turning_deg": math.degrees(turning),
+        "kinks": kinks,
+        "turning_points": turns,
+        "max_deviation": float(point_to_polyline_distance(dense, polyline(path)).max()),  # corners: same line
+        "max_miss": _max_miss(path, dense, res / 10),
+        "end_error": float(max(np.hypot(*(c[0] - path[0])), np.hypot(*(c[-1] - path[-1])))),
         "min_clearance": float(np.min(clearance_fn(dense))) if clearance_fn is not None else math.nan,
         "collides": False,
         "first_collision": None,
@@ -217,21 +547,25 @@ def curve_report(curve, path, *, collision_grid: GridMap | None = None, clearanc
     return out
 
 
-SMOOTHERS = {"polyline": polyline, "bezier": bezier_curve, "bspline": bspline_curve, "poly": polynomial_curve}
-
-
 @dataclass
 class SmoothResult:
-    """A smoothed curve and its :func:`curve_report`."""
+    """A smoothed curve (sampled), its :func:`curve_report` and the fitted :class:`Curve`."""
 
     method: str
     curve: np.ndarray
     report: dict
     params: dict = field(default_factory=dict)
+    fitted: Curve | None = None
 
 
-def smooth(points, method: str, *, collision_grid: GridMap | None = None, clearance_fn=None, **params) -> SmoothResult:
+def smooth(points, method: str, *, collision_grid: GridMap | None = None, clearance_fn=None,
+           turn_deg: float = 10.0, samples: int = 400, **params) -> SmoothResult:
     """Smooth waypoints with the named method (``polyline``, ``bezier``, ``bspline``, ``poly``) and report.
+
+    ``params`` go to the smoother (``segment``; ``order``, ``fit``,
+    ``n_control``; ``degree``, ``refits``, ``solver``, ``parameter``).  The
+    returned ``curve`` has ``samples`` points (a polyline: its vertices); the
+    report measures the fitted :class:`Curve` itself (:func:`curve_report`).
 
     Examples
     --------
@@ -239,17 +573,150 @@ def smooth(points, method: str, *, collision_grid: GridMap | None = None, cleara
     >>> from hybridplan.smoothing import smooth
     >>> path = np.array([[0, 0], [1, 0], [2, 0], [3, 1], [4, 2], [4, 3]], dtype=float)
     >>> r = smooth(path, "polyline")
-    >>> len(r.curve), r.report["turning_points"]
-    (4, 2)
-    >>> smooth(path, "bspline", order=3).report["length"] < r.report["length"]
-    True
+    >>> len(r.curve), r.report["turning_points"], r.report["max_curvature"]
+    (4, 2, inf)
+    >>> b = smooth(path, "bspline", order=3).report
+    >>> b["length"] < r.report["length"], b["max_curvature"] < 2
+    (True, True)
     """
-    if method not in SMOOTHERS:
-        raise ParameterError(f"unknown smoother {method!r}; choose from {sorted(SMOOTHERS)}")
-    try:
-        curve = SMOOTHERS[method](points, **params)
-    except TypeError as e:
-        raise ParameterError(f"smoother {method!r}: {e}") from None
+    fitted = fit_curve(points, method, **params)
+    report = curve_report(fitted, _waypoints(points), collision_grid=collision_grid, clearance_fn=clearance_fn,
+                          turn_deg=turn_deg)
+    return SmoothResult(method, fitted.sample(samples), report, params, fitted)
+
+
+def smooth_variants(points, variants: dict, **report_kw) -> dict[str, SmoothResult]:
+    """Several smoothers on the same path: name -> :class:`SmoothResult`.
+
+    Each variant is a mapping with ``method``, optionally ``control``
+    (``"waypoints"``, the default, or ``"turning"``: only the ends and the
+    corners of :func:`polyline` are given to the smoother) and the
+    smoother's parameters (the corners trace the same line as the path, so
+    the deviation is measured from the same path either way).  ``report_kw``
+    go to :func:`smooth` (``collision_grid``, ``clearance_fn``, ``turn_deg``,
+    ``samples``).  Paper 000 (Figs. 13-16) compares such variants on one path.
+    """
     path = _waypoints(points)
-    return SmoothResult(method, curve, curve_report(curve, path, collision_grid=collision_grid,
-                                                    clearance_fn=clearance_fn), params)
+    corners = polyline(path)
+    out = {}
+    for name, spec in variants.items():
+        spec = dict(spec)
+        method = spec.pop("method")
+        control = spec.pop("control", "waypoints")
+        if control not in ("waypoints", "turning"):
+            raise ParameterError(f"variant {name!r}: control must be 'waypoints' or 'turning', got {control!r}")
+        r = smooth(corners if control == "turning" else path, method, **report_kw, **spec)
+        r.params = {"control": control, **spec}
+        out[name] = r
+    return out
+
+
+def smoothing_survey(paths, variants: dict, **report_kw) -> pd.DataFrame:
+    """:func:`smooth_variants` on many paths: one row per path and variant.
+
+    Parameters
+    ----------
+    paths : iterable of (N, 2) arrays
+        Planned paths (world points), e.g. A* on random start/goal pairs.
+    variants : dict
+        As for :func:`smooth_variants`.
+    **report_kw
+        Passed on (``collision_grid``, ``clearance_fn``, ``turn_deg``).
+
+    Returns
+    -------
+    DataFrame
+        ``query``, ``variant``, ``path_length`` (m), ``path_turning_points``
+        and every :func:`curve_report` field except ``first_collision``.
+    """
+    rows = []
+    for q, points in enumerate(paths):
+        path = _waypoints(points)
+        corners = len(polyline(path)) - 2
+        for name, r in smooth_variants(path, variants, **report_kw).items():
+            rep = {k: v for k, v in r.report.items() if k != "first_collision"}
+            rows.append({"query": q, "variant": name, "path_length": polyline_length(path),
+                         "path_turning_points": corners, **rep})
+    return pd.DataFrame(rows)
+
+
+#: Report fields and the column names :func:`report_table` gives them.
+REPORT_COLUMNS = {"length": "length (m)", "max_curvature": "max curvature (1/m)",
+                  "mean_curvature": "mean curvature (1/m)", "turning_points": "turning points",
+                  "max_deviation": "max deviation (m)", "max_miss": "max miss (m)", "end_error": "end error (m)",
+                  "min_clearance": "min clearance (m)", "collides": "collides", "first_collision": "first collision"}
+
+
+def report_table(results: dict, digits: int = 3, columns=None) -> pd.DataFrame:
+    """The reports of named :class:`SmoothResult` as a rounded table, one row per curve.
+
+    ``columns`` picks report fields (default :data:`REPORT_COLUMNS`); the
+    first collision is printed as a rounded ``(x, y)``.
+    """
+    keys = list(REPORT_COLUMNS) if columns is None else list(columns)
+    rows = []
+    for name, r in results.items():
+        row = {"curve": name}
+        for k in keys:
+            v = r.report[k]
+            if k == "first_collision":
+                v = "-" if v is None else f"({v[0]:.{min(digits, 2)}f}, {v[1]:.{min(digits, 2)}f})"
+            elif isinstance(v, float):
+                v = round(v, digits)
+            row[REPORT_COLUMNS.get(k, k)] = v
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def waypoint_influence(points, index: int, offset, method: str, samples: int = 2001, tol: float = 1e-9,
+                       **params) -> dict:
+    """How a curve answers when one waypoint moves: how local a smoother is.
+
+    Waypoint ``index`` is shifted by ``offset`` (metres, ``(dx, dy)``) and the
+    curve fitted again.  A clamped B-spline of order ``k`` on ``n`` control
+    points moves on ``k`` of its ``n - k + 1`` knot spans (less the tails
+    below ``tol`` at their ends) and nowhere else.  A Bezier moves everywhere
+    in exact arithmetic, but the weight of one control point in a Bezier of
+    high degree ``n`` is a bump of width about ``sqrt(u (1 - u) / n)`` around
+    its own parameter, and no higher than about ``1 / sqrt(2 pi n u (1 - u))``.
+
+    Returns
+    -------
+    dict
+        ``share``: the fraction of ``samples`` evenly spaced parameter values
+        at which the curve moves by more than ``tol`` metres; ``largest``: the
+        largest move (m).
+    """
+    p = _waypoints(points)
+    moved = p.copy()
+    moved[index] += np.asarray(offset, dtype=float)
+    a = fit_curve(p, method, **params).sample(samples)
+    b = fit_curve(moved, method, **params).sample(samples)
+    if a.shape != b.shape:
+        raise ParameterError(f"smoother {method!r} gave curves of different size; use a sampled smoother")
+    d = np.hypot(*(a - b).T)
+    return {"share": float(np.mean(d > tol)), "largest": float(d.max())}
+
+
+def summarise_survey(table: pd.DataFrame, robot_radius: float) -> pd.DataFrame:
+    """Per variant of a :func:`smoothing_survey`: how many curves collide, and how they compare with the path.
+
+    Columns: ``queries``; ``enters dilated map``; ``robot overlaps obstacle``
+    (clearance below ``robot_radius``); ``centre inside obstacle``
+    (clearance 0); ``shorter than path``; and the medians of the largest
+    deviation, the largest and the mean curvature and the turning points.
+    """
+    t = table.assign(overlap=table["min_clearance"] < robot_radius, inside=table["min_clearance"] <= 0.0,
+                     shorter=table["length"] < table["path_length"] - 1e-9)
+    g = t.groupby("variant", sort=False)
+    return pd.DataFrame({
+        "queries": g.size(),
+        "enters dilated map": g["collides"].sum(),
+        "robot overlaps obstacle": g["overlap"].sum(),
+        "centre inside obstacle": g["inside"].sum(),
+        "shorter than path": g["shorter"].sum(),
+        "median max deviation (m)": g["max_deviation"].median(),
+        "median max curvature (1/m)": g["max_curvature"].median(),
+        "median mean curvature (1/m)": g["mean_curvature"].median(),
+        "median turning points": g["turning_points"].median(),
+    }).reset_index()

@@ -131,3 +131,15 @@ def test_every_data_scene_plans_clear_of_real_obstacles(scene_file):
 def test_console_script_is_installed():
     out = subprocess.run([sys.executable, "-m", "hybridplan.cli", "--help"], capture_output=True, text=True)
     assert out.returncode == 0 and "reproduce" in out.stdout
+
+
+def test_plan_json_is_strict_even_with_infinite_curvature(capsys):
+    """A polyline's corner has infinite curvature; the JSON says null, not Infinity."""
+    assert main(["plan", str(data_path("u-trap.yaml")), "--smooth", "polyline", "--json"]) == 0
+    out = capsys.readouterr().out
+
+    def refuse(name):
+        raise AssertionError(f"non-standard JSON constant {name}")
+
+    d = json.loads(out, parse_constant=refuse)
+    assert d["smoothing"]["max_curvature"] is None and d["smoothing"]["length"] > 0
