@@ -45,6 +45,33 @@ def _square_free(occ: np.ndarray, grid: GridMap, x: float, y: float, half: float
     return not occ[r0:r1 + 1, c0:c1 + 1].any()
 
 
+def _square_checker(grid: GridMap, half: float):
+    """A fast ``(x, y) -> bool`` equal to :func:`_square_free` with this ``half``.
+
+    OMPL calls the validity check thousands of times a solve, and a NumPy
+    slice costs microseconds.  When the square is at most one cell wide it
+    overlaps at most two cells a side, so its four corner cells are all the
+    cells it touches; those are read from nested Python lists.
+    """
+    occ = grid.occupancy
+    if 2 * half > grid.resolution:
+        return lambda x, y: _square_free(occ, grid, x, y, half)
+    rows = occ.tolist()
+    ox, oy = grid.origin
+    res, height, width = grid.resolution, grid.height, grid.width
+    floor = math.floor
+
+    def free(x: float, y: float) -> bool:
+        c0, c1 = floor((x - half - ox) / res), floor((x + half - ox) / res)
+        r0, r1 = floor((y - half - oy) / res), floor((y + half - oy) / res)
+        if r0 < 0 or c0 < 0 or r1 >= height or c1 >= width:
+            return False
+        lo, hi = rows[r0], rows[r1]
+        return not (lo[c0] or lo[c1] or hi[c0] or hi[c1])
+
+    return free
+
+
 def _path_valid(grid: GridMap, pts: np.ndarray) -> bool:
     dense = sample_polyline(pts, grid.resolution / 20)
     rc = grid.world_to_cell(dense)
@@ -81,7 +108,10 @@ def ompl_plan(grid: GridMap, start, goal, planner: str = "rrt", *, seed: int = 1
         ``reached`` only for an exact solution whose path passes the
         independent check; ``info`` holds ``raw_length``,
         ``simplified_length``, ``simplified_path``, ``solve_ms`` (OMPL's own
-        planning time) and ``seed``.
+        planning time), ``simplify_ms`` (the simplification's time, which
+        ``time_ms`` leaves out: it is post-processing), ``validity_checks`` (how many states the planner
+        checked while solving, motion checks included: a measure of its work
+        that, unlike the time, repeats exactly with the seed) and ``seed``.
     """
     import ompl.base as ob
     import ompl.geometric as og
@@ -114,7 +144,14 @@ def ompl_plan(grid: GridMap, start, goal, planner: str = "rrt", *, seed: int = 1
     bounds.setHigh(1, y1)
     space.setBounds(bounds)
     ss = og.SimpleSetup(space)
-    ss.setStateValidityChecker(lambda s: _square_free(occ, grid, s[0], s[1], half))
+    checks = [0]
+    square_free = _square_checker(grid, half)
+
+    def valid(s):
+        checks[0] += 1
+        return square_free(s[0], s[1])
+
+    ss.setStateValidityChecker(valid)
     a = space.allocState()
     a[0], a[1] = float(start[0]), float(start[1])
     b = space.allocState()
@@ -136,18 +173,22 @@ def ompl_plan(grid: GridMap, start, goal, planner: str = "rrt", *, seed: int = 1
             return count[0] > iterations
 
         solved = ss.solve(ob.PlannerTerminationCondition(stop))
-    info = {"seed": int(seed), "solve_ms": ss.getLastPlanComputationTime() * 1e3, "ompl_planner": OMPL_PLANNERS[name]}
+    info = {"seed": int(seed), "solve_ms": ss.getLastPlanComputationTime() * 1e3, "ompl_planner": OMPL_PLANNERS[name],
+            "validity_checks": checks[0]}
     if not (bool(solved) and ss.haveExactSolutionPath()):
         return PlanResult(name, False, "no_path", time_ms=(time.perf_counter() - t0) * 1e3, info=info)
     path = ss.getSolutionPath()
     pts = np.array([[s[0], s[1]] for s in path.getStates()])
     info["raw_length"] = polyline_length(pts)
+    ok = _path_valid(grid, pts)
+    plan_ms = (time.perf_counter() - t0) * 1e3  # the simplification below is post-processing, not planning
     if simplify:
+        t1 = time.perf_counter()
         ss.simplifySolution()
         simple = np.array([[s[0], s[1]] for s in ss.getSolutionPath().getStates()])
+        info["simplify_ms"] = (time.perf_counter() - t1) * 1e3
         info["simplified_length"] = polyline_length(simple)
         info["simplified_path"] = simple.tolist()
         info["simplified_valid"] = _path_valid(grid, simple)
-    ok = _path_valid(grid, pts)
     return PlanResult(name, ok, "reached" if ok else "collided", points=pts, length=info["raw_length"],
-                      time_ms=(time.perf_counter() - t0) * 1e3, info=info)
+                      time_ms=plan_ms, info=info)

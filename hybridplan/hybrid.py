@@ -53,7 +53,12 @@ def iapf_ia_star(grid: GridMap, start, goal, *, collision_grid=None, apf_params=
     start, goal : (x, y) or (x, y, heading)
         World points.
     collision_grid : GridMap, optional
-        The real obstacles the IAPF steps are checked against.
+        The cells the IAPF steps must not enter; default ``grid`` itself, so
+        the joined path keeps out of the dilated layer everywhere, as the IA*
+        part does.  A step that would enter it ends the IAPF part
+        (``switch_reason = "collided"``) and IA* plans on from the last safe
+        point.  Passing the real obstacles instead lets the IAPF part cut
+        through the layer (closer than the robot's radius).
     apf_params : dict, optional
         Passed to :func:`hybridplan.potential.iapf` (``k_att``, ``rho0``, ...).
         The virtual target is off by default here: the hybrid's answer to a
@@ -73,6 +78,7 @@ def iapf_ia_star(grid: GridMap, start, goal, *, collision_grid=None, apf_params=
     _warm_up()
     t0 = time.perf_counter()
     params = {"virtual_target": False, **(apf_params or {})}
+    collision_grid = grid if collision_grid is None else collision_grid
     part1 = iapf(grid, start, goal, collision_grid=collision_grid, **params)
     info = {"apf_outcome": part1.outcome, "apf_steps": part1.info["steps"], "switched": False}
     if part1.reached:

@@ -65,7 +65,7 @@ def _iapf(scene: Scene, grid, start, goal, **params):
 
 @register("iapf-ia*")
 def _iapf_ia_star(scene: Scene, grid, start, goal, moves=6, heuristic="manhattan", six="steer", **params):
-    return iapf_ia_star(grid, scene.start, scene.goal, collision_grid=scene.grid, apf_params=params,
+    return iapf_ia_star(grid, scene.start, scene.goal, apf_params=params,
                         moves=moves, heuristic=heuristic, six=six)
 
 
@@ -125,7 +125,7 @@ def plan_scene(scene: Scene, planner: str = "astar", *, dilation: float | None =
     if planner not in PLANNERS:
         raise ParameterError(f"unknown planner {planner!r}; choose from {sorted(PLANNERS)}")
     grid = scene.planning_grid(dilation)
-    start, goal = scene.endpoint_cells(grid)
+    start, goal = scene.endpoint_cells(grid, dilation)
     params = {**planner_defaults(scene, planner), **params}
     try:
         res = PLANNERS[planner](scene, grid, start, goal, **params)

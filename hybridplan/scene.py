@@ -331,9 +331,15 @@ class Scene:
             self._planning[r] = dilate(self.grid, r) if r > 0 else self.grid
         return self._planning[r]
 
-    def endpoint_cells(self, grid: GridMap | None = None) -> tuple[tuple[int, int], tuple[int, int]]:
-        """Start and goal cells on ``grid`` (default the planning grid), checked free."""
-        grid = self.planning_grid() if grid is None else grid
+    def endpoint_cells(self, grid: GridMap | None = None, dilation: float | None = None
+                       ) -> tuple[tuple[int, int], tuple[int, int]]:
+        """Start and goal cells on ``grid`` (default the planning grid), checked free.
+
+        ``dilation`` is the radius ``grid`` was dilated by (default the
+        scene's), named in the error when an endpoint lies within it.
+        """
+        grid = self.planning_grid(dilation) if grid is None else grid
+        radius = self.dilation if dilation is None else float(dilation)
         cells = []
         for what, p in (("start", self.start_xy), ("goal", self.goal_xy)):
             cell = grid.world_to_cell(p)
@@ -343,7 +349,7 @@ class Scene:
                 raise InvalidEndpointError(f"{what} {p} is inside an obstacle")
             if grid.occupancy[cell]:
                 raise InvalidEndpointError(
-                    f"{what} {p} is within the dilation radius ({self.dilation:g} m) of an obstacle"
+                    f"{what} {p} is within the dilation radius ({radius:g} m) of an obstacle"
                 )
             cells.append(cell)
         return cells[0], cells[1]

@@ -58,3 +58,36 @@ def test_bad_input_is_named():
         ompl_plan(grid, (1, 1), (8, 8), "rrt-sharp")
     with pytest.raises(InvalidEndpointError, match="goal"):
         ompl_plan(grid, (1, 1), (18, 8), "rrt")
+
+
+def test_validity_checks_count_the_work_and_repeat_with_the_seed():
+    s = load_scene(data_path("u-trap.yaml"))
+    a, b, c = (plan_scene(s, "rrt", seed=k) for k in (4, 4, 9))
+    assert a.info["validity_checks"] == b.info["validity_checks"] > 0
+    assert a.info["validity_checks"] != c.info["validity_checks"]
+    # every state of the raw path was checked, and each edge needs at least its end states checked
+    assert a.info["validity_checks"] >= len(a.points)
+    star = plan_scene(s, "rrtstar", seed=4, iterations=300)
+    assert star.info["validity_checks"] > a.info["validity_checks"]   # RRT* keeps sampling after the first path
+
+
+@pytest.mark.parametrize("half", [0.0, 0.125, 0.25, 0.5, 0.7])
+def test_fast_square_check_equals_the_slice_check(half):
+    from hybridplan.baselines import _square_checker, _square_free
+
+    rng = np.random.default_rng(11)
+    grid = GridMap(rng.random((23, 31)) < 0.3, resolution=0.5, origin=(-2.0, 1.0))
+    fast = _square_checker(grid, half)
+    x0, x1, y0, y1 = grid.extent
+    pts = np.column_stack([rng.uniform(x0 - 1, x1 + 1, 4000), rng.uniform(y0 - 1, y1 + 1, 4000)])
+    # points on cell edges and corners too, where the floor of a boundary decides
+    edges = np.column_stack([x0 + 0.5 * rng.integers(-1, 64, 500) + half, y0 + 0.5 * rng.integers(-1, 48, 500) - half])
+    for x, y in np.vstack([pts, edges]):
+        assert fast(float(x), float(y)) == _square_free(grid.occupancy, grid, float(x), float(y), half)
+
+
+def test_time_leaves_out_the_simplification():
+    s = load_scene(data_path("u-trap.yaml"))
+    res = plan_scene(s, "rrt", seed=2)
+    assert res.info["simplify_ms"] > 0 and res.time_ms >= res.info["solve_ms"]
+    assert "simplify_ms" not in plan_scene(s, "rrt", seed=2, simplify=False).info

@@ -10,7 +10,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from hybridplan import data_path, load_scene
-from hybridplan.dstar import DStarLite
+from hybridplan.dstar import DStarLite, replan_with_obstacle_ahead
 from hybridplan.maps import GridMap
 from hybridplan.planners import plan_scene
 from hybridplan.search import astar
@@ -92,3 +92,36 @@ def test_walled_off_goal_is_no_path_and_edits_are_checked():
 def test_dstar_planner_on_a_scene_equals_astar():
     s = load_scene(data_path("u-trap.yaml"))
     assert plan_scene(s, "dstar").length == pytest.approx(plan_scene(s, "astar").length, rel=1e-9)
+
+
+@pytest.mark.parametrize("at, ahead, half", [(0.0, 1, 0), (0.3, 2, 1), (0.5, 3, 1), (0.8, 5, 2)])
+def test_obstacle_ahead_replans_to_the_fresh_astar_length(at, ahead, half):
+    s = load_scene(data_path("patrol-100x50.yaml"))
+    grid = s.planning_grid()
+    a, b = s.endpoint_cells(grid)
+    out = replan_with_obstacle_ahead(grid, a, b, at=at, ahead=ahead, half_width=half)
+    first, rep, robot = out["first"], out["replanned"], out["robot"]
+    # the robot stands on the first path, having driven its first part
+    assert tuple(first.cells[len(out["driven"]) - 1]) == robot and tuple(out["driven"][0]) == a
+    # the new obstacle covers the path cell `ahead` moves further on, within the square, on free cells only
+    centre = first.cells[len(out["driven"]) - 1 + ahead]
+    assert tuple(centre) in out["blocked"] or tuple(centre) == b
+    assert all(max(abs(r - centre[0]), abs(c - centre[1])) <= half for r, c in out["blocked"])
+    assert not grid.occupancy[tuple(np.array(out["blocked"]).T)].any()
+    assert out["edited"].occupancy.sum() == grid.occupancy.sum() + len(out["blocked"])
+    fresh = astar(out["edited"], robot, b)
+    assert rep.reached and rep.length == pytest.approx(fresh.length, rel=1e-9)
+    assert not out["edited"].occupancy[rep.cells[:, 0], rep.cells[:, 1]].any()
+    ex = out["executed"]
+    assert np.allclose(ex[0], grid.cell_to_world(a)) and np.allclose(ex[-1], grid.cell_to_world(b))
+    assert len(ex) == len(out["driven"]) + len(rep.cells) - 1
+
+
+def test_obstacle_ahead_checks_its_arguments():
+    occ = np.zeros((5, 9), dtype=bool)
+    for kw in ({"at": 1.0}, {"at": -0.1}, {"ahead": 0}, {"half_width": -1}, {"ahead": 1.5}):
+        with pytest.raises(ValueError):
+            replan_with_obstacle_ahead(occ, (2, 0), (2, 8), **kw)
+    occ[:, 4] = True
+    with pytest.raises(ValueError, match="no path"):
+        replan_with_obstacle_ahead(occ, (2, 0), (2, 8))

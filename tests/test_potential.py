@@ -329,3 +329,18 @@ def test_fusion_among_moving_obstacles_reaches_without_touching_them():
     for m in s.moving:
         assert (np.hypot(*(res.points - m.state(t)[0]).T) > m.radius).all()
     assert not enters_obstacle(s.grid, res.points)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000))
+def test_hybrid_path_never_enters_the_dilated_layer(seed):
+    """The IAPF part is held to the planning grid like the IA* part, so the joined path keeps the radius."""
+    from hybridplan.scene import random_scene
+
+    scene = random_scene(seed, size=(60, 30), density=0.18, robot_radius=1.0)
+    res = plan_scene(scene, "iapf-ia*")
+    assert res.reached  # every random scene is solvable and IA* finishes whatever the IAPF left
+    grid = scene.planning_grid()
+    rc = grid.world_to_cell(sample_polyline(res.points, grid.resolution / 20))
+    assert not grid.occupancy[rc[:, 0], rc[:, 1]].any()
+    assert res.info["min_clearance"] >= scene.robot_radius - 1e-9

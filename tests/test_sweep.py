@@ -118,6 +118,7 @@ def test_failed_runs_are_rows_with_their_error():
     # the endpoints are checked before the planner's arguments
     assert bad.error.str.contains("moves must be").sum() == 1
     assert bad.error.str.contains("InvalidEndpointError: start .* dilation radius", regex=True).sum() == 2
+    assert bad.error.str.contains("(40 m)", regex=False).sum() == 2  # the radius the run used, not the scene's
     assert not bad.reached.any() and df[df.outcome != "error"].reached.all()
 
 
