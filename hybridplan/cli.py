@@ -175,8 +175,8 @@ def _sweep(args) -> int:
     if args.notebook:
         if args.planner or args.scenes or args.random is not None:
             raise HybridPlanError("a notebook sweep takes no --planner, --scenes or --random")
-        if not args.out:
-            raise HybridPlanError("a notebook sweep needs --out DIR for the executed notebooks")
+        if not args.out:  # the executed notebooks need a home
+            args.out = str(Path("sweeps") / Path(args.notebook).stem)
         df = notebook_sweep(args.notebook, params, args.out, **common)
         failed = int((df["status"] == "error").sum())
     else:
@@ -259,7 +259,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--density", type=float, help="random scenes' obstacle fraction (0.15)")
     s.add_argument("--resolution", type=float, help="random scenes' metres per cell (1.0)")
     s.add_argument("--robot-radius", type=float, help="random scenes' robot radius (1.0)")
-    s.add_argument("--out", metavar="DIR", help="folder for runs.jsonl, results.csv and executed notebooks")
+    s.add_argument("--out", metavar="DIR", help="folder for runs.jsonl, results.csv and executed notebooks "
+                                                "(a notebook sweep's default: sweeps/<notebook name>)")
     s.add_argument("--format", choices=("csv", "parquet"), default="csv", help="results table format")
     s.add_argument("--workers", type=int, metavar="N", help="run on a local Dask cluster of N processes")
     s.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on this Dask scheduler")

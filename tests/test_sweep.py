@@ -293,3 +293,14 @@ def test_cli_sweep_on_a_running_scheduler(tmp_path, capsys):
     assert rc == 0 and "6 runs (6 computed" in capsys.readouterr().out
     ref = sweep("astar", random=3, seed=9, params={"moves": [4, 8]}, progress=False)
     assert_same_runs(pd.read_csv(tmp_path / "results.csv"), ref)
+
+
+def test_cli_notebook_sweep_defaults_its_folder(tmp_path, monkeypatch, capsys):
+    nb = tmp_path / "tiny.ipynb"
+    _tiny_notebook(nb)
+    monkeypatch.chdir(tmp_path)
+    assert main(["sweep", str(nb), "-p", "k", "2", "-5", "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert "2 runs (2 computed, 0 already done), 1 failed" in out
+    t = pd.read_csv(tmp_path / "sweeps" / "tiny" / "results.csv")
+    assert list(t.status) == ["ok", "error"] and t["T000-F1: square"][0] == 4
