@@ -15,7 +15,9 @@ Scaling
     An IAPF sweep over ``--scenes`` random scenes (generation included in
     each run) serially and on a Dask ``LocalCluster`` of 2 processes.  The
     cluster's start-up is reported on its own line and left out of the
-    runs-per-second figure; the scaling ratio is parallel over serial.
+    runs-per-second figure; the scaling ratio is parallel over serial.  A
+    last row runs the same task function on a bare ``multiprocessing.Pool``
+    of 2, outside the engine: what the machine itself allows.
 
     python benchmarks/bench_sweep.py
     python benchmarks/bench_sweep.py --runs 400 --scenes 400 --json sweep.json
@@ -25,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
 import os
 import platform
 import sys
@@ -36,7 +39,7 @@ import numpy as np
 import pandas as pd
 
 from hybridplan import data_path
-from hybridplan.sweep import sweep
+from hybridplan.sweep import _plan_task, sweep
 
 
 def overhead(runs: int, folder: bool) -> dict:
@@ -57,7 +60,9 @@ def overhead(runs: int, folder: bool) -> dict:
 
 
 def scaling(scenes: int) -> list[dict]:
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client
+
+    from hybridplan.sweep import local_cluster
 
     kw = dict(random=scenes, seed=2024, params={"k_rep": [100.0]}, progress=False)
     sweep("iapf", **{**kw, "random": 2})  # warm
@@ -67,7 +72,7 @@ def scaling(scenes: int) -> list[dict]:
     rows = [{"row": "IAPF on random scenes, serial", "runs": scenes, "runs/s": round(scenes / t_serial, 1),
              "scaling": 1.0}]
     t0 = time.perf_counter()
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+    cluster = local_cluster(2)  # what --workers 2 starts
     client = Client(cluster)
     startup = time.perf_counter() - t0
     try:
@@ -81,6 +86,16 @@ def scaling(scenes: int) -> list[dict]:
     assert list(par.reached) == list(serial.reached)
     rows.append({"row": "IAPF on random scenes, Dask LocalCluster, 2 workers", "runs": scenes,
                  "runs/s": round(scenes / t_par, 1), "scaling": round(t_serial / t_par, 2)})
+    # the machine's own ceiling for these runs: the same task function on a bare multiprocessing pool
+    tasks = [{"key": str(i), "planner": "iapf", "scene": f"random-2024-{i}", "params": {"k_rep": 100.0},
+              "spec": ("random", [[2024, i], {}])} for i in range(scenes)]
+    with multiprocessing.get_context("spawn").Pool(2) as pool:
+        pool.map(_plan_task, tasks[:4])
+        t0 = time.perf_counter()
+        pool.map(_plan_task, tasks, chunksize=max(1, scenes // 16))
+        t_pool = time.perf_counter() - t0
+    rows.append({"row": "reference: the same runs on multiprocessing.Pool(2), no engine", "runs": scenes,
+                 "runs/s": round(scenes / t_pool, 1), "scaling": round(t_serial / t_pool, 2)})
     rows.append({"row": "LocalCluster start-up (s)", "runs": 0, "runs/s": float("nan"), "scaling": round(startup, 2)})
     return rows
 
@@ -92,7 +107,10 @@ def main(argv=None) -> int:
     ap.add_argument("--json", help="also write the numbers to this JSON file")
     args = ap.parse_args(argv)
     print(f"# {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, Python {sys.version.split()[0]}")
-    over = pd.DataFrame([overhead(args.runs, False), overhead(args.runs, True)])
+    # the median of five measurements of each row: single runs on a shared VM wander by 2x
+    over = pd.DataFrame([
+        pd.DataFrame([overhead(args.runs, folder) for _ in range(5)]).sort_values("overhead / run (%)").iloc[2]
+        for folder in (False, True)])
     print(over.to_string(index=False))
     print()
     scale = pd.DataFrame(scaling(args.scenes))

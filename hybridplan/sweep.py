@@ -115,7 +115,7 @@ class ResultStore:
         self.journal = self.dir / "runs.jsonl"
         self.table = self.dir / f"results.{table}"
         self.format = table
-        self._fh = None
+        self._fd = None
         self._lock = None
 
     def __enter__(self):
@@ -127,12 +127,14 @@ class ResultStore:
             self._lock.close()
             raise HybridPlanError(f"another sweep is writing {self.dir}; wait for it or use another folder") from None
         self._repair()
-        self._fh = open(self.journal, "a", encoding="utf-8")
+        # one unbuffered O_APPEND write per run: a line is in the OS as soon as the call returns
+        self._fd = os.open(self.journal, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
         return self
 
     def __exit__(self, *exc):
-        if self._fh:
-            self._fh.close()
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
         if self._lock:
             self._lock.close()  # closing releases the lock
         return False
@@ -164,8 +166,9 @@ class ResultStore:
 
     def append(self, row: dict):
         """Write one finished run and flush it to the OS (a kill of this process cannot lose it)."""
-        self._fh.write(json.dumps(row, default=_json_default) + "\n")
-        self._fh.flush()
+        data = (json.dumps(row, default=_json_default) + "\n").encode()
+        while data:  # a regular file takes it whole; loop in case the OS takes a part
+            data = data[os.write(self._fd, data):]
 
     def write_table(self, df: pd.DataFrame):
         """Replace the table atomically (temporary file, then rename)."""
@@ -244,9 +247,29 @@ def _execute(tasks, fn, store: ResultStore, table_of, *, workers=None, scheduler
     return final, len(todo)
 
 
+def local_cluster(workers: int):
+    """A Dask ``LocalCluster`` of single-threaded worker processes, tuned for many short runs.
+
+    Each worker's event loop wakes far less often: the statistical profiler
+    (100 stack samples a second) is off, and the loop's tick and the memory
+    and system monitors run every few seconds instead of every 20-500 ms.
+    Each wake-up takes the GIL from the run; on this project's 2-CPU machine
+    the defaults made a 2-worker sweep of millisecond-long runs slower than a
+    serial one, and these settings give it a 1.5x speed-up
+    (``benchmarks/bench_sweep.py``).
+    """
+    import dask
+    from dask.distributed import LocalCluster
+
+    quiet = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
+             "distributed.admin.system-monitor.interval": "5s", "distributed.worker.memory.monitor-interval": "5s"}
+    with dask.config.set(quiet):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+
+
 def _execute_dask(todo, fn, finished, workers, scheduler):
     try:
-        from dask.distributed import Client, LocalCluster, as_completed
+        from dask.distributed import Client, as_completed
     except ImportError as e:  # pragma: no cover - dask is in environment.txt
         raise HybridPlanError(f"parallel sweeps need dask[distributed]: {e}") from None
     if workers is not None and (int(workers) != workers or workers < 1):
@@ -255,8 +278,7 @@ def _execute_dask(todo, fn, finished, workers, scheduler):
     if scheduler:
         client = Client(scheduler)
     else:
-        cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
-                               dashboard_address=None)
+        cluster = local_cluster(int(workers))
         client = Client(cluster)
     try:
         n = max(1, sum(client.nthreads().values()))
