@@ -222,17 +222,20 @@ def _execute(tasks, fn, store: ResultStore, table_of, *, workers=None, scheduler
     done = store.rows()
     todo = [t for t in tasks if t["key"] not in done]
     bar = progress_bar(total=len(tasks), initial=len(tasks) - len(todo), desc=desc, unit="run",
-               disable=not progress, smoothing=0.05)
-    last = time.monotonic()
+                       disable=not progress, smoothing=0.05)
+    due, every = time.monotonic() + table_every, table_every
 
     def finished(row):
-        nonlocal last
+        nonlocal due, every
         store.append(row)
         done[row["key"]] = row
         bar.update(1)
-        if time.monotonic() - last > table_every:
+        if time.monotonic() > due:
+            t0 = time.monotonic()
             store.write_table(table_of(done))
-            last = time.monotonic()
+            # a big table takes a while to write: keep that under 5 % of the sweep's time
+            every = max(table_every, 20 * (time.monotonic() - t0))
+            due = time.monotonic() + every
 
     try:
         if todo and (workers or scheduler):
@@ -272,8 +275,6 @@ def _execute_dask(todo, fn, finished, workers, scheduler):
         from dask.distributed import Client, as_completed
     except ImportError as e:  # pragma: no cover - dask is in environment.txt
         raise HybridPlanError(f"parallel sweeps need dask[distributed]: {e}") from None
-    if workers is not None and (int(workers) != workers or workers < 1):
-        raise ParameterError(f"workers must be a whole number >= 1, got {workers!r}")
     cluster = None
     if scheduler:
         client = Client(scheduler)
@@ -420,8 +421,6 @@ def sweep(planner: str, scenes=None, params=None, *, random: int | None = None, 
 
     if planner not in PLANNERS:
         raise ParameterError(f"unknown planner {planner!r}; choose from {sorted(PLANNERS)}")
-    if workers and scheduler:
-        raise ParameterError("give workers (a local cluster) or scheduler (a running one), not both")
     grid = parameter_grid(params)
     tasks = []
     for label, identity, payload in scene_specs(scenes, random, seed, scene_options):
@@ -437,6 +436,10 @@ def sweep(planner: str, scenes=None, params=None, *, random: int | None = None, 
 
 
 def _run_tasks(tasks, fn, first, out, table, workers, scheduler, progress, desc):
+    if workers is not None and (isinstance(workers, bool) or int(workers) != workers or workers < 1):
+        raise ParameterError(f"workers must be a whole number >= 1, got {workers!r}")
+    if workers and scheduler:
+        raise ParameterError("give workers (a local cluster) or scheduler (a running one), not both")
     order = [t["key"] for t in tasks]
 
     def table_of(done):

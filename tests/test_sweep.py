@@ -133,6 +133,9 @@ def test_sweep_rejects_bad_arguments():
         sweep("astar", [data_path("u-trap.yaml")], {"weight": [1.0, 1.0]}, progress=False)
     with pytest.raises(ParameterError, match="not both"):
         sweep("astar", random=1, workers=2, scheduler="tcp://127.0.0.1:1", progress=False)
+    for bad in (0, -1, 1.5):
+        with pytest.raises(ParameterError, match="workers must be"):
+            sweep("astar", random=1, workers=bad, progress=False)
 
 
 def test_resume_computes_only_missing_runs_and_keeps_one_row_each(tmp_path):
