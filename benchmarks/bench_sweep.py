@@ -39,7 +39,7 @@ import numpy as np
 import pandas as pd
 
 from hybridplan import data_path
-from hybridplan.sweep import _plan_task, sweep
+from hybridplan.sweep import _plan_task, plan_tasks, sweep
 
 
 def overhead(runs: int, folder: bool) -> dict:
@@ -87,8 +87,7 @@ def scaling(scenes: int) -> list[dict]:
     rows.append({"row": "IAPF on random scenes, Dask LocalCluster, 2 workers", "runs": scenes,
                  "runs/s": round(scenes / t_par, 1), "scaling": round(t_serial / t_par, 2)})
     # the machine's own ceiling for these runs: the same task function on a bare multiprocessing pool
-    tasks = [{"key": str(i), "planner": "iapf", "scene": f"random-2024-{i}", "params": {"k_rep": 100.0},
-              "spec": ("random", [[2024, i], {}])} for i in range(scenes)]
+    tasks = plan_tasks("iapf", random=scenes, seed=2024, params={"k_rep": [100.0]})
     with multiprocessing.get_context("spawn").Pool(2) as pool:
         pool.map(_plan_task, tasks[:4])
         t0 = time.perf_counter()

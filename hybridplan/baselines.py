@@ -73,10 +73,7 @@ def _square_checker(grid: GridMap, half: float):
 
 
 def _path_valid(grid: GridMap, pts: np.ndarray) -> bool:
-    dense = sample_polyline(pts, grid.resolution / 20)
-    rc = grid.world_to_cell(dense)
-    inside = (rc[:, 0] >= 0) & (rc[:, 0] < grid.height) & (rc[:, 1] >= 0) & (rc[:, 1] < grid.width)
-    return bool(inside.all() and not grid.occupancy[rc[:, 0], rc[:, 1]].any())
+    return not grid.blocked(sample_polyline(pts, grid.resolution / 20)).any()
 
 
 def ompl_plan(grid: GridMap, start, goal, planner: str = "rrt", *, seed: int = 1, iterations: int = 20000,

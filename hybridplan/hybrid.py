@@ -19,6 +19,7 @@ import numpy as np
 from scipy import ndimage
 
 from .maps import GridMap
+from .metrics import sample_polyline
 from . import potential, search
 from .potential import iapf
 from .result import PlanResult, polyline_length
@@ -123,11 +124,7 @@ def _last_heading(points, start):
 
 
 def _segment_blocked(grid: GridMap, a, b) -> bool:
-    n = max(int(np.ceil(np.hypot(*(np.asarray(b) - a)) / (0.25 * grid.resolution))), 1)
-    pts = np.asarray(a) + np.linspace(0, 1, n + 1)[:, None] * (np.asarray(b) - np.asarray(a))
-    rc = grid.world_to_cell(pts)
-    inside = (rc[:, 0] >= 0) & (rc[:, 0] < grid.height) & (rc[:, 1] >= 0) & (rc[:, 1] < grid.width)
-    return bool((~inside).any() or grid.occupancy[rc[:, 0], rc[:, 1]].any())
+    return bool(grid.blocked(sample_polyline(np.array([a, b], dtype=float), 0.25 * grid.resolution)).any())
 
 
 def _repulsion_cost(grid: GridMap, k_rep: float, min_distance: float | None = None) -> np.ndarray:

@@ -160,6 +160,22 @@ class GridMap:
         r, c = cell
         return 0 <= r < self.height and 0 <= c < self.width
 
+    def blocked(self, points) -> np.ndarray:
+        """For each world point ``(x, y)`` of an ``(N, 2)`` array: off the map, or in an obstacle cell.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from hybridplan.maps import GridMap
+        >>> g = GridMap(np.array([[False, True]]))
+        >>> g.blocked([[0.5, 0.5], [1.5, 0.5], [-0.1, 0.5]]).tolist()
+        [False, True, True]
+        """
+        rc = self.world_to_cell(np.asarray(points, dtype=float).reshape(-1, 2))
+        out = (rc[:, 0] < 0) | (rc[:, 0] >= self.height) | (rc[:, 1] < 0) | (rc[:, 1] >= self.width)
+        out[~out] = self.occupancy[rc[~out, 0], rc[~out, 1]]
+        return out
+
     def is_free(self, cell) -> bool:
         """True if ``cell`` is on the map and not an obstacle."""
         return self.in_bounds(cell) and not self.occupancy[cell[0], cell[1]]
@@ -330,7 +346,7 @@ def point_clearance(grid: GridMap, points) -> np.ndarray:
         out[i] = np.sqrt((np.maximum(d, 0.0) ** 2).sum(axis=1)).min()
     rc = grid.world_to_cell(pts)
     inside = (rc[:, 0] >= 0) & (rc[:, 0] < grid.height) & (rc[:, 1] >= 0) & (rc[:, 1] < grid.width)
-    inside[inside] = grid.occupancy[rc[inside, 0], rc[inside, 1]]
+    inside[inside] = grid.occupancy[rc[inside, 0], rc[inside, 1]]  # in an obstacle cell: distance 0
     out[inside] = 0.0
     return out
 

@@ -537,10 +537,7 @@ def curve_report(curve, path, *, collision_grid: GridMap | None = None, clearanc
         "first_collision": None,
     }
     if collision_grid is not None:
-        rc = collision_grid.world_to_cell(dense)
-        off = (rc[:, 0] < 0) | (rc[:, 0] >= collision_grid.height) | (rc[:, 1] < 0) | (rc[:, 1] >= collision_grid.width)
-        hit = off.copy()
-        hit[~off] = collision_grid.occupancy[rc[~off, 0], rc[~off, 1]]
+        hit = collision_grid.blocked(dense)
         if hit.any():
             out["collides"] = True
             out["first_collision"] = [float(v) for v in dense[int(np.argmax(hit))]]

@@ -41,7 +41,7 @@ import pandas as pd
 
 from .exceptions import HybridPlanError, ParameterError
 
-__all__ = ["parameter_grid", "run_key", "sweep", "notebook_sweep", "scene_specs", "ResultStore",
+__all__ = ["parameter_grid", "run_key", "sweep", "notebook_sweep", "plan_tasks", "scene_specs", "ResultStore",
            "RESULT_COLUMNS"]
 
 #: Columns every planner-sweep row has, besides its parameters.
@@ -305,7 +305,7 @@ def scene_specs(scenes=None, random: int | None = None, seed: int = 0, scene_opt
     ``scenes`` are scene file paths or scene mappings; ``random`` adds that
     many generated scenes, the ``i``-th from seed ``[seed, i]`` with
     ``scene_options`` passed to :func:`hybridplan.scene.random_scene_dict`.
-    Each spec is ``(label, identity, payload)``: the label names the scene in
+    Each spec is ``(label, identity, (kind, payload))``: the label names the scene in
     the table, the identity (a file's content hash, a mapping's hash, the
     seed and options) goes into the run key.
     """
@@ -328,7 +328,7 @@ def scene_specs(scenes=None, random: int | None = None, seed: int = 0, scene_opt
 
             random_scene_dict([int(seed), 0], **opts)  # bad options fail here, not in every run
         for i in range(int(random)):
-            specs.append((f"random-{seed}-{i}", ["random", int(seed), i, opts], ("random", [int(seed), i], opts)))
+            specs.append((f"random-{seed}-{i}", ["random", int(seed), i, opts], ("random", [[int(seed), i], opts])))
     if not specs:
         raise ParameterError("a sweep needs scenes: files, mappings, or random=N")
     return specs
@@ -417,22 +417,29 @@ def sweep(planner: str, scenes=None, params=None, *, random: int | None = None, 
     >>> df[["weight", "reached", "outcome"]].values.tolist()
     [[1.0, True, 'reached'], [2.0, True, 'reached']]
     """
+    tasks = plan_tasks(planner, scenes, params, random=random, seed=seed, scene_options=scene_options)
+    first = ["key", "planner", "scene", *tasks[0]["params"]] + list(RESULT_COLUMNS[3:])
+    return _run_tasks(tasks, _plan_task, first, out, table, workers, scheduler, progress, f"{planner} runs")
+
+
+def plan_tasks(planner: str, scenes=None, params=None, *, random: int | None = None, seed: int = 0,
+               scene_options: dict | None = None) -> list[dict]:
+    """The runs :func:`sweep` makes, in its order, each a small picklable dict.
+
+    Each has ``key``, ``planner``, ``scene`` (the label), ``params`` and
+    ``spec`` (how a worker gets the scene); ``_plan_task(task)`` runs one.
+    """
     from .planners import PLANNERS
 
     if planner not in PLANNERS:
         raise ParameterError(f"unknown planner {planner!r}; choose from {sorted(PLANNERS)}")
     grid = parameter_grid(params)
-    tasks = []
-    for label, identity, payload in scene_specs(scenes, random, seed, scene_options):
-        kind = payload[0]
-        body = payload[1] if kind != "random" else [payload[1], payload[2]]
-        for p in grid:
-            tasks.append({"key": run_key("plan", planner, identity, p), "planner": planner, "scene": label,
-                          "params": p, "spec": (kind, body)})
+    tasks = [{"key": run_key("plan", planner, identity, p), "planner": planner, "scene": label, "params": p,
+              "spec": spec}
+             for label, identity, spec in scene_specs(scenes, random, seed, scene_options) for p in grid]
     if len({t["key"] for t in tasks}) != len(tasks):
         raise ParameterError("the sweep names the same run twice (a scene or a parameter value repeated)")
-    first = ["key", "planner", "scene", *(grid[0] if grid else {})] + list(RESULT_COLUMNS[3:])
-    return _run_tasks(tasks, _plan_task, first, out, table, workers, scheduler, progress, f"{planner} runs")
+    return tasks
 
 
 def _run_tasks(tasks, fn, first, out, table, workers, scheduler, progress, desc):

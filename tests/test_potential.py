@@ -340,7 +340,5 @@ def test_hybrid_path_never_enters_the_dilated_layer(seed):
     scene = random_scene(seed, size=(60, 30), density=0.18, robot_radius=1.0)
     res = plan_scene(scene, "iapf-ia*")
     assert res.reached  # every random scene is solvable and IA* finishes whatever the IAPF left
-    grid = scene.planning_grid()
-    rc = grid.world_to_cell(sample_polyline(res.points, grid.resolution / 20))
-    assert not grid.occupancy[rc[:, 0], rc[:, 1]].any()
+    assert not enters_obstacle(scene.planning_grid(), res.points)
     assert res.info["min_clearance"] >= scene.robot_radius - 1e-9
