@@ -15,7 +15,7 @@ preparation time (the field a run reads), all printed as one table.
 Rows
 ----
 hybridplan boundary-sum
-    :func:`hybridplan.potential.apf` with ``repulsion="boundary"``: the
+    :func:`hybridplan.planners.potential.apf` with ``repulsion="boundary"``: the
     repulsion sums every obstacle boundary square within ``rho0`` (paper 000,
     eq. 4), found through a bucket grid.
 hybridplan nearest
@@ -39,8 +39,8 @@ notes).  Both libraries run once before anything is timed, so no numba
 compilation or cache load is counted.
 
 Preparation is timed cold on a fresh map object each repeat.  For hybridplan
-it is the boundary buckets (``hybridplan.potential._boundary``) plus the
-clearance field (``hybridplan.maps.clearance_field``) of the dilated grid;
+it is the boundary buckets (``hybridplan.planners.potential.boundary_points``) plus the
+clearance field (``hybridplan.world.dilation.clearance_field``) of the dilated grid;
 for pmp it is building the ``Grid`` from the dilated occupancy and its ESDF.
 Dilating the map is common to both and not counted.
 """
@@ -60,8 +60,9 @@ import numpy as np
 
 import hybridplan
 from hybridplan import data_path, load_scene
-from hybridplan.maps import GridMap, clearance_field
-from hybridplan.potential import _boundary, apf
+from hybridplan.world.grid import GridMap
+from hybridplan.world.dilation import clearance_field
+from hybridplan.planners.potential import apf, boundary_points
 
 SCENE_FILE = "patrol-100x50.yaml"
 
@@ -82,7 +83,7 @@ PMP_REP_WEIGHT = K_REP
 # hybridplan
 # ---------------------------------------------------------------------------
 def run_hybridplan(scene, grid: GridMap, repulsion: str, repeats: int, max_steps: int) -> dict:
-    """Time ``repeats`` runs of :func:`hybridplan.potential.apf` on the scene.
+    """Time ``repeats`` runs of :func:`hybridplan.planners.potential.apf` on the scene.
 
     Parameters
     ----------
@@ -91,7 +92,7 @@ def run_hybridplan(scene, grid: GridMap, repulsion: str, repeats: int, max_steps
     grid : GridMap
         The dilated grid the robot senses.
     repulsion : {"boundary", "nearest"}
-        Passed to :func:`~hybridplan.potential.apf`.
+        Passed to :func:`~hybridplan.planners.potential.apf`.
     repeats : int
         Timed runs, after one untimed run that loads the compiled core.
     max_steps : int
@@ -125,13 +126,13 @@ def prepare_hybridplan(grid: GridMap, repeats: int) -> dict:
     dict
         ``boundary_ms`` and ``clearance_ms``, one per repeat.
     """
-    _boundary(grid.replace(), RHO0)
+    boundary_points(grid.replace(), RHO0)
     clearance_field(grid.replace())
     boundary, clearance = [], []
     for _ in range(repeats):
         fresh = grid.replace()
         t0 = time.perf_counter()
-        _boundary(fresh, RHO0)
+        boundary_points(fresh, RHO0)
         t1 = time.perf_counter()
         clearance_field(fresh)
         t2 = time.perf_counter()

@@ -33,8 +33,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from peers import PEERS, PeerUnavailableError, path_length, valid_under_rule  # noqa: E402
 
 from hybridplan import astar, read_movingai_map, read_movingai_scen  # noqa: E402
-from hybridplan.search import jps  # noqa: E402
-from hybridplan.reproduce import shared_dir  # noqa: E402
+from hybridplan.planners.grid_search import jps  # noqa: E402
+from hybridplan.repro.reproduce import shared_dir  # noqa: E402
 
 DEFAULT_MAPS = ("maze512-4-0", "den520d", "Berlin_0_256")
 

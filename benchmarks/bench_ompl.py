@@ -16,7 +16,7 @@ Rows
 ----
 rrt, rrtconnect
     ``ompl.geometric.RRT`` / ``RRTConnect`` through
-    :func:`hybridplan.baselines.ompl_plan`: they stop at the first solution.
+    :func:`hybridplan.planners.sampling.ompl_plan`: they stop at the first solution.
 rrtstar, bitstar
     ``RRTstar`` / ``BITstar``, stopped after ``--iterations`` termination
     checks (so that a seed repeats exactly), keeping the best path found.
@@ -24,10 +24,10 @@ prm
     ``PRM``, stopped by OMPL at its first solution or after ``--prm-time``
     seconds; its roadmap grows in a second thread, so runs do not repeat.
 astar
-    :func:`hybridplan.search.astar`, eight directions, octile heuristic,
+    :func:`hybridplan.planners.grid_search.astar`, eight directions, octile heuristic,
     compiled with numba.
 dstar
-    :class:`hybridplan.dstar.DStarLite`, one plan from scratch; plain Python.
+    :class:`hybridplan.planners.dstar.DStarLite`, one plan from scratch; plain Python.
 
 Notes
 -----
@@ -38,7 +38,7 @@ search and the path.  Clearance measurement and map dilation, common to all,
 are not counted.  Every row runs once untimed before it is measured.
 
 OMPL calls a Python function for every state it checks (the grid lookup of
-:mod:`hybridplan.baselines`), so its times measure that callback as much as the
+:mod:`hybridplan.planners.sampling`), so its times measure that callback as much as the
 algorithms; ``work`` and ``us/work`` separate the two: ``work`` is OMPL's
 validity checks (motion checks included) or the search's expanded nodes times
 the eight neighbours each one tests.
@@ -57,7 +57,7 @@ import pandas as pd
 
 import hybridplan
 from hybridplan import data_path, load_scene
-from hybridplan.compare import compare_planners
+from hybridplan import compare
 
 SCENE_FILE = "patrol-100x50.yaml"
 OMPL_ROWS = ("rrt", "rrtconnect", "rrtstar", "prm", "bitstar")
@@ -73,12 +73,12 @@ def planner_specs(iterations: int, prm_time: float) -> dict:
 
 
 def run(scene, seeds: list[int], repeats: int, iterations: int, prm_time: float) -> pd.DataFrame:
-    """All runs, one row each (a :func:`hybridplan.compare.compare_planners` table)."""
+    """All runs, one row each (a :func:`hybridplan.compare` table)."""
     specs = planner_specs(iterations, prm_time)
-    ompl = compare_planners(scene, {k: specs[k] for k in OMPL_ROWS}, seeds=seeds,
-                            info_columns=("solve_ms", "validity_checks"))
-    grid = compare_planners(scene, {k: specs[k] for k in GRID_ROWS}, runs=repeats,
-                            info_columns=("solve_ms", "validity_checks"))
+    ompl = compare(scene, {k: specs[k] for k in OMPL_ROWS}, seeds=seeds,
+                            info_columns=("solve_ms", "validity_checks", "simplified_length"))
+    grid = compare(scene, {k: specs[k] for k in GRID_ROWS}, runs=repeats,
+                            info_columns=("solve_ms", "validity_checks", "simplified_length"))
     return pd.concat([ompl, grid], ignore_index=True)
 
 

@@ -49,7 +49,7 @@ import scipy
 
 import hybridplan
 from hybridplan import data_path, load_scene
-from hybridplan.planners import plan_scene
+from hybridplan import plan
 from hybridplan.smoothing import curve_report, fit_curve, smooth
 
 SCENE_FILE = "patrol-100x50.yaml"
@@ -85,7 +85,7 @@ def run(repeats: int) -> tuple[pd.DataFrame, dict]:
     """Time every row on the A* path of paper 000's map; the table and the set-up it ran on."""
     scene = load_scene(data_path(SCENE_FILE))
     grid = scene.planning_grid()
-    path = plan_scene(scene, "astar").points
+    path = plan(scene, "astar").points
     rows = {}
     for name, (method, params) in FITS.items():
         rows[name] = time_call(lambda m=method, p=params: fit_curve(path, m, **p).sample(SAMPLES), repeats)

@@ -5,7 +5,7 @@ Overhead
     An A* sweep on paper 000's map (``patrol-100x50``) over ``--runs``
     distinct heuristic weights, so every run is a real search on one cached
     scene.  The run itself is ``run_ms``, which the worker measures around
-    ``plan_scene`` (search plus path metrics); the engine's overhead per run
+    ``plan`` (search plus path metrics); the engine's overhead per run
     is the sweep's wall time divided by the number of runs, less the mean
     ``run_ms``.  Measured serially, both in memory and with a results folder
     (journal line flushed per run, table rewritten at the end).  Target:
@@ -39,7 +39,8 @@ import numpy as np
 import pandas as pd
 
 from hybridplan import data_path
-from hybridplan.sweep import _plan_task, plan_tasks, sweep
+from hybridplan import sweep
+from hybridplan.analysis.runner import experiment_tasks, plan_task
 
 
 def overhead(runs: int, folder: bool) -> dict:
@@ -62,7 +63,7 @@ def overhead(runs: int, folder: bool) -> dict:
 def scaling(scenes: int) -> list[dict]:
     from dask.distributed import Client
 
-    from hybridplan.sweep import local_cluster
+    from hybridplan.analysis.backends import local_cluster
 
     kw = dict(random=scenes, seed=2024, params={"k_rep": [100.0]}, progress=False)
     sweep("iapf", **{**kw, "random": 2})  # warm
@@ -87,11 +88,11 @@ def scaling(scenes: int) -> list[dict]:
     rows.append({"row": "IAPF on random scenes, Dask LocalCluster, 2 workers", "runs": scenes,
                  "runs/s": round(scenes / t_par, 1), "scaling": round(t_serial / t_par, 2)})
     # the machine's own ceiling for these runs: the same task function on a bare multiprocessing pool
-    tasks = plan_tasks("iapf", random=scenes, seed=2024, params={"k_rep": [100.0]})
+    tasks = experiment_tasks("iapf", random=scenes, seed=2024, params={"k_rep": [100.0]})
     with multiprocessing.get_context("spawn").Pool(2) as pool:
-        pool.map(_plan_task, tasks[:4])
+        pool.map(plan_task, tasks[:4])
         t0 = time.perf_counter()
-        pool.map(_plan_task, tasks, chunksize=max(1, scenes // 16))
+        pool.map(plan_task, tasks, chunksize=max(1, scenes // 16))
         t_pool = time.perf_counter() - t0
     rows.append({"row": "reference: the same runs on multiprocessing.Pool(2), no engine", "runs": scenes,
                  "runs/s": round(scenes / t_pool, 1), "scaling": round(t_serial / t_pool, 2)})

@@ -1,19 +1,30 @@
 """hybridplan: grid path planning for mobile robots, reproducing four papers.
 
-The data path: scene (:mod:`hybridplan.scene`) -> grid and dilation
-(:mod:`hybridplan.maps`) -> planner (:mod:`hybridplan.search`) -> path and
-metrics (:mod:`hybridplan.metrics`) -> figure (:mod:`hybridplan.plotting`)
-and report (:mod:`hybridplan.report`).
+The package tree follows the data path::
+
+    scene -> grid -> dilated grid -> planner -> path -> smoother -> metrics -> figure and report
+    world/                           planners/  paths   smoothing/  analysis/  viz/, repro/
+
+What notebooks use is here at the top:
+
+>>> from hybridplan import data_path, load_scene, plan, smooth
+>>> scene = load_scene(data_path("patrol-100x50.yaml"))
+>>> res = plan(scene, "astar", moves=6, heuristic="manhattan")       # paper 000's IA*
+>>> res.reached, res.metrics.effort_unit, res.metrics.max_turn_deg <= 90
+(True, 'states', True)
+>>> smooth(res.points, "bspline", collision_grid=scene.planning_grid()).report["collides"]
+False
 """
 
 from pathlib import Path
 
 from .exceptions import HybridPlanError, InvalidEndpointError, MapError, ParameterError, SceneError
-from .io import read_map, read_movingai_map, read_movingai_scen, read_ros_map
-from .maps import GridMap, clearance_field, dilate, inflation_cost, point_clearance
-from .result import PlanResult
-from .scene import Scene, load_scene
-from .search import astar, turning_points
+from .world import (GridMap, Scene, clearance_field, dilate, load_scene, point_clearance, read_map,
+                    read_movingai_map, read_movingai_scen, read_ros_map, scene_from_dict)
+from .planners import (PLANNERS, Param, PathMetrics, PlannerSpec, PlanResult, Pose, Problem, astar, get_spec, plan,
+                       register)
+from .smoothing import smooth
+from .analysis import compare, run_experiment, summarise, sweep
 
 __version__ = "0.1.0"
 
@@ -26,8 +37,9 @@ def data_path(name: str = "") -> Path:
 
 
 __all__ = [
-    "GridMap", "Scene", "PlanResult", "astar", "dilate", "clearance_field", "point_clearance",
-    "inflation_cost", "load_scene", "read_map", "read_movingai_map", "read_movingai_scen",
-    "read_ros_map", "turning_points", "data_path", "HybridPlanError", "MapError", "SceneError",
+    "load_scene", "scene_from_dict", "plan", "smooth", "compare", "summarise", "sweep", "run_experiment",
+    "Problem", "Pose", "PlanResult", "PathMetrics", "PLANNERS", "PlannerSpec", "Param", "register", "get_spec",
+    "GridMap", "Scene", "astar", "dilate", "clearance_field", "point_clearance", "read_map", "read_movingai_map",
+    "read_movingai_scen", "read_ros_map", "data_path", "HybridPlanError", "MapError", "SceneError",
     "InvalidEndpointError", "ParameterError",
 ]

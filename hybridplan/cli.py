@@ -22,8 +22,8 @@ __all__ = ["main"]
 
 
 def _scen(args) -> int:
-    from .io import read_movingai_map, read_movingai_scen
-    from .search import astar, jps
+    from .world.formats import read_movingai_map, read_movingai_scen
+    from .planners.grid_search import astar, jps
 
     scen_path = Path(args.file)
     rows = read_movingai_scen(scen_path)
@@ -65,17 +65,58 @@ def _scen(args) -> int:
     return 1 if bad else 0
 
 
+def _flag(name: str) -> str:
+    return "--" + name.rstrip("_").replace("_", "-")
+
+
+def _spec_flags() -> dict:
+    """Every planner parameter as a command-line flag: name -> (the Param, the planners that take it)."""
+    from .planners import PLANNERS
+
+    flags = {}
+    for spec in PLANNERS.values():
+        for prm in spec.params:
+            flags.setdefault(prm.name, (prm, []))[1].append(spec.name)
+    return flags
+
+
+def _planner_params(args) -> dict:
+    """The chosen planner's parameters from its flags and ``--param``, each checked against its spec.
+
+    A flag the planner does not take is an error naming the planner's parameters; so is a bad value,
+    under the flag it came from.
+    """
+    from .exceptions import ParameterError
+    from .planners import get_spec
+
+    spec = get_spec(args.planner)
+    given, where = {}, {}
+    for name in _spec_flags():
+        value = getattr(args, "param_" + name, None)
+        if value is None:
+            continue
+        if name not in spec.param_names:
+            raise HybridPlanError(f"{_flag(name)}: does not apply to planner {spec.name!r} "
+                                  f"(its parameters: {', '.join(spec.param_names) or 'none'})")
+        given[name], where[name] = value, _flag(name)
+    for name, value in _parse_params(args.param).items():
+        if name in given:
+            raise HybridPlanError(f"--param {name}: also given as {_flag(name)}")
+        given[name], where[name] = value, f"--param {name}"
+    for name, value in given.items():
+        try:
+            spec.bind({name: value})
+        except ParameterError as e:
+            raise HybridPlanError(f"{where[name]}: {e}") from None
+    return given
+
+
 def _plan(args) -> int:
-    from .planners import plan_scene
-    from .scene import load_scene
+    from .planners import plan
+    from .world.scene import load_scene
 
     scene = load_scene(args.scene)
-    params = {}
-    if args.planner == "astar":
-        params = {"moves": args.moves, "heuristic": args.heuristic, "weight": args.weight,
-                  "corner_cutting": args.corner_cutting, "six": args.six}
-    params.update(_parse_params(args.param))
-    res = plan_scene(scene, args.planner, dilation=args.dilation, **params)
+    res = plan(scene, args.planner, dilation=args.dilation, **_planner_params(args))
     smoothed = None
     if args.smooth:
         from .smoothing import smooth
@@ -95,7 +136,7 @@ def _plan(args) -> int:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        from .plotting import plot_path, plot_scene, save_figure
+        from .viz.plotting import plot_path, plot_scene, save_figure
 
         fig, ax = plt.subplots(figsize=(9, 5))
         plot_scene(scene, ax, dilation=args.dilation)
@@ -114,12 +155,10 @@ def _plan(args) -> int:
                               "curve": [[round(float(x), 6), round(float(y), 6)] for x, y in smoothed.curve]}
         print(json.dumps(_strict(d), allow_nan=False))
     else:
-        i = res.info
-        unit = {"apf": "steps", "iapf": "steps", "astar-apf": "steps",
-                "iapf-ia*": "steps and nodes expanded"}.get(res.planner, "nodes expanded")
+        m = res.metrics
         print(f"{scene.name}: {res.planner} {res.outcome}; length {res.length:.3f} m, "
-              f"{res.expanded} {unit}, {res.time_ms:.2f} ms, "
-              f"min clearance {i['min_clearance']:.3f} m, {i['turning_points']} turning points")
+              f"{m.expanded} {m.effort_unit}, {res.time_ms:.2f} ms, "
+              f"min clearance {m.min_clearance:.3f} m, {m.turning_points} turning points")
         if smoothed is not None:
             r = smoothed.report
             print(f"  {smoothed.method}: length {r['length']:.3f} m, max curvature {r['max_curvature']:.3f} 1/m, "
@@ -151,15 +190,18 @@ def _parse_params(items) -> dict:
     for item in items or []:
         name, sep, value = item.partition("=")
         if not sep or not name.strip():
-            raise HybridPlanError(f"--param takes NAME=VALUE, got {item!r}")
-        out[name.strip()] = yaml.safe_load(value)
+            raise HybridPlanError(f"--param {item}: give NAME=VALUE")
+        try:
+            out[name.strip()] = yaml.safe_load(value)
+        except yaml.YAMLError:
+            raise HybridPlanError(f"--param {item}: the value is not a YAML scalar") from None
     return out
 
 
 def _sweep(args) -> int:
     import yaml
 
-    from .sweep import notebook_sweep, sweep
+    from .analysis.sweeps import notebook_sweep, sweep
 
     params = {}
     for name, *values in args.p or []:
@@ -202,7 +244,7 @@ def _sweep(args) -> int:
 
 
 def _reproduce(args) -> int:
-    from .reproduce import reproduce
+    from .repro.reproduce import reproduce
 
     out = reproduce(notebooks=args.notebooks or None, figures_dir=args.figures,
                     output_dir=args.output_dir)
@@ -210,7 +252,19 @@ def _reproduce(args) -> int:
     return 0
 
 
+def _yaml_value(text: str):
+    """A flag's value read as a YAML scalar (numbers, true/false, null, text)."""
+    import yaml
+
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError:
+        raise argparse.ArgumentTypeError(f"not a YAML scalar: {text!r}") from None
+
+
 def build_parser() -> argparse.ArgumentParser:
+    from .planners import planner_names
+
     p = argparse.ArgumentParser(prog="hybridplan", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
 
@@ -225,17 +279,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("plan", help="plan on a scene YAML file")
     s.add_argument("scene", help="the scene .yaml file")
-    s.add_argument("--planner", default="astar",
-                   help="astar (default), jps, apf, iapf, iapf-ia*, astar-apf, astar-apf-search, apf-grid, "
-                        "dstar, rrt, rrtconnect, rrtstar, prm or bitstar")
+    s.add_argument("--planner", default="astar", choices=planner_names(), metavar="PLANNER",
+                   help="one of: " + ", ".join(planner_names()) + " (default astar)")
     s.add_argument("--param", action="append", metavar="NAME=VALUE",
                    help="a planner parameter, e.g. --param k_rep=50 (repeatable); overrides the scene's planner: key")
-    s.add_argument("--moves", type=int, choices=(4, 6, 8), default=8)
-    s.add_argument("--six", choices=("steer", "hex"), default="steer", help="six-direction reading")
-    s.add_argument("--heuristic", default="octile",
-                   help="octile, euclidean, manhattan, chebyshev or zero")
-    s.add_argument("--weight", type=float, default=1.0, help="heuristic weight gamma")
-    s.add_argument("--corner-cutting", action="store_true", help="allow diagonal moves past corners")
+    g = s.add_argument_group("planner parameters", "each applies only to the planners named; another planner "
+                                                    "refuses it")
+    for name, (prm, users) in _spec_flags().items():
+        kw = {"nargs": "?", "const": True} if prm.kind == "bool" else {}
+        g.add_argument(_flag(name), dest="param_" + name, type=_yaml_value, metavar="V", default=None,
+                       help=f"{prm.describe()} ({', '.join(users)})", **kw)
     s.add_argument("--dilation", type=float, help="dilation radius in metres (default: the scene's)")
     s.add_argument("--smooth", choices=("polyline", "bezier", "bspline", "poly"),
                    help="smooth the path and report what the curve does")
@@ -251,7 +304,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("notebook", nargs="?", help="the notebook to sweep")
     s.add_argument("-p", nargs="+", action="append", metavar=("NAME", "VALUE"),
                    help="a parameter and its values (YAML scalars), repeatable: -p k_rep 50 100 -p rho0 5")
-    s.add_argument("--planner", help="sweep this planner (see 'plan --help' for the names)")
+    s.add_argument("--planner", choices=planner_names(), metavar="PLANNER",
+                   help="sweep this planner: " + ", ".join(planner_names()))
     s.add_argument("--scenes", nargs="+", metavar="FILE", help="scene .yaml files")
     s.add_argument("--random", type=int, metavar="N", help="add N random scenes of rectangles and circles")
     s.add_argument("--seed", type=int, default=0, help="seed of the random scenes (default 0)")

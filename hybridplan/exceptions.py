@@ -14,13 +14,13 @@ class MapError(HybridPlanError):
     """A map or scene file is malformed, or a grid array is unusable."""
 
 
-class SceneError(MapError):
-    """A scene description (YAML) has a missing, unknown or invalid key."""
+class ParameterError(HybridPlanError):
+    """A planner or map parameter is out of range (negative radius, zero step, ...)."""
+
+
+class SceneError(MapError, ParameterError):
+    """A scene description (YAML) has a missing, unknown or invalid key or value."""
 
 
 class InvalidEndpointError(HybridPlanError):
     """A start or goal lies off the map or inside an obstacle."""
-
-
-class ParameterError(HybridPlanError):
-    """A planner or map parameter is out of range (negative radius, zero step, ...)."""

@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 from hypothesis import settings
 
-from hybridplan.reproduce import shared_dir as shared_dir_lookup
+from hybridplan.repro.reproduce import shared_dir as shared_dir_lookup
 
 
 

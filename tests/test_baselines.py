@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from hybridplan import data_path, load_scene
-from hybridplan.baselines import ompl_plan
+from hybridplan.planners.sampling import ompl_plan
 from hybridplan.exceptions import InvalidEndpointError, ParameterError
-from hybridplan.maps import GridMap
-from hybridplan.metrics import sample_polyline
-from hybridplan.planners import plan_scene
+from hybridplan.world.grid import GridMap
+from hybridplan.paths import sample_polyline
+from hybridplan import plan
 
 FAST = {"rrt": {}, "rrtconnect": {}, "rrtstar": {"iterations": 1500}, "bitstar": {"iterations": 1500}}
 
@@ -25,20 +25,20 @@ def touches_obstacle(grid, pts):
 @pytest.mark.parametrize("planner", sorted(FAST))
 def test_ompl_paths_are_valid_and_repeat_with_the_seed(planner):
     s = load_scene(data_path("u-trap.yaml"))
-    a = plan_scene(s, planner, **FAST[planner])
-    b = plan_scene(s, planner, **FAST[planner])
+    a = plan(s, planner, **FAST[planner])
+    b = plan(s, planner, **FAST[planner])
     assert a.reached and np.allclose(a.points[0], s.start_xy) and np.allclose(a.points[-1], s.goal_xy)
     grid = s.planning_grid()
     assert not touches_obstacle(grid, a.points)
     assert not touches_obstacle(grid, np.array(a.info["simplified_path"]))
     assert a.length == b.length and a.info["simplified_length"] <= a.length + 1e-9
-    other = plan_scene(s, planner, seed=7, **FAST[planner])
+    other = plan(s, planner, seed=7, **FAST[planner])
     assert other.reached
 
 
 def test_prm_finds_a_valid_path():
     s = load_scene(data_path("u-trap.yaml"))
-    res = plan_scene(s, "prm", time_limit=0.3)
+    res = plan(s, "prm", time_limit=0.3)
     assert res.reached and not touches_obstacle(s.planning_grid(), res.points)
 
 
@@ -62,18 +62,18 @@ def test_bad_input_is_named():
 
 def test_validity_checks_count_the_work_and_repeat_with_the_seed():
     s = load_scene(data_path("u-trap.yaml"))
-    a, b, c = (plan_scene(s, "rrt", seed=k) for k in (4, 4, 9))
+    a, b, c = (plan(s, "rrt", seed=k) for k in (4, 4, 9))
     assert a.info["validity_checks"] == b.info["validity_checks"] > 0
     assert a.info["validity_checks"] != c.info["validity_checks"]
     # every state of the raw path was checked, and each edge needs at least its end states checked
     assert a.info["validity_checks"] >= len(a.points)
-    star = plan_scene(s, "rrtstar", seed=4, iterations=300)
+    star = plan(s, "rrtstar", seed=4, iterations=300)
     assert star.info["validity_checks"] > a.info["validity_checks"]   # RRT* keeps sampling after the first path
 
 
 @pytest.mark.parametrize("half", [0.0, 0.125, 0.25, 0.5, 0.7])
 def test_fast_square_check_equals_the_slice_check(half):
-    from hybridplan.baselines import _square_checker, _square_free
+    from hybridplan.planners.sampling import _square_checker, _square_free
 
     rng = np.random.default_rng(11)
     grid = GridMap(rng.random((23, 31)) < 0.3, resolution=0.5, origin=(-2.0, 1.0))
@@ -88,6 +88,6 @@ def test_fast_square_check_equals_the_slice_check(half):
 
 def test_time_leaves_out_the_simplification():
     s = load_scene(data_path("u-trap.yaml"))
-    res = plan_scene(s, "rrt", seed=2)
+    res = plan(s, "rrt", seed=2)
     assert res.info["simplify_ms"] > 0 and res.time_ms >= res.info["solve_ms"]
-    assert "simplify_ms" not in plan_scene(s, "rrt", seed=2, simplify=False).info
+    assert "simplify_ms" not in plan(s, "rrt", seed=2, simplify=False).info

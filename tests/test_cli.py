@@ -11,7 +11,7 @@ import yaml
 
 from hybridplan import data_path, load_scene
 from hybridplan.cli import main
-from hybridplan.planners import plan_scene
+from hybridplan import plan
 
 
 def write_movingai(tmp_path, rows, scen_rows):
@@ -119,13 +119,13 @@ def test_every_data_scene_plans_clear_of_real_obstacles(scene_file):
     from scipy import ndimage
 
     scene = load_scene(data_path(scene_file))
-    res = plan_scene(scene, "astar")
+    res = plan(scene, "astar")
     # oracle for reachability: 4-connected regions are exactly what 8 moves without corner cutting reach
     labels, _ = ndimage.label(~scene.planning_grid().occupancy)
     s, g = scene.endpoint_cells()
     assert res.reached == (labels[s] == labels[g])
     if res.reached and scene.dilation >= scene.robot_radius:
-        assert res.info["min_clearance"] >= scene.robot_radius - 1e-9
+        assert res.metrics.min_clearance >= scene.robot_radius - 1e-9
 
 
 def test_console_script_is_installed():

@@ -1,4 +1,4 @@
-"""compare_planners: one row per run, rows that agree with plan_scene, failures as rows."""
+"""compare (the runner's front end): one row per run, rows that agree with plan, failures as rows."""
 
 from __future__ import annotations
 
@@ -9,10 +9,12 @@ import pandas as pd
 import pytest
 
 from hybridplan import data_path, load_scene
-from hybridplan.compare import COLUMNS, compare_planners, start_turn_deg, summarise, with_endpoints
+from hybridplan import compare, plan, summarise
+from hybridplan.analysis.runner import ROW_COLUMNS
 from hybridplan.exceptions import ParameterError
-from hybridplan.planners import PLANNERS, plan_scene
-from hybridplan.result import PlanResult
+from hybridplan.planners import PLANNERS, PlannerSpec, Problem
+from hybridplan.paths import start_turn_deg
+from hybridplan.planners.result import PlanResult
 
 U_TRAP = data_path("u-trap.yaml")
 QUERIES = [((10, 25, 0.0), (85, 25)), ((10, 5), (90, 45)), ((60, 25, math.pi), (10, 25))]
@@ -26,7 +28,7 @@ def scene():
 @pytest.fixture(scope="module")
 def table(scene):
     planners = {"A*": "astar", "IA*": ("astar", {"moves": 6, "heuristic": "manhattan"}), "APF": "apf", "RRT": "rrt"}
-    return compare_planners(scene, planners, queries=QUERIES, runs=2, seeds=[3, 5, 8],
+    return compare(scene, planners, queries=QUERIES, runs=2, seeds=[3, 5, 8],
                             info_columns=("validity_checks",), keep_results=True)
 
 
@@ -35,29 +37,29 @@ def test_one_row_per_run_seed_and_query(table):
     assert len(table) == (3 * 2 + 3) * len(QUERIES)
     counts = table.groupby(["planner", "query"]).size()
     assert (counts.loc[["A*", "IA*", "APF"]] == 2).all() and (counts.loc["RRT"] == 3).all()
-    assert list(table.columns) == COLUMNS + ["validity_checks", "result"]
+    assert list(table.columns) == list(ROW_COLUMNS[:-2]) + ["validity_checks", "run_ms", "error", "result"]
     rrt = table[table["planner"] == "RRT"]
     assert sorted(rrt["seed"].unique().tolist()) == [3, 5, 8]
     assert table.loc[table["planner"] != "RRT", "seed"].isna().all()
     assert (table["error"] == "").all()
 
 
-def test_rows_agree_with_plan_scene(scene, table):
+def test_rows_agree_with_plan(scene, table):
     for _, row in table[table["run"] == 0].iterrows():
-        q = with_endpoints(scene, *QUERIES[row["query"]])
+        q = Problem.from_scene(scene).with_endpoints(*QUERIES[row["query"]])
         params = {"A*": {}, "IA*": {"moves": 6, "heuristic": "manhattan"}, "APF": {}, "RRT": {"seed": row["seed"]}}
-        direct = plan_scene(q, row["algorithm"], **params[row["planner"]])
+        direct = plan(q, row["algorithm"], **params[row["planner"]])
         assert row["reached"] == direct.reached and row["outcome"] == direct.outcome
         if direct.reached:
             assert row["length"] == pytest.approx(direct.length, rel=1e-12)
-            assert row["min_clearance"] == pytest.approx(direct.info["min_clearance"], rel=1e-12)
+            assert row["min_clearance"] == pytest.approx(direct.metrics.min_clearance, rel=1e-12)
         assert row["expanded"] == direct.expanded
         assert row["result"].length == row["length"] or not row["reached"]
 
 
 def test_deterministic_runs_repeat_and_seeds_differ(table):
     det = table[table["planner"].isin(["A*", "IA*", "APF"])]
-    spread = det.groupby(["planner", "query"])[["length", "expanded"]].nunique()
+    spread = det.groupby(["planner", "query"])[["length", "expanded"]].nunique(dropna=False)
     assert (spread == 1).all().all()
     rrt = table[(table["planner"] == "RRT") & (table["query"] == 0)]
     assert rrt["length"].nunique() == 3          # three seeds, three different trees
@@ -81,22 +83,22 @@ def test_start_turn_follows_the_query_heading(table):
 
 def test_a_failing_query_is_a_row_not_an_exception(scene):
     inside = ((51.0, 25.0), (85.0, 25.0))  # the start is in the U's back wall
-    df = compare_planners(scene, ["astar", "rrt"], queries=[QUERIES[0], inside], runs=1, seeds=[1])
+    df = compare(scene, ["astar", "rrt"], queries=[QUERIES[0], inside], runs=1, seeds=[1])
     assert len(df) == 4
     bad = df[df["query"] == 1]
     assert (bad["outcome"] == "error").all() and not bad["reached"].any()
     assert bad["error"].str.contains("InvalidEndpointError").all() and bad["length"].isna().all()
     assert df[df["query"] == 0]["reached"].all()
     with pytest.raises(Exception, match="obstacle"):
-        compare_planners(scene, ["astar"], queries=[inside], runs=1, errors="raise")
+        compare(scene, ["astar"], queries=[inside], runs=1, errors="raise")
 
 
 def test_a_planner_that_crashes_is_recorded(scene, monkeypatch):
-    def boom(scene, grid, start, goal, **params):
+    def boom(problem):
         raise RuntimeError("planner blew up")
 
-    monkeypatch.setitem(PLANNERS, "boom", boom)
-    df = compare_planners(scene, {"fine": "astar", "broken": "boom"}, runs=2)
+    monkeypatch.setitem(PLANNERS, "boom", PlannerSpec("boom", "toy", boom))
+    df = compare(scene, {"fine": "astar", "broken": "boom"}, runs=2)
     assert df.groupby("planner").size().to_dict() == {"broken": 2, "fine": 2}
     broken = df[df["planner"] == "broken"]
     assert (broken["outcome"] == "error").all() and broken["error"].str.startswith("RuntimeError").all()
@@ -105,27 +107,30 @@ def test_a_planner_that_crashes_is_recorded(scene, monkeypatch):
 
 def test_bad_requests_are_named_before_anything_runs(scene, monkeypatch):
     calls = []
-    monkeypatch.setitem(PLANNERS, "spy", lambda *a, **k: calls.append(1) or PlanResult("spy", False, "no_path"))
+    spy = PlannerSpec("spy", "toy", lambda problem: calls.append(1) or PlanResult("spy", False, "no_path"))
+    monkeypatch.setitem(PLANNERS, "spy", spy)
     with pytest.raises(ParameterError, match="unknown planner 'a-star'.*choose from"):
-        compare_planners(scene, ["spy", "a-star"])
+        compare(scene, ["spy", "a-star"])
     with pytest.raises(ParameterError, match="seeds="):
-        compare_planners(scene, {"R": ("rrt", {"seed": 2})})
+        compare(scene, {"R": ("rrt", {"seed": 2})})
     with pytest.raises(ParameterError, match="distinct"):
-        compare_planners(scene, ["spy", "spy"])
+        compare(scene, ["spy", "spy"])
     with pytest.raises(ParameterError, match="runs"):
-        compare_planners(scene, ["spy"], runs=0)
+        compare(scene, ["spy"], runs=0)
     with pytest.raises(ParameterError, match="overwrite"):
-        compare_planners(scene, ["spy"], info_columns=("length",))
+        compare(scene, ["spy"], info_columns=("length",))
     with pytest.raises(ParameterError, match="name or"):
-        compare_planners(scene, {"x": 42})
+        compare(scene, {"x": 42})
+    with pytest.raises(ParameterError, match="planner 'spy' has no parameter 'k'"):
+        compare(scene, {"s": ("spy", {"k": 1})})
     assert calls == []
 
 
 def test_queries_do_not_touch_the_scene(scene):
     before = (scene.start, scene.goal)
-    q = with_endpoints(scene, (20, 5, 0.5), (80, 45))
-    assert (scene.start, scene.goal) == before and q.start == (20.0, 5.0, 0.5)
-    assert q.planning_grid() is scene.planning_grid()   # the dilated map is shared, not rebuilt
+    q = Problem.from_scene(scene).with_endpoints((20, 5, 0.5), (80, 45))
+    assert (scene.start, scene.goal) == before and q.start.as_tuple() == (20.0, 5.0, 0.5)
+    assert q.grid is scene.planning_grid()   # the dilated map is shared, not rebuilt
 
 
 def test_summarise_counts_and_medians(table):

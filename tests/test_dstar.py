@@ -10,10 +10,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from hybridplan import data_path, load_scene
-from hybridplan.dstar import DStarLite, replan_with_obstacle_ahead
-from hybridplan.maps import GridMap
-from hybridplan.planners import plan_scene
-from hybridplan.search import astar
+from hybridplan.planners.dstar import DStarLite
+from hybridplan.repro.scenarios import replan_with_obstacle_ahead
+from hybridplan.world.grid import GridMap
+from hybridplan import plan
+from hybridplan.planners.grid_search import astar
 
 
 def check_same_as_astar(d: DStarLite, res):
@@ -91,7 +92,7 @@ def test_walled_off_goal_is_no_path_and_edits_are_checked():
 
 def test_dstar_planner_on_a_scene_equals_astar():
     s = load_scene(data_path("u-trap.yaml"))
-    assert plan_scene(s, "dstar").length == pytest.approx(plan_scene(s, "astar").length, rel=1e-9)
+    assert plan(s, "dstar").length == pytest.approx(plan(s, "astar").length, rel=1e-9)
 
 
 @pytest.mark.parametrize("at, ahead, half", [(0.0, 1, 0), (0.3, 2, 1), (0.5, 3, 1), (0.8, 5, 2)])

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from hybridplan.exceptions import MapError
-from hybridplan.io import read_map, read_movingai_map, read_movingai_scen, read_ros_map
-from hybridplan.search import astar
+from hybridplan.world.formats import read_map, read_movingai_map, read_movingai_scen, read_ros_map
+from hybridplan.planners.grid_search import astar
 
 SMALL_MAP = ["type octile", "height 3", "width 4", "map",
              "@...",   # file row 0: the top of the map, hybridplan row 2

@@ -15,15 +15,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from hybridplan.exceptions import HybridPlanError, InvalidEndpointError, MapError, ParameterError
-from hybridplan.maps import (
-    INSCRIBED_INFLATED_OBSTACLE,
-    LETHAL_OBSTACLE,
-    GridMap,
-    clearance_field,
-    dilate,
-    inflation_cost,
-    point_clearance,
-)
+from hybridplan.world.dilation import INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, clearance_field, dilate, inflation_cost, point_clearance
+from hybridplan.world.grid import GridMap
 
 SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 

@@ -5,7 +5,7 @@ import math
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
-from hybridplan.metrics import count_turns, max_turn_deg, point_to_polyline_distance, sample_polyline
+from hybridplan.paths import count_turns, max_turn_deg, point_to_polyline_distance, sample_polyline
 
 coords = st.lists(st.tuples(st.integers(0, 30), st.integers(0, 30)), min_size=2, max_size=12)
 

@@ -11,11 +11,13 @@ from hypothesis import strategies as st
 
 from hybridplan import data_path, load_scene
 from hybridplan.exceptions import InvalidEndpointError, ParameterError
-from hybridplan.maps import GridMap, dilate
-from hybridplan.metrics import sample_polyline
-from hybridplan.planners import plan_scene
-from hybridplan.potential import apf, apf_grid, force_field, iapf
-from hybridplan.scene import scene_from_dict
+from hybridplan.world.grid import GridMap
+from hybridplan.world.dilation import dilate
+from hybridplan.paths import sample_polyline
+from hybridplan import plan
+from hybridplan.planners.potential import apf, force_field, iapf
+from hybridplan.planners.grid_potential import apf_grid
+from hybridplan.world.scene import scene_from_dict
 
 # The eight moves (drow, dcol) counter-clockwise from east, for checking the hybrid's A* part.
 CCW = [(0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1)]
@@ -41,27 +43,27 @@ def enters_obstacle(grid: GridMap, points) -> bool:
 # ---------------------------------------------------------------------------
 def test_collinear_trap_stalls_classic_apf_and_iapf_escapes_by_a_virtual_target():
     s = scene("collinear")
-    classic = plan_scene(s, "apf")
+    classic = plan(s, "apf")
     assert classic.outcome == "stalled" and not classic.reached
     # it stopped on the line, in front of the obstacle, far from the goal
     end = classic.points[-1]
     assert abs(end[1] - s.goal[1]) < 1e-6 and end[0] < 40 - 6 and classic.info["goal_distance"] > 30
-    improved = plan_scene(s, "iapf")
+    improved = plan(s, "iapf")
     assert improved.reached and np.allclose(improved.points[-1], s.goal_xy)
     vt = improved.info["virtual_targets"]
     assert len(vt) >= 1 and vt[0][1] > end[1]  # set on the robot's left when heading +x: higher y
-    without = plan_scene(s, "iapf", virtual_target=False)
+    without = plan(s, "iapf", virtual_target=False)
     assert not without.reached  # it is the virtual target that gets the robot out
 
 
 def test_u_trap_traps_apf_and_iapf_and_the_hybrid_switches_to_ia_star():
     s = scene("u-trap")
     for name in ("apf", "iapf"):
-        res = plan_scene(s, name)
+        res = plan(s, name)
         assert res.outcome in ("stalled", "oscillating"), (name, res.outcome)
         x, y = res.points[-1]
         assert 34 < x < 50 and 15 < y < 35  # inside the U
-    hyb = plan_scene(s, "iapf-ia*")
+    hyb = plan(s, "iapf-ia*")
     assert hyb.reached and hyb.info["switched"] and hyb.info["switch_reason"] in ("stalled", "oscillating")
     sx, sy = hyb.info["switch_point"]
     assert 34 < sx < 50 and 15 < sy < 35
@@ -70,7 +72,7 @@ def test_u_trap_traps_apf_and_iapf_and_the_hybrid_switches_to_ia_star():
 
 def test_hybrid_astar_part_is_a_valid_six_direction_path():
     s = scene("u-trap")
-    hyb = plan_scene(s, "iapf-ia*")
+    hyb = plan(s, "iapf-ia*")
     cells = hyb.cells
     grid = s.planning_grid()
     assert not grid.occupancy[cells[:, 0], cells[:, 1]].any()
@@ -85,29 +87,29 @@ def test_hybrid_astar_part_is_a_valid_six_direction_path():
 
 def test_gap_is_passed_on_the_real_map_and_closed_on_the_dilated_one():
     s = scene("gap")
-    real = plan_scene(s, "apf", dilation=0.0)
+    real = plan(s, "apf", dilation=0.0)
     assert real.reached
-    dil = plan_scene(s, "apf")
+    dil = plan(s, "apf")
     assert dil.outcome == "stalled" and dil.points[-1][0] < 40
     # nothing gets through: the hybrid says so instead of pretending
-    hyb = plan_scene(s, "iapf-ia*")
+    hyb = plan(s, "iapf-ia*")
     assert not hyb.reached and hyb.outcome == "no_path" and hyb.info["switched"]
 
 
 def test_goal_next_to_an_obstacle_classic_stops_short_distance_factor_reaches():
     s = scene("goal-near-obstacle")
-    classic = plan_scene(s, "apf")
+    classic = plan(s, "apf")
     assert not classic.reached and classic.outcome == "stalled" and classic.info["goal_distance"] > 1.0
-    improved = plan_scene(s, "iapf", theta1=None, virtual_target=False)  # the distance factor alone
+    improved = plan(s, "iapf", theta1=None, virtual_target=False)  # the distance factor alone
     assert improved.reached
-    assert not plan_scene(s, "iapf", m_d=None, theta1=None, virtual_target=False).reached
+    assert not plan(s, "iapf", m_d=None, theta1=None, virtual_target=False).reached
 
 
 def test_narrow_passage_classic_heading_swings_improved_does_not():
     s = scene("narrow-passage")
-    classic, improved = plan_scene(s, "apf"), plan_scene(s, "iapf")
+    classic, improved = plan(s, "apf"), plan(s, "iapf")
     assert improved.reached
-    assert classic.info["heading_reversals"] >= 5 * max(improved.info["heading_reversals"], 1)
+    assert classic.metrics.heading_reversals >= 5 * max(improved.metrics.heading_reversals, 1)
 
 
 # ---------------------------------------------------------------------------
@@ -159,12 +161,12 @@ def test_no_potential_field_path_enters_a_real_obstacle(case, improved, k_rep, s
 def test_steering_limit_clips_every_heading_change():
     s = scene("patrol-100x50")
     theta1 = math.radians(20)
-    res = plan_scene(s, "iapf", theta1=theta1)
+    res = plan(s, "iapf", theta1=theta1)
     h = res.arrays["heading"]
     assert h[0] == pytest.approx(0.0)  # the vehicle starts parallel to the x axis
     turns = np.abs((np.diff(h) + np.pi) % (2 * np.pi) - np.pi)
     assert turns.max() <= theta1 + 1e-12
-    free = plan_scene(s, "apf")
+    free = plan(s, "apf")
     d = np.diff(free.points, axis=0)
     a = np.arctan2(d[:, 1], d[:, 0])
     assert np.abs((np.diff(a) + np.pi) % (2 * np.pi) - np.pi).max() > theta1  # without the limit it turns more
@@ -231,22 +233,22 @@ def test_endpoints_in_obstacles_or_off_the_map_are_errors():
 # ---------------------------------------------------------------------------
 def test_fusion_leaves_the_u_trap_through_the_global_paths_inflection_points():
     s = scene("u-trap")
-    res = plan_scene(s, "astar-apf")
+    res = plan(s, "astar-apf")
     assert res.reached and set(res.info["legs"]) == {"reached"}
     assert len(res.info["legs"]) == len(res.info["waypoints"]) + 1
     assert not enters_obstacle(s.grid, res.points)
     assert np.allclose(res.points[-1], s.goal_xy) and np.allclose(res.points[0], s.start_xy)
-    assert not plan_scene(s, "apf").reached  # the same APF alone stays in the trap
+    assert not plan(s, "apf").reached  # the same APF alone stays in the trap
 
 
 def test_inflection_points_are_the_turning_cells():
-    from hybridplan.hybrid import inflection_points
-    from hybridplan.search import turning_points
+    from hybridplan.paths import count_turns, turning_point_indices
 
     s = scene("patrol-100x50")
-    res = plan_scene(s, "astar")
-    idx = inflection_points(res.cells)
-    assert len(idx) == turning_points(res.cells)
+    res = plan(s, "astar")
+    idx = turning_point_indices(res.cells)
+    assert len(idx) == count_turns(res.cells) == res.metrics.turning_points > 0
+    assert idx.tolist() == turning_point_indices(res.points).tolist()   # cells or their centres: the same vertices
     d = np.diff(res.cells, axis=0)
     for i in idx:
         assert tuple(d[i - 1]) != tuple(d[i])
@@ -255,20 +257,20 @@ def test_inflection_points_are_the_turning_cells():
 @pytest.mark.parametrize("name", ["patrol-100x50", "u-trap", "collinear", "warehouse"])
 def test_potential_guided_search_keeps_further_away_and_reduces_to_astar(name):
     s = scene(name)
-    base = plan_scene(s, "astar", heuristic="euclidean")
-    same = plan_scene(s, "astar-apf-search", k_att=0.0, k_rep=0.0)
+    base = plan(s, "astar", heuristic="euclidean")
+    same = plan(s, "astar-apf-search", k_att=0.0, k_rep=0.0)
     assert same.length == pytest.approx(base.length, rel=1e-9)  # no potential: plain A*
     for kw in ({"k_rep": 5.0}, {"k_rep": 5.0, "accumulate": True}):
-        res = plan_scene(s, "astar-apf-search", **kw)
+        res = plan(s, "astar-apf-search", **kw)
         assert res.reached and res.length >= base.length - 1e-9  # A* is optimal
-        assert res.info["min_clearance"] >= base.info["min_clearance"] - 1e-9
+        assert res.metrics.min_clearance >= base.metrics.min_clearance - 1e-9
 
 
 # ---------------------------------------------------------------------------
 # Moving obstacles
 # ---------------------------------------------------------------------------
 def test_moving_disc_tracks_by_hand():
-    from hybridplan.scene import MovingDisc
+    from hybridplan.world.shapes import MovingDisc
 
     shuttle = MovingDisc(0.5, (0.0, 0.0), None, ((0.0, 0.0), (0.0, 4.0)), 2.0)
     pos, vel = shuttle.state([0.0, 1.0, 2.0, 3.0, 4.0, 5.0])
@@ -322,7 +324,7 @@ def test_running_into_a_moving_disc_is_the_outcome_collided():
 
 def test_fusion_among_moving_obstacles_reaches_without_touching_them():
     s = scene("dynamic-12m")
-    res = plan_scene(s, "astar-apf")
+    res = plan(s, "astar-apf")
     assert res.reached and "collided_with" not in res.info
     p = s.extra["planner"]["astar-apf"]
     t = np.arange(len(res.points)) * p["step"] / p["speed"]
@@ -335,10 +337,10 @@ def test_fusion_among_moving_obstacles_reaches_without_touching_them():
 @given(seed=st.integers(0, 10_000))
 def test_hybrid_path_never_enters_the_dilated_layer(seed):
     """The IAPF part is held to the planning grid like the IA* part, so the joined path keeps the radius."""
-    from hybridplan.scene import random_scene
+    from hybridplan.world.random_scenes import random_scene
 
     scene = random_scene(seed, size=(60, 30), density=0.18, robot_radius=1.0)
-    res = plan_scene(scene, "iapf-ia*")
+    res = plan(scene, "iapf-ia*")
     assert res.reached  # every random scene is solvable and IA* finishes whatever the IAPF left
     assert not enters_obstacle(scene.planning_grid(), res.points)
-    assert res.info["min_clearance"] >= scene.robot_radius - 1e-9
+    assert res.metrics.min_clearance >= scene.robot_radius - 1e-9

@@ -5,8 +5,8 @@ import json
 import nbformat
 import pytest
 
-from hybridplan.report import collect_verdicts, read_targets, report_target, write_report
-from hybridplan.reproduce import reproduce
+from hybridplan.repro.report import collect_verdicts, read_targets, report_target, write_report
+from hybridplan.repro.reproduce import reproduce
 
 
 def test_report_target_rejects_unknown_verdicts_and_ids():
@@ -29,7 +29,7 @@ def test_report_target_prints_and_appends_results(tmp_path, capsys):
 
 
 def test_record_numbers_appends_without_a_verdict(tmp_path, capsys):
-    from hybridplan.report import record_numbers
+    from hybridplan.repro.report import record_numbers
 
     f = tmp_path / "res.jsonl"
     record_numbers("summary", {"rate (%)": 64.25, "n": 3}, str(f))
@@ -63,7 +63,7 @@ def test_reproduce_runs_a_notebook_and_gathers_its_verdict(tmp_path):
     params = nbformat.v4.new_code_cell('figures_dir = "nowhere"')
     params.metadata["tags"] = ["parameters"]
     nb.cells = [params, nbformat.v4.new_code_cell(
-        "import pathlib\nfrom hybridplan.report import report_target\n"
+        "import pathlib\nfrom hybridplan.repro.report import report_target\n"
         "pathlib.Path(figures_dir, 'f.txt').write_text('x')\n"
         "report_target('T003-T1', 'lengths', {'A* (m)': 1.5}, 'not reproduced', note='why');")]
     nb_dir = tmp_path / "nbs"

@@ -16,8 +16,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from hybridplan.exceptions import InvalidEndpointError, ParameterError, SceneError
-from hybridplan.maps import dilate
-from hybridplan.scene import Circle, Polygon, Rect, load_scene, scene_from_dict
+from hybridplan.world.dilation import dilate
+from hybridplan.world.shapes import Circle, Polygon, Rect
+from hybridplan.world.scene import load_scene, scene_from_dict
 
 SETTINGS = settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 MARGIN = 1e-9

@@ -21,9 +21,11 @@ from scipy.sparse.csgraph import dijkstra
 
 from hybridplan import read_movingai_map, read_movingai_scen
 from hybridplan.exceptions import InvalidEndpointError, ParameterError
-from hybridplan.maps import GridMap, dilate
-from hybridplan import search
-from hybridplan.search import DIRECTIONS, astar, jps, turning_points
+from hybridplan.world.grid import GridMap
+from hybridplan.world.dilation import dilate
+from hybridplan.planners import _search_kernel as search
+from hybridplan.planners.grid_search import DIRECTIONS, astar, jps
+from hybridplan.paths import count_turns
 
 SQRT2 = math.sqrt(2.0)
 SETTINGS = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -552,9 +554,9 @@ def test_start_equals_goal(kwargs):
 def test_turning_points_by_hand():
     # east, east, north, north, north-east: direction changes at the 3rd and 5th cells
     cells = [(0, 0), (0, 1), (0, 2), (1, 2), (2, 2), (3, 3)]
-    assert turning_points(cells) == 2
-    assert turning_points(cells[:3]) == 0
-    assert turning_points(cells[:2]) == 0
+    assert count_turns(cells) == 2
+    assert count_turns(cells[:3]) == 0
+    assert count_turns(cells[:2]) == 0
 
 
 # ---------------------------------------------------------------------------
@@ -609,7 +611,7 @@ def test_search_grows_a_full_heap_and_stays_exact(planner, monkeypatch):
     rng = np.random.default_rng(3)
     occ = rng.random((70, 70)) < 0.2
     occ[0, 0] = occ[69, 69] = False
-    ws = search._workspace(occ.size)
+    ws = search.workspace(occ.size)
     ws.heap_key, ws.heap_state = np.empty(16), np.empty(16, dtype=np.int32)
     res = planner(occ, (0, 0), (69, 69))
     assert len(ws.heap_key) > 16

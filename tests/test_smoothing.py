@@ -15,12 +15,10 @@ from scipy.spatial import Delaunay
 from hybridplan import data_path, load_scene
 from hybridplan.cli import main
 from hybridplan.exceptions import ParameterError
-from hybridplan.maps import GridMap
-from hybridplan.metrics import point_to_polyline_distance, polyline_length
-from hybridplan.planners import plan_scene
-from hybridplan.smoothing import (Curve, bezier_curve, bspline_curve, curvature, curve_report, fit_curve,
-                                  least_squares_fit, normal_equations, polyline, polynomial_curve, report_table,
-                                  smooth, smooth_variants, smoothing_survey, summarise_survey, waypoint_influence)
+from hybridplan.world.grid import GridMap
+from hybridplan.paths import point_to_polyline_distance, polyline_length
+from hybridplan import plan
+from hybridplan.smoothing import Curve, bezier_curve, bspline_curve, curvature, curve_report, fit_curve, least_squares_fit, normal_equations, polyline, polynomial_curve, report_table, smooth, smooth_variants, smoothing_survey, summarise_survey, waypoint_influence
 
 waypoint_sets = st.lists(st.tuples(st.floats(-50, 50), st.floats(-50, 50)), min_size=4, max_size=12).map(
     lambda v: np.array(v, dtype=float)).filter(lambda p: (np.hypot(*np.diff(p, axis=0).T) > 1e-3).all())
@@ -110,7 +108,7 @@ def test_a_bezier_that_cuts_a_corner_is_reported_as_colliding():
 
 def test_bspline_shortens_paper_000s_path_and_stays_clear():
     s = load_scene(data_path("patrol-100x50.yaml"))
-    res = plan_scene(s, "astar")
+    res = plan(s, "astar")
     r = smooth(res.points, "bspline", order=4, collision_grid=s.planning_grid(), clearance_fn=s.clearance).report
     assert r["length"] < res.length and not r["collides"] and r["min_clearance"] >= s.robot_radius
 
@@ -254,7 +252,7 @@ def test_end_error_is_zero_for_clamped_curves_and_not_for_a_least_squares_polyno
 
 def test_refits_on_the_chord_parameter_move_the_curve_away_from_the_path():
     s = load_scene(data_path("patrol-100x50.yaml"))
-    pts = plan_scene(s, "astar").points
+    pts = plan(s, "astar").points
     dev = [smooth(pts, "poly", degree=5, refits=r).report["max_deviation"] for r in (0, 3, 10)]
     assert dev[0] < dev[1] < dev[2]
 

@@ -1,4 +1,4 @@
-"""Tests of hybridplan.studies: paper 003's 2 m world, the length sweeps and the exact shortest length.
+"""Tests of hybridplan.repro.paper003: paper 003's 2 m world, the length sweeps and the exact shortest length.
 
 The exact length round a grown rectangle is checked against an independent
 computation: the visibility graph of the obstacle's corners searched with
@@ -21,19 +21,11 @@ from scipy.sparse.csgraph import dijkstra
 
 from hybridplan import data_path
 from hybridplan.exceptions import InvalidEndpointError, ParameterError, SceneError
-from hybridplan.maps import GridMap, dilate
-from hybridplan.studies import (
-    apf_lengths,
-    astar_2m,
-    astar_lengths,
-    dilate_square,
-    dilation_for_length,
-    exact_length_2m,
-    octile_norm,
-    planning_grid_2m,
-    shortest_length_around_rect,
-    world_2m,
-)
+from hybridplan.world.grid import GridMap
+from hybridplan.world.dilation import dilate
+from hybridplan.repro.paper003 import apf_lengths, astar_2m, astar_lengths, dilation_for_length, exact_length_2m, planning_grid_2m, world_2m
+from hybridplan.world.dilation import dilate_square
+from hybridplan.repro.exact_length import octile_norm, shortest_length_around_rect
 
 SQRT2 = math.sqrt(2.0)
 

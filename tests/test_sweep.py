@@ -17,10 +17,13 @@ from hypothesis import given, settings, strategies as st
 from hybridplan import data_path
 from hybridplan.cli import main
 from hybridplan.exceptions import HybridPlanError, ParameterError
-from hybridplan.planners import plan_scene
-from hybridplan.scene import random_scene, random_scene_dict, scene_from_dict
-from hybridplan.search import astar
-from hybridplan.sweep import ResultStore, notebook_sweep, parameter_grid, run_key, sweep
+from hybridplan import plan
+from hybridplan.world.random_scenes import random_scene, random_scene_dict
+from hybridplan.world.scene import scene_from_dict
+from hybridplan.planners.grid_search import astar
+from hybridplan.analysis.journal import ResultStore, run_key
+from hybridplan.analysis.sweeps import notebook_sweep, sweep
+from hybridplan.analysis.runner import parameter_grid
 
 DETERMINISTIC = ["key", "scene", "reached", "length", "outcome", "expanded", "turning_points", "error"]
 
@@ -94,11 +97,11 @@ def test_sweep_rows_match_direct_planner_calls():
     files = [data_path("u-trap.yaml"), data_path("gap.yaml")]
     df = sweep("astar", files, {"moves": [4, 8], "weight": [1.0, 2.0]}, random=2, seed=5, progress=False)
     assert len(df) == 4 * 4 and df["key"].is_unique
-    assert list(df.columns[:5]) == ["key", "planner", "scene", "moves", "weight"]
+    assert list(df.columns[:9]) == ["key", "scene", "query", "planner", "algorithm", "run", "seed", "moves", "weight"]
     for _, row in df.iterrows():
         scene = random_scene(list(map(int, row.scene.split("-")[1:]))) if row.scene.startswith("random") \
             else scene_from_dict_file(row.scene)
-        ref = plan_scene(scene, "astar", moves=int(row.moves), weight=float(row.weight))
+        ref = plan(scene, "astar", moves=int(row.moves), weight=float(row.weight))
         assert row.reached == ref.reached and row.expanded == ref.expanded
         assert row.length == pytest.approx(ref.length, nan_ok=True)
     assert df.reached.sum() >= 8
@@ -111,15 +114,22 @@ def scene_from_dict_file(name):
 
 
 def test_failed_runs_are_rows_with_their_error():
-    df = sweep("astar", [data_path("u-trap.yaml")], {"moves": [8, 5], "dilation": [1.0, 40.0]}, progress=False)
+    df = sweep("astar", [data_path("u-trap.yaml")], {"moves": [8, 4], "dilation": [1.0, 40.0]}, progress=False)
     assert len(df) == 4
     bad = df[df.outcome == "error"]
-    assert set(map(tuple, bad[["moves", "dilation"]].values)) == {(5, 1.0), (5, 40.0), (8, 40.0)}
-    # the endpoints are checked before the planner's arguments
-    assert bad.error.str.contains("moves must be").sum() == 1
-    assert bad.error.str.contains("InvalidEndpointError: start .* dilation radius", regex=True).sum() == 2
-    assert bad.error.str.contains("(40 m)", regex=False).sum() == 2  # the radius the run used, not the scene's
-    assert not bad.reached.any() and df[df.outcome != "error"].reached.all()
+    assert set(map(tuple, bad[["moves", "dilation"]].values)) == {(8, 40.0), (4, 40.0)}
+    assert bad.error.str.contains("InvalidEndpointError: start .* dilation radius", regex=True).all()
+    assert bad.error.str.contains("(40 m)", regex=False).all()  # the radius the run used, not the scene's
+    assert not bad.reached.any() and bad.length.isna().all() and df[df.outcome != "error"].reached.all()
+
+
+def test_a_bad_parameter_value_stops_the_sweep_before_it_runs(tmp_path):
+    # values are checked against the planner's spec before any run: no half-done journal
+    with pytest.raises(ParameterError, match="moves must be one of 4, 6, 8, got 5"):
+        sweep("astar", [data_path("u-trap.yaml")], {"moves": [8, 5]}, out=tmp_path / "s", progress=False)
+    assert not (tmp_path / "s").exists()
+    with pytest.raises(ParameterError, match="planner 'astar' has no parameter 'k_rep'"):
+        sweep("astar", [data_path("u-trap.yaml")], {"k_rep": [1.0]}, progress=False)
 
 
 def test_sweep_rejects_bad_arguments():
@@ -232,11 +242,11 @@ def _tiny_notebook(path):
     nb.cells = [
         nbformat.v4.new_code_cell("k = 1\nfigures_dir = '.'\nresults_file = None", metadata={"tags": ["parameters"]}),
         nbformat.v4.new_code_cell(
-            "from hybridplan.report import report_target\n"
+            "from hybridplan.repro.report import report_target\n"
             "if k < 0:\n    raise ValueError('k must not be negative')\n"
             "record = report_target('T000-F1', 'squares', {'square': k * k, 'text': 'ok'}, 'reproduced',\n"
             "                       results_file=results_file)\n"
-            "from hybridplan.report import record_numbers\n"
+            "from hybridplan.repro.report import record_numbers\n"
             "record_numbers('summary', {'double': 2 * k}, results_file)"),
     ]
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}

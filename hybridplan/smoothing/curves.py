@@ -33,43 +33,28 @@ reported as such, never as safe.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
-import pandas as pd
 from numpy.polynomial import Polynomial
 from scipy.interpolate import BPoly, BSpline, make_lsq_spline
-from scipy.spatial import cKDTree
 
-from .exceptions import ParameterError
-from .maps import GridMap
-from .metrics import point_to_polyline_distance, polyline_length, sample_polyline
+from ..exceptions import ParameterError
+from ..paths import polyline_length, signed_turn_angles
 
-__all__ = ["polyline", "bezier_curve", "bspline_curve", "polynomial_curve", "fit_curve", "normal_equations",
-           "least_squares_fit", "chord_parameter", "smooth", "smooth_variants", "smoothing_survey", "curve_report",
-           "report_table", "summarise_survey", "waypoint_influence", "Curve", "SmoothResult", "curvature",
-           "SMOOTHERS", "REPORT_COLUMNS"]
+__all__ = ["Curve", "polyline", "bezier_curve", "bspline_curve", "polynomial_curve", "fit_curve", "normal_equations",
+           "least_squares_fit", "chord_parameter", "curvature", "waypoint_influence", "waypoints", "SMOOTHERS"]
 
-#: Tangent jumps (radians) below this are rounding, not corners.
 _KINK_TOL = 1e-7
 #: Heading changes (radians) per sample below this count as straight.
 _STRAIGHT_TOL = 1e-9
 
 
-def _waypoints(points) -> np.ndarray:
+def waypoints(points) -> np.ndarray:
     p = np.asarray(points, dtype=float)
     if p.ndim != 2 or p.shape[1] != 2 or len(p) < 2 or not np.isfinite(p).all():
         raise ParameterError(f"waypoints must be a finite (N >= 2, 2) array, got shape {p.shape}")
     keep = np.r_[True, np.hypot(*np.diff(p, axis=0).T) > 1e-12]  # repeated points carry no direction
     return p[keep]
-
-
-def _headings(points: np.ndarray) -> np.ndarray:
-    """Signed heading change (rad, in ``(-pi, pi]``) at each interior vertex; repeated points are skipped."""
-    d = np.diff(points, axis=0)
-    d = d[np.hypot(d[:, 0], d[:, 1]) > 1e-12]
-    a = np.arctan2(d[:, 1], d[:, 0])
-    return (np.diff(a) + np.pi) % (2 * np.pi) - np.pi
 
 
 class Curve:
@@ -111,8 +96,8 @@ class Curve:
     @classmethod
     def polyline(cls, vertices) -> "Curve":
         """The polyline through ``vertices``; its kinks are its turning angles."""
-        v = _waypoints(vertices)
-        turn = _headings(v)
+        v = waypoints(vertices)
+        turn = signed_turn_angles(v)
         return cls(vertices=v, kinks=turn)
 
     def sample(self, samples: int = 400) -> np.ndarray:
@@ -179,7 +164,7 @@ class _PolyPair:
 
 def polyline(points, tol: float = 1e-9) -> np.ndarray:
     """The waypoints without the interior nodes that lie on a straight line between their neighbours."""
-    p = _waypoints(points)
+    p = waypoints(points)
     if len(p) < 3:
         return p
     keep = [0]
@@ -212,7 +197,7 @@ def _elevate(ctrl: np.ndarray, degree: int) -> np.ndarray:
 
 def _bezier(points, segment: int | None = None) -> Curve:
     """One Bezier curve through the waypoints as control points, or a chain of degree-``segment`` pieces."""
-    p = _waypoints(points)
+    p = waypoints(points)
     if segment is None or segment >= len(p) - 1:
         return Curve(BPoly(p[:, None, :], [0.0, 1.0]))
     if int(segment) != segment or segment < 1:
@@ -248,7 +233,7 @@ def bezier_curve(points, samples: int = 400, segment: int | None = None) -> np.n
 
 
 def _bspline(points, order: int = 4, fit: str = "control", n_control: int | None = None) -> Curve:
-    p = _waypoints(points)
+    p = waypoints(points)
     if int(order) != order or order < 2:
         raise ParameterError(f"B-spline order must be a whole number >= 2 (degree order - 1), got {order!r}")
     k = int(order) - 1
@@ -322,7 +307,7 @@ def least_squares_fit(t, y, degree: int, solver: str = "numpy") -> Polynomial:
 
 
 def _poly(points, degree: int = 5, refits: int = 0, solver: str = "numpy", parameter: str = "chord") -> Curve:
-    p = _waypoints(points)
+    p = waypoints(points)
     if int(degree) != degree or degree < 1:
         raise ParameterError(f"polynomial degree must be a whole number >= 1, got {degree!r}")
     if degree >= len(p):
@@ -418,253 +403,6 @@ def curvature(curve) -> np.ndarray:
     return k
 
 
-def _bends(points: np.ndarray, turn_deg: float) -> int:
-    """Turning points of a densely sampled curve (or a polyline): bends of at least ``turn_deg`` degrees.
-
-    A bend is a maximal run of samples that turn the same way, with no
-    straight stretch between them: the arc a smooth curve rounds a corner
-    with is one bend, and so is an arc that rounds two corners of the same
-    sense at once.  Bends below ``turn_deg`` are not counted.  (On a
-    polyline, whose corners are apart by straight segments, every corner is
-    a turning point of its own; :func:`curve_report` counts them so.)
-    """
-    turn = _headings(points)
-    sign = np.where(np.abs(turn) > _STRAIGHT_TOL, np.sign(turn), 0.0)
-    if not sign.any():
-        return 0
-    starts = np.flatnonzero(np.r_[True, sign[1:] != sign[:-1]])
-    total = np.add.reduceat(turn, starts)
-    return int(((sign[starts] != 0) & (np.abs(total) >= math.radians(turn_deg) - 1e-12)).sum())
-
-
-def _max_miss(path: np.ndarray, dense: np.ndarray, step: float) -> float:
-    """Largest distance from the path (sampled every ``step``) to the polyline through ``dense``.
-
-    Each path point is measured against the two segments at its nearest
-    sample of ``dense`` (found with a k-d tree), so the result is within half
-    a sample spacing of the exact distance, and exact where the nearest
-    point of the curve lies on those segments.
-    """
-    pts = sample_polyline(path, step)
-    if len(dense) < 2:
-        return float(np.hypot(*(pts - dense[0]).T).max())
-    _, j = cKDTree(dense).query(pts)
-    best = np.full(len(pts), np.inf)
-    for lo in (j - 1, j):  # the segment before and the segment after the nearest sample
-        lo = np.clip(lo, 0, len(dense) - 2)
-        a, b = dense[lo], dense[lo + 1]
-        ab = b - a
-        t = np.clip(((pts - a) * ab).sum(axis=1) / np.maximum((ab * ab).sum(axis=1), 1e-300), 0.0, 1.0)
-        best = np.minimum(best, np.hypot(*(pts - a - t[:, None] * ab).T))
-    return float(best.max())
-
-
-def curve_report(curve, path, *, collision_grid: GridMap | None = None, clearance_fn=None,
-                 turn_deg: float = 10.0, samples: int = 2001) -> dict:
-    """What a smoothed curve does to the path it smooths.
-
-    Parameters
-    ----------
-    curve : Curve or (M, 2) array
-        A :class:`Curve` is measured exactly (curvature from its derivatives,
-        corners as infinite curvature); an array is taken as dense samples of
-        a smooth curve, and its curvature is estimated from them (Menger).
-    path : (N, 2) array
-        The planned path the curve smooths.
-    collision_grid : GridMap, optional
-        Normally the dilated map; a curve point in an occupied cell or off the
-        map is a collision.
-    clearance_fn : callable, optional
-        World points -> distance to the real obstacles (``Scene.clearance``).
-    turn_deg : float
-        The smallest bend counted as a turning point, degrees.
-    samples : int
-        Parameter values a :class:`Curve` is evaluated at.
-
-    Returns
-    -------
-    dict
-        ``length`` (m); ``max_curvature`` (1/m, ``inf`` at a corner);
-        ``mean_curvature`` (1/m, the total absolute turning over the length,
-        ``integral |kappa| ds / L``); ``total_turning_deg``; ``kinks``
-        (corners, where the tangent jumps); ``turning_points`` (bends of at
-        least ``turn_deg``: runs of the curve that turn the same way with no
-        straight stretch between them; each corner of a polyline is one);
-        ``max_deviation`` (m, the
-        largest distance from the curve to the path); ``max_miss`` (m, the
-        other way round: the largest distance from the path to the curve,
-        within half a sample spacing, a twentieth of a cell; a curve that
-        skips part of the path shows here); ``end_error`` (m, how
-        far the curve's ends are from the path's start and goal; a
-        least-squares fit need not pass through them); ``min_clearance`` (m);
-        ``collides`` and ``first_collision`` (the first point, from the start,
-        in an occupied cell of ``collision_grid``).
-    """
-    path = _waypoints(path)
-    if isinstance(curve, Curve):
-        c = curve.sample(len(curve._grid(samples)))
-        kmax, turning = curve.bending(samples)
-        kinks = len(curve.kinks)
-    else:
-        c = np.asarray(curve, dtype=float)
-        k = curvature(c)
-        kmax = float(k.max()) if len(k) else 0.0
-        turning = float(np.abs(_headings(c)).sum()) if len(c) > 2 else 0.0
-        kinks = 0
-    if isinstance(curve, Curve) and curve.fn is None:  # a polyline: each corner is a turning point of its own
-        turns = int((curve.kinks >= math.radians(turn_deg) - 1e-12).sum())
-    else:
-        turns = _bends(c, turn_deg)
-    res = collision_grid.resolution if collision_grid is not None else 0.5
-    chords = np.hypot(*np.diff(c, axis=0).T)
-    length = float(chords.sum())
-    if len(chords) and 0 < chords.max() <= res / 10:  # dense already: keep every j-th, still res/10 apart
-        dense = np.vstack([c[::max(1, int(res / 10 // chords.max()))], c[-1:]])
-    else:
-        dense = sample_polyline(c, res / 10)
-    out = {
-        "length": length,
-        "max_curvature": kmax,
-        "mean_curvature": turning / length if length > 0 else 0.0,
-        "total_turning_deg": math.degrees(turning),
-        "kinks": kinks,
-        "turning_points": turns,
-        "max_deviation": float(point_to_polyline_distance(dense, polyline(path)).max()),  # corners: same line
-        "max_miss": _max_miss(path, dense, res / 10),
-        "end_error": float(max(np.hypot(*(c[0] - path[0])), np.hypot(*(c[-1] - path[-1])))),
-        "min_clearance": float(np.min(clearance_fn(dense))) if clearance_fn is not None else math.nan,
-        "collides": False,
-        "first_collision": None,
-    }
-    if collision_grid is not None:
-        hit = collision_grid.blocked(dense)
-        if hit.any():
-            out["collides"] = True
-            out["first_collision"] = [float(v) for v in dense[int(np.argmax(hit))]]
-    return out
-
-
-@dataclass
-class SmoothResult:
-    """A smoothed curve (sampled), its :func:`curve_report` and the fitted :class:`Curve`."""
-
-    method: str
-    curve: np.ndarray
-    report: dict
-    params: dict = field(default_factory=dict)
-    fitted: Curve | None = None
-
-
-def smooth(points, method: str, *, collision_grid: GridMap | None = None, clearance_fn=None,
-           turn_deg: float = 10.0, samples: int = 400, **params) -> SmoothResult:
-    """Smooth waypoints with the named method (``polyline``, ``bezier``, ``bspline``, ``poly``) and report.
-
-    ``params`` go to the smoother (``segment``; ``order``, ``fit``,
-    ``n_control``; ``degree``, ``refits``, ``solver``, ``parameter``).  The
-    returned ``curve`` has ``samples`` points (a polyline: its vertices); the
-    report measures the fitted :class:`Curve` itself (:func:`curve_report`).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from hybridplan.smoothing import smooth
-    >>> path = np.array([[0, 0], [1, 0], [2, 0], [3, 1], [4, 2], [4, 3]], dtype=float)
-    >>> r = smooth(path, "polyline")
-    >>> len(r.curve), r.report["turning_points"], r.report["max_curvature"]
-    (4, 2, inf)
-    >>> b = smooth(path, "bspline", order=3).report
-    >>> b["length"] < r.report["length"], b["max_curvature"] < 2
-    (True, True)
-    """
-    fitted = fit_curve(points, method, **params)
-    report = curve_report(fitted, _waypoints(points), collision_grid=collision_grid, clearance_fn=clearance_fn,
-                          turn_deg=turn_deg)
-    return SmoothResult(method, fitted.sample(samples), report, params, fitted)
-
-
-def smooth_variants(points, variants: dict, **report_kw) -> dict[str, SmoothResult]:
-    """Several smoothers on the same path: name -> :class:`SmoothResult`.
-
-    Each variant is a mapping with ``method``, optionally ``control``
-    (``"waypoints"``, the default, or ``"turning"``: only the ends and the
-    corners of :func:`polyline` are given to the smoother) and the
-    smoother's parameters (the corners trace the same line as the path, so
-    the deviation is measured from the same path either way).  ``report_kw``
-    go to :func:`smooth` (``collision_grid``, ``clearance_fn``, ``turn_deg``,
-    ``samples``).  Paper 000 (Figs. 13-16) compares such variants on one path.
-    """
-    path = _waypoints(points)
-    corners = polyline(path)
-    out = {}
-    for name, spec in variants.items():
-        spec = dict(spec)
-        method = spec.pop("method")
-        control = spec.pop("control", "waypoints")
-        if control not in ("waypoints", "turning"):
-            raise ParameterError(f"variant {name!r}: control must be 'waypoints' or 'turning', got {control!r}")
-        r = smooth(corners if control == "turning" else path, method, **report_kw, **spec)
-        r.params = {"control": control, **spec}
-        out[name] = r
-    return out
-
-
-def smoothing_survey(paths, variants: dict, **report_kw) -> pd.DataFrame:
-    """:func:`smooth_variants` on many paths: one row per path and variant.
-
-    Parameters
-    ----------
-    paths : iterable of (N, 2) arrays
-        Planned paths (world points), e.g. A* on random start/goal pairs.
-    variants : dict
-        As for :func:`smooth_variants`.
-    **report_kw
-        Passed on (``collision_grid``, ``clearance_fn``, ``turn_deg``).
-
-    Returns
-    -------
-    DataFrame
-        ``query``, ``variant``, ``path_length`` (m), ``path_turning_points``
-        and every :func:`curve_report` field except ``first_collision``.
-    """
-    rows = []
-    for q, points in enumerate(paths):
-        path = _waypoints(points)
-        corners = len(polyline(path)) - 2
-        for name, r in smooth_variants(path, variants, **report_kw).items():
-            rep = {k: v for k, v in r.report.items() if k != "first_collision"}
-            rows.append({"query": q, "variant": name, "path_length": polyline_length(path),
-                         "path_turning_points": corners, **rep})
-    return pd.DataFrame(rows)
-
-
-#: Report fields and the column names :func:`report_table` gives them.
-REPORT_COLUMNS = {"length": "length (m)", "max_curvature": "max curvature (1/m)",
-                  "mean_curvature": "mean curvature (1/m)", "turning_points": "turning points",
-                  "max_deviation": "max deviation (m)", "max_miss": "max miss (m)", "end_error": "end error (m)",
-                  "min_clearance": "min clearance (m)", "collides": "collides", "first_collision": "first collision"}
-
-
-def report_table(results: dict, digits: int = 3, columns=None) -> pd.DataFrame:
-    """The reports of named :class:`SmoothResult` as a rounded table, one row per curve.
-
-    ``columns`` picks report fields (default :data:`REPORT_COLUMNS`); the
-    first collision is printed as a rounded ``(x, y)``.
-    """
-    keys = list(REPORT_COLUMNS) if columns is None else list(columns)
-    rows = []
-    for name, r in results.items():
-        row = {"curve": name}
-        for k in keys:
-            v = r.report[k]
-            if k == "first_collision":
-                v = "-" if v is None else f"({v[0]:.{min(digits, 2)}f}, {v[1]:.{min(digits, 2)}f})"
-            elif isinstance(v, float):
-                v = round(v, digits)
-            row[REPORT_COLUMNS.get(k, k)] = v
-        rows.append(row)
-    return pd.DataFrame(rows)
-
-
 def waypoint_influence(points, index: int, offset, method: str, samples: int = 2001, tol: float = 1e-9,
                        **params) -> dict:
     """How a curve answers when one waypoint moves: how local a smoother is.
@@ -684,7 +422,7 @@ def waypoint_influence(points, index: int, offset, method: str, samples: int = 2
         at which the curve moves by more than ``tol`` metres; ``largest``: the
         largest move (m).
     """
-    p = _waypoints(points)
+    p = waypoints(points)
     moved = p.copy()
     moved[index] += np.asarray(offset, dtype=float)
     a = fit_curve(p, method, **params).sample(samples)
@@ -695,25 +433,3 @@ def waypoint_influence(points, index: int, offset, method: str, samples: int = 2
     return {"share": float(np.mean(d > tol)), "largest": float(d.max())}
 
 
-def summarise_survey(table: pd.DataFrame, robot_radius: float) -> pd.DataFrame:
-    """Per variant of a :func:`smoothing_survey`: how many curves collide, and how they compare with the path.
-
-    Columns: ``queries``; ``enters dilated map``; ``robot overlaps obstacle``
-    (clearance below ``robot_radius``); ``centre inside obstacle``
-    (clearance 0); ``shorter than path``; and the medians of the largest
-    deviation, the largest and the mean curvature and the turning points.
-    """
-    t = table.assign(overlap=table["min_clearance"] < robot_radius, inside=table["min_clearance"] <= 0.0,
-                     shorter=table["length"] < table["path_length"] - 1e-9)
-    g = t.groupby("variant", sort=False)
-    return pd.DataFrame({
-        "queries": g.size(),
-        "enters dilated map": g["collides"].sum(),
-        "robot overlaps obstacle": g["overlap"].sum(),
-        "centre inside obstacle": g["inside"].sum(),
-        "shorter than path": g["shorter"].sum(),
-        "median max deviation (m)": g["max_deviation"].median(),
-        "median max curvature (1/m)": g["max_curvature"].median(),
-        "median mean curvature (1/m)": g["mean_curvature"].median(),
-        "median turning points": g["turning_points"].median(),
-    }).reset_index()

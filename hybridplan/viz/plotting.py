@@ -8,9 +8,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.colors import ListedColormap
 
-from .maps import GridMap
-from .result import PlanResult
-from .scene import Circle, Polygon, Rect, Scene
+from ..world.grid import GridMap
+from ..planners.result import PlanResult
+from ..world.shapes import Circle, Polygon, Rect
+from ..world.scene import Scene
 
 __all__ = ["plot_grid", "plot_scene", "plot_path", "plot_cells", "plot_force_field", "save_figure"]
 
@@ -89,13 +90,13 @@ def save_figure(fig, name: str, figures_dir="../figures", dpi=120) -> Path:
 
 
 def plot_force_field(grid: GridMap, goal, ax=None, spacing=None, color="#7f7f7f", **params):
-    """Unit arrows of the APF resultant force (:func:`hybridplan.potential.force_field`) on a lattice.
+    """Unit arrows of the APF resultant force (:func:`hybridplan.planners.potential.force_field`) on a lattice.
 
     ``spacing`` is in metres (default: a 25-arrow-wide lattice); ``params``
     go to ``force_field`` (``k_att``, ``k_rep``, ``rho0``, ``repulsion``, ``m_d``).
     Arrows over obstacle cells are left out.
     """
-    from .potential import force_field
+    from ..planners.potential import force_field
 
     ax = ax or plt.gca()
     x0, x1, y0, y1 = grid.extent

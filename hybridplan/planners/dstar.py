@@ -2,7 +2,7 @@
 
 S. Koenig and M. Likhachev, "D* Lite", AAAI 2002 (the optimised version, with
 the key modifier ``k_m``).  The search runs backwards from the goal over the
-same graph as :func:`hybridplan.search.astar` with eight directions and no
+same graph as :func:`hybridplan.planners.grid_search.astar` with eight directions and no
 corner cutting, so after any change to the map its path has the length a
 fresh A* would find.  Each edit touches only the cells whose costs changed.
 
@@ -20,11 +20,12 @@ import time
 
 import numpy as np
 
-from .maps import GridMap
+from ..world.grid import GridMap
+from ..paths import cells_length
 from .result import PlanResult
-from .search import DIRECTIONS
+from ..planners.grid_search import DIRECTIONS
 
-__all__ = ["DStarLite", "dstar", "replan_with_obstacle_ahead"]
+__all__ = ["DStarLite", "dstar", ]
 
 _SQRT2 = math.sqrt(2.0)
 _INF = math.inf
@@ -49,7 +50,7 @@ class DStarLite:
     Examples
     --------
     >>> import numpy as np
-    >>> from hybridplan.dstar import DStarLite
+    >>> from hybridplan.planners.dstar import DStarLite
     >>> d = DStarLite(np.zeros((5, 9), dtype=bool), (2, 0), (2, 8))
     >>> d.plan().length
     8.0
@@ -237,8 +238,7 @@ class DStarLite:
             u = nxt
             path.append(u)
         cells = np.array([divmod(v, self._w) for v in path], dtype=np.int64)
-        d = np.abs(np.diff(cells, axis=0)).sum(axis=1)
-        length = float((d == 1).sum() + _SQRT2 * (d == 2).sum()) * self.grid.resolution
+        length = cells_length(cells) * self.grid.resolution
         return PlanResult("dstar", True, "reached", cells=cells, points=self.grid.cell_to_world(cells), length=length,
                           expanded=self.expanded - before, time_ms=(time.perf_counter() - t0) * 1e3, info=info)
 
@@ -247,66 +247,3 @@ def dstar(grid, start, goal) -> PlanResult:
     """Plan once with D* Lite (the planner registry's ``dstar``); use :class:`DStarLite` to replan."""
     return DStarLite(grid, start, goal).plan()
 
-
-def replan_with_obstacle_ahead(grid, start, goal, *, at: float = 0.3, ahead: int = 3, half_width: int = 1) -> dict:
-    """Drive part of D* Lite's path, let an obstacle appear on the path ahead, and replan.
-
-    The robot follows the first plan for the fraction ``at`` of its moves.
-    Then every free cell within ``half_width`` cells (a square) of the path
-    cell ``ahead`` moves further on becomes blocked, except the robot's cell
-    and the goal, and D* Lite replans from where the robot stands.
-
-    Parameters
-    ----------
-    grid : GridMap or array_like of bool
-    start, goal : (int, int)
-        Cells ``(row, col)``.
-    at : float
-        Fraction of the first path driven before the obstacle appears, in ``[0, 1)``.
-    ahead : int
-        How many path cells ahead of the robot the obstacle is centred (>= 1).
-    half_width : int
-        The obstacle is a square of ``2 * half_width + 1`` cells a side.
-
-    Returns
-    -------
-    dict
-        ``first`` and ``replanned`` (:class:`PlanResult`), ``driven`` (the
-        cells driven, start to robot), ``robot`` (its cell), ``heading`` (of
-        its last move, radians, world frame), ``blocked`` (the new obstacle
-        cells), ``executed`` (world points: the driven part, then the new
-        plan), ``edited`` (a :class:`GridMap` of the edited map) and
-        ``planner`` (the :class:`DStarLite`, for further edits).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from hybridplan.dstar import replan_with_obstacle_ahead
-    >>> out = replan_with_obstacle_ahead(np.zeros((9, 20), dtype=bool), (4, 0), (4, 19), at=0.25, ahead=3)
-    >>> out["robot"], len(out["blocked"]), round(out["first"].length, 3), round(out["replanned"].length, 3)
-    ((4, 4), 9, 19.0, 17.243)
-    """
-    if not 0 <= at < 1:
-        raise ValueError(f"at must be in [0, 1), got {at!r}")
-    if int(ahead) != ahead or ahead < 1 or int(half_width) != half_width or half_width < 0:
-        raise ValueError(f"ahead must be a whole number >= 1 and half_width >= 0, got {ahead!r}, {half_width!r}")
-    d = DStarLite(grid, start, goal)
-    first = d.plan()
-    out = {"first": first, "planner": d}
-    if not first.reached:
-        raise ValueError("the first plan found no path; nothing to drive along")
-    k = min(int(at * (len(first.cells) - 1)), len(first.cells) - 2)
-    driven = first.cells[: k + 1]
-    robot = (int(driven[-1][0]), int(driven[-1][1]))
-    d.move_to(robot)
-    cr, cc = first.cells[min(k + int(ahead), len(first.cells) - 1)]
-    blocked = [(r, c) for r in range(cr - half_width, cr + half_width + 1)
-               for c in range(cc - half_width, cc + half_width + 1)
-               if d.grid.in_bounds((r, c)) and not d.blocked[r, c] and (r, c) not in (robot, d.goal)]
-    replanned = d.set_blocked(blocked).plan()
-    step = driven[-1] - driven[-2] if len(driven) > 1 else np.array([0, 1])
-    executed = np.vstack([d.grid.cell_to_world(driven), replanned.points[1:]]) if replanned.reached else \
-        d.grid.cell_to_world(driven)
-    out.update(replanned=replanned, driven=driven, robot=robot, heading=math.atan2(step[0], step[1]),
-               blocked=blocked, executed=executed, edited=d.grid.replace(occupancy=d.blocked.copy()))
-    return out

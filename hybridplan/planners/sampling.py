@@ -22,10 +22,11 @@ import time
 
 import numpy as np
 
-from .exceptions import InvalidEndpointError, ParameterError
-from .maps import GridMap
-from .metrics import sample_polyline
-from .result import PlanResult, polyline_length
+from ..exceptions import InvalidEndpointError, ParameterError
+from ..world.grid import GridMap
+from ..paths import sample_polyline
+from ..paths import polyline_length
+from .result import PlanResult
 
 __all__ = ["ompl_plan", "OMPL_PLANNERS"]
 
@@ -173,7 +174,8 @@ def ompl_plan(grid: GridMap, start, goal, planner: str = "rrt", *, seed: int = 1
     info = {"seed": int(seed), "solve_ms": ss.getLastPlanComputationTime() * 1e3, "ompl_planner": OMPL_PLANNERS[name],
             "validity_checks": checks[0]}
     if not (bool(solved) and ss.haveExactSolutionPath()):
-        return PlanResult(name, False, "no_path", time_ms=(time.perf_counter() - t0) * 1e3, info=info)
+        return PlanResult(name, False, "no_path", expanded=checks[0], time_ms=(time.perf_counter() - t0) * 1e3,
+                          info=info)
     path = ss.getSolutionPath()
     pts = np.array([[s[0], s[1]] for s in path.getStates()])
     info["raw_length"] = polyline_length(pts)
@@ -188,4 +190,4 @@ def ompl_plan(grid: GridMap, start, goal, planner: str = "rrt", *, seed: int = 1
         info["simplified_path"] = simple.tolist()
         info["simplified_valid"] = _path_valid(grid, simple)
     return PlanResult(name, ok, "reached" if ok else "collided", points=pts, length=info["raw_length"],
-                      time_ms=plan_ms, info=info)
+                      expanded=info["validity_checks"], time_ms=plan_ms, info=info)

@@ -1,6 +1,6 @@
 """Reading map files: MovingAI ``.map`` / ``.map.scen`` and ROS ``map_server`` YAML + PGM.
 
-All readers return maps in hybridplan's convention (see :mod:`hybridplan.maps`):
+All readers return maps in hybridplan's convention (see :mod:`hybridplan.world.grid`):
 row 0 at the bottom.  Both file formats store the top row first, so rows are
 flipped on reading; :class:`Scenario` keeps the file's own ``(x, y)`` numbers
 and gives the matching ``(row, col)`` cells.
@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .exceptions import MapError
-from .maps import GridMap
+from ..exceptions import MapError
+from ..world.grid import GridMap
 
 __all__ = ["read_movingai_map", "read_movingai_scen", "Scenario", "read_ros_map", "read_map"]
 

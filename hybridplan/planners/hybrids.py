@@ -18,15 +18,15 @@ import time
 import numpy as np
 from scipy import ndimage
 
-from .maps import GridMap
-from .metrics import sample_polyline
-from . import potential, search
-from .potential import iapf
-from .result import PlanResult, polyline_length
-from .search import astar
+from ..world.grid import GridMap
+from ..paths import sample_polyline
+from ..planners.potential import iapf
+from ..paths import polyline_length, turning_point_indices
+from .result import PlanResult
+from .warmup import warm_up
+from ..planners.grid_search import astar
 
-__all__ = ["iapf_ia_star", "nearest_free_cell", "astar_apf", "astar_apf_search", "apf_potential_cost",
-           "inflection_points"]
+__all__ = ["iapf_ia_star", "nearest_free_cell", "astar_apf", "astar_apf_search", "apf_potential_cost"]
 
 
 def nearest_free_cell(grid: GridMap, point) -> tuple[int, int] | None:
@@ -43,8 +43,8 @@ def nearest_free_cell(grid: GridMap, point) -> tuple[int, int] | None:
     return (int(idx[0][r, c]), int(idx[1][r, c]))
 
 
-def iapf_ia_star(grid: GridMap, start, goal, *, collision_grid=None, apf_params=None, moves=6,
-                 heuristic="manhattan", six="steer") -> PlanResult:
+def iapf_ia_star(grid: GridMap, start, goal, *, collision_grid=None, moves=6, heuristic="manhattan", six="steer",
+                 **iapf_params) -> PlanResult:
     """IAPF first; IA* for the rest once the robot no longer moves (paper 000, section 3, Fig. 12).
 
     Parameters
@@ -60,12 +60,12 @@ def iapf_ia_star(grid: GridMap, start, goal, *, collision_grid=None, apf_params=
         (``switch_reason = "collided"``) and IA* plans on from the last safe
         point.  Passing the real obstacles instead lets the IAPF part cut
         through the layer (closer than the robot's radius).
-    apf_params : dict, optional
-        Passed to :func:`hybridplan.potential.iapf` (``k_att``, ``rho0``, ...).
-        The virtual target is off by default here: the hybrid's answer to a
-        trap is the switch.
     moves, heuristic, six
         The IA* settings (paper 000: six directions, Manhattan, eq. 12).
+    **iapf_params
+        Passed to :func:`hybridplan.planners.potential.iapf` (``k_att``,
+        ``rho0``, ...).  The virtual target is off by default here: the
+        hybrid's answer to a trap is the switch.
 
     Returns
     -------
@@ -76,9 +76,9 @@ def iapf_ia_star(grid: GridMap, start, goal, *, collision_grid=None, apf_params=
         ``info["astar_expanded"]``.  ``reached`` only if the joined path ends
         at the goal.
     """
-    _warm_up()
+    warm_up("grid search", "potential field")
     t0 = time.perf_counter()
-    params = {"virtual_target": False, **(apf_params or {})}
+    params = {"virtual_target": False, **iapf_params}
     collision_grid = grid if collision_grid is None else collision_grid
     part1 = iapf(grid, start, goal, collision_grid=collision_grid, **params)
     info = {"apf_outcome": part1.outcome, "apf_steps": part1.info["steps"], "switched": False}
@@ -107,12 +107,6 @@ def iapf_ia_star(grid: GridMap, start, goal, *, collision_grid=None, apf_params=
     return PlanResult("iapf-ia*", True, "reached", cells=part2.cells, points=pts, length=polyline_length(pts),
                       expanded=part1.expanded + part2.expanded, time_ms=(time.perf_counter() - t0) * 1e3,
                       info=info)
-
-
-def _warm_up():
-    """Load both compiled cores before a hybrid starts its clock."""
-    search._warm_up()
-    potential._warm_up()
 
 
 def _last_heading(points, start):
@@ -173,15 +167,6 @@ def astar_apf_search(grid: GridMap, start, goal, *, k_att=0.0, k_rep=1.0, moves=
     return res
 
 
-def inflection_points(cells) -> np.ndarray:
-    """Indices of the path cells where the move direction changes (paper 001's inflection points)."""
-    c = np.asarray(cells)
-    if len(c) < 3:
-        return np.zeros(0, dtype=np.int64)
-    d = np.diff(c, axis=0)
-    return 1 + np.flatnonzero(np.any(d[1:] != d[:-1], axis=1))
-
-
 def astar_apf(grid: GridMap, start, goal, *, collision_grid=None, k_att=15.0, k_rep=50.0, rho0=2.5, step=0.2,
               waypoint_tolerance=None, max_steps=5000, moves=8, repulsion="boundary", window=40, moving=(),
               sigma=15.0, speed=1.0) -> PlanResult:
@@ -195,15 +180,15 @@ def astar_apf(grid: GridMap, start, goal, *, collision_grid=None, k_att=15.0, k_
     step 0.2), used with paper 000's force law.  A leg that fails ends the run
     with that leg's outcome; ``info["legs"]`` lists each leg's outcome.
 
-    With ``moving`` obstacles (:class:`hybridplan.scene.MovingDisc`) the
+    With ``moving`` obstacles (:class:`hybridplan.world.shapes.MovingDisc`) the
     global path is planned on the static map only; the APF re-reads the
     moving discs at every step, on one clock across the legs, and they also
     repel by their closing speed times ``sigma`` (Table 1: 15).  Running
     into one ends the run as ``"collided"``.
     """
-    _warm_up()
+    warm_up("grid search", "potential field")
     t0 = time.perf_counter()
-    from .potential import apf
+    from ..planners.potential import apf
 
     s_cell = grid.world_to_cell(start[:2])
     g_cell = grid.world_to_cell(goal[:2])
@@ -213,7 +198,7 @@ def astar_apf(grid: GridMap, start, goal, *, collision_grid=None, k_att=15.0, k_
     if not glob.reached:
         return PlanResult("astar-apf", False, "no_path", expanded=glob.expanded,
                           time_ms=(time.perf_counter() - t0) * 1e3, info=info)
-    turns = glob.points[inflection_points(glob.cells)]
+    turns = glob.points[turning_point_indices(glob.cells)]
     targets = [*turns, np.asarray(goal[:2], dtype=float)]
     info["waypoints"] = [[float(x), float(y)] for x, y in turns]
     tol = rho0 if waypoint_tolerance is None else float(waypoint_tolerance)

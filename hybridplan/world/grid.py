@@ -1,4 +1,4 @@
-"""Occupancy grid maps, obstacle dilation and clearance fields.
+"""Occupancy grid maps placed in the world.
 
 Convention (used everywhere in hybridplan)
 -----------------------------------------
@@ -28,28 +28,13 @@ square (paper 000, section 2 and eq. 1).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cached_property
 
 import numpy as np
 from scipy import ndimage
-from scipy.spatial import cKDTree
 
-from .exceptions import InvalidEndpointError, MapError, ParameterError
+from ..exceptions import InvalidEndpointError, MapError, ParameterError
 
-__all__ = [
-    "GridMap",
-    "clearance_field",
-    "dilate",
-    "point_clearance",
-    "inflation_cost",
-    "random_free_pairs",
-    "LETHAL_OBSTACLE",
-    "INSCRIBED_INFLATED_OBSTACLE",
-]
-
-#: Nav2 costmap values (``nav2_costmap_2d/cost_values.hpp``).
-LETHAL_OBSTACLE = 254
-INSCRIBED_INFLATED_OBSTACLE = 253
+__all__ = ["GridMap", "random_free_pairs"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -71,7 +56,7 @@ class GridMap:
     Examples
     --------
     >>> import numpy as np
-    >>> from hybridplan.maps import GridMap
+    >>> from hybridplan.world.grid import GridMap
     >>> occ = np.zeros((5, 10), dtype=bool); occ[2, 4] = True
     >>> grid = GridMap(occ, resolution=0.5, origin=(1.0, 0.0))
     >>> grid.world_to_cell((3.2, 1.1))
@@ -166,7 +151,7 @@ class GridMap:
         Examples
         --------
         >>> import numpy as np
-        >>> from hybridplan.maps import GridMap
+        >>> from hybridplan.world.grid import GridMap
         >>> g = GridMap(np.array([[False, True]]))
         >>> g.blocked([[0.5, 0.5], [1.5, 0.5], [-0.1, 0.5]]).tolist()
         [False, True, True]
@@ -201,197 +186,41 @@ class GridMap:
         )
 
     # -- derived fields (cached; the occupancy is read-only) -------------------
-    @cached_property
+    @property
     def clearance(self) -> np.ndarray:
         """Exact distance (m) from each cell centre to the nearest obstacle square; see :func:`clearance_field`."""
-        return clearance_field(self)
+        from .dilation import clearance_field  # dilation builds on this module
+
+        return self.cached("clearance", lambda: clearance_field(self))
+
+    def cached(self, key, compute):
+        """A value derived from this map, computed once by ``compute()`` and kept with the map.
+
+        The occupancy is read-only, so anything computed from it (move masks,
+        boundary points, distance fields) stays valid; planners share them
+        through this cache instead of recomputing them per query.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from hybridplan.world.grid import GridMap
+        >>> g = GridMap(np.zeros((2, 2), dtype=bool))
+        >>> g.cached("free cells", lambda: int((~g.occupancy).sum()))
+        4
+        >>> g.cached("free cells", lambda: 0)          # computed once
+        4
+        """
+        try:
+            return self._cache[key]
+        except KeyError:
+            value = self._cache[key] = compute()
+            return value
 
     def __repr__(self):
         return (
             f"GridMap(name={self.name!r}, shape={self.shape}, resolution={self.resolution}, "
             f"origin={self.origin}, occupied={int(self.occupancy.sum())})"
         )
-
-
-def _fine_obstacles(occupancy: np.ndarray) -> np.ndarray:
-    """Obstacle squares sampled on the half-cell lattice (centres, edge midpoints, corners).
-
-    Point ``(2r + 1, 2c + 1)`` of the ``(2H + 1, 2W + 1)`` lattice is the centre
-    of cell ``(r, c)``; even indices are cell corners and edge midpoints.  An
-    obstacle square owns the 3 x 3 lattice points around its centre.
-    """
-    h, w = occupancy.shape
-    fine = np.zeros((2 * h + 1, 2 * w + 1), dtype=bool)
-    fine[1::2, 1::2] = occupancy
-    return ndimage.binary_dilation(fine, structure=np.ones((3, 3), dtype=bool))
-
-
-def clearance_field(grid: GridMap) -> np.ndarray:
-    """Distance in metres from every cell centre to the nearest obstacle square.
-
-    The nearest point of an obstacle square seen from a cell centre is always
-    one of the square's corners or the midpoint of one of its edges, so one
-    Euclidean distance transform (``scipy.ndimage.distance_transform_edt``) on
-    the half-cell lattice gives the distance exactly, with no loop over
-    obstacle cells.  Occupied cells get 0; a map with no obstacle gives ``inf``.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from hybridplan.maps import GridMap, clearance_field
-    >>> occ = np.zeros((1, 5), dtype=bool); occ[0, 0] = True
-    >>> clearance_field(GridMap(occ)).tolist()
-    [[0.0, 0.5, 1.5, 2.5, 3.5]]
-    """
-    occ = grid.occupancy
-    if not occ.any():
-        return np.full(occ.shape, np.inf)
-    fine = _fine_obstacles(occ)
-    dist = ndimage.distance_transform_edt(~fine, sampling=grid.resolution / 2.0)
-    out = dist[1::2, 1::2].copy()
-    out[occ] = 0.0
-    return out
-
-
-def dilate(grid: GridMap, radius: float) -> GridMap:
-    """Grow every obstacle by ``radius`` metres (paper 000, Fig. 1 and eq. 1).
-
-    A free cell becomes an obstacle when its centre is closer than ``radius``
-    to an obstacle square (:func:`clearance_field`): the Euclidean dilation of
-    the obstacle set, sampled at the cell centres.  A robot of that radius
-    centred on any remaining free cell centre does not overlap an obstacle.
-    Pass the robot radius plus a safety margin to get the paper's "a little
-    larger than the robot" layer.
-
-    Parameters
-    ----------
-    grid : GridMap
-    radius : float
-        Metres, ``>= 0``.  ``0`` returns an equal map.
-
-    Returns
-    -------
-    GridMap
-        Same placement, named ``"<name>+dilated(<radius>)"``.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from hybridplan.maps import GridMap, dilate
-    >>> occ = np.zeros((5, 5), dtype=bool); occ[2, 2] = True
-    >>> int(dilate(GridMap(occ), 1.0).occupancy.sum())   # the 3 x 3 block
-    9
-    """
-    r = float(radius)
-    if not np.isfinite(r) or r < 0:
-        raise ParameterError(f"dilation radius must be a finite number >= 0 metres, got {radius!r}")
-    occ = grid.occupancy | (grid.clearance < r)
-    return grid.replace(occupancy=occ, name=f"{grid.name}+dilated({r:g})")
-
-
-def _boundary_tree(grid: GridMap):
-    """KD-tree over the centres of obstacle cells that touch free space or the map edge (cached on the map).
-
-    Off-map space counts as free here: points off the map are measured too, and
-    their nearest square may be a border cell with no free neighbour.
-    """
-    if "boundary_tree" not in grid._cache:
-        occ = grid.occupancy
-        free = ~occ
-        pad = np.pad(free, 1, constant_values=True)
-        touches_free = pad[:-2, 1:-1] | pad[2:, 1:-1] | pad[1:-1, :-2] | pad[1:-1, 2:]
-        touches_free |= pad[:-2, :-2] | pad[:-2, 2:] | pad[2:, :-2] | pad[2:, 2:]
-        cells = np.argwhere(occ & touches_free)
-        tree = cKDTree(grid.cell_to_world(cells)) if len(cells) else None
-        grid._cache["boundary_tree"] = (tree, cells)
-    return grid._cache["boundary_tree"]
-
-
-def point_clearance(grid: GridMap, points) -> np.ndarray:
-    """Exact distance (m) from world points to the nearest obstacle square.
-
-    Points inside an obstacle cell get 0; points off the map are measured
-    like any other (the map border is not an obstacle).  With no obstacle at
-    all the distance is ``inf``.
-
-    Parameters
-    ----------
-    grid : GridMap
-    points : array_like, shape (N, 2) or (2,)
-        World ``(x, y)``.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from hybridplan.maps import GridMap, point_clearance
-    >>> occ = np.zeros((3, 3), dtype=bool); occ[1, 1] = True
-    >>> point_clearance(GridMap(occ), [[0.0, 0.0], [1.5, 0.5], [1.5, 1.5]]).round(4).tolist()
-    [1.4142, 0.5, 0.0]
-    """
-    pts = np.atleast_2d(np.asarray(points, dtype=float))
-    if pts.ndim != 2 or pts.shape[1] != 2:
-        raise ParameterError(f"points must have shape (N, 2), got {np.shape(points)}")
-    tree, cells = _boundary_tree(grid)
-    if tree is None:
-        return np.full(len(pts), np.inf)
-    res = grid.resolution
-    half = res / 2.0
-    d_centre, _ = tree.query(pts)
-    # The nearest square's centre lies within half a cell diagonal of that bound.
-    cand = tree.query_ball_point(pts, d_centre + half * np.sqrt(2.0) + 1e-9)
-    centres = tree.data
-    out = np.empty(len(pts))
-    for i, idx in enumerate(cand):
-        d = np.abs(centres[idx] - pts[i]) - half
-        out[i] = np.sqrt((np.maximum(d, 0.0) ** 2).sum(axis=1)).min()
-    rc = grid.world_to_cell(pts)
-    inside = (rc[:, 0] >= 0) & (rc[:, 0] < grid.height) & (rc[:, 1] >= 0) & (rc[:, 1] < grid.width)
-    inside[inside] = grid.occupancy[rc[inside, 0], rc[inside, 1]]  # in an obstacle cell: distance 0
-    out[inside] = 0.0
-    return out
-
-
-def inflation_cost(
-    grid: GridMap,
-    inscribed_radius: float,
-    inflation_radius: float,
-    cost_scaling_factor: float = 3.0,
-) -> np.ndarray:
-    """Graded obstacle cost in the form of Nav2's inflation layer.
-
-    ``254`` (lethal) on obstacle cells; ``253`` (inscribed) where the centre is
-    within ``inscribed_radius`` of an obstacle; beyond it, up to
-    ``inflation_radius``, ``252 * exp(-cost_scaling_factor * (d - inscribed_radius))``
-    rounded down; ``0`` further out.  Distances ``d`` (metres) come from
-    :func:`clearance_field`.
-
-    Returns
-    -------
-    ndarray of uint8, shape (H, W)
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from hybridplan.maps import GridMap, inflation_cost
-    >>> occ = np.zeros((1, 6), dtype=bool); occ[0, 0] = True
-    >>> inflation_cost(GridMap(occ), 0.5, 3.0, 1.0).tolist()
-    [[254, 253, 92, 34, 0, 0]]
-    """
-    for name, v in (("inscribed_radius", inscribed_radius), ("inflation_radius", inflation_radius),
-                    ("cost_scaling_factor", cost_scaling_factor)):
-        if not np.isfinite(v) or v < 0:
-            raise ParameterError(f"{name} must be a finite number >= 0, got {v!r}")
-    if inflation_radius < inscribed_radius:
-        raise ParameterError("inflation_radius must be at least inscribed_radius")
-    d = grid.clearance
-    cost = np.zeros(d.shape, dtype=np.uint8)
-    decay = (d > inscribed_radius) & (d <= inflation_radius)
-    cost[decay] = np.floor(
-        (INSCRIBED_INFLATED_OBSTACLE - 1) * np.exp(-cost_scaling_factor * (d[decay] - inscribed_radius))
-    ).astype(np.uint8)
-    cost[d <= inscribed_radius] = INSCRIBED_INFLATED_OBSTACLE
-    cost[grid.occupancy] = LETHAL_OBSTACLE
-    return cost
 
 
 def random_free_pairs(grid: GridMap, n: int, seed=None, connected: bool = True) -> np.ndarray:
@@ -404,7 +233,7 @@ def random_free_pairs(grid: GridMap, n: int, seed=None, connected: bool = True) 
     Examples
     --------
     >>> import numpy as np
-    >>> from hybridplan.maps import GridMap, random_free_pairs
+    >>> from hybridplan.world.grid import GridMap, random_free_pairs
     >>> pairs = random_free_pairs(GridMap(np.zeros((4, 4), dtype=bool)), 3, seed=1)
     >>> pairs.shape
     (3, 2, 2)

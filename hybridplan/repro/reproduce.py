@@ -5,11 +5,11 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from .report import collect_verdicts, write_report
+from ..repro.report import collect_verdicts, write_report
 
 __all__ = ["reproduce", "shared_dir", "ROOT"]
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def shared_dir() -> Path | None:
@@ -41,7 +41,7 @@ def reproduce(notebooks=None, notebooks_dir=None, figures_dir=None, output_dir=N
     """
     import papermill as pm
 
-    from .sweep import progress_bar
+    from ..progress import progress_bar
 
     nb_dir = Path(notebooks_dir or ROOT / "notebooks").resolve()
     fig_dir = Path(figures_dir or ROOT / "figures").resolve()

@@ -1,0 +1,132 @@
+"""Where runs execute: serially, on a Dask ``LocalCluster`` or on a running Dask scheduler.
+
+The run set's code is the same for all three; only :func:`execute` knows the
+difference.  Every finished run goes to the store (:mod:`.journal`) as soon as
+it arrives, so a killed run set loses at most the runs in flight.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+from ..checks import whole
+from ..exceptions import HybridPlanError, ParameterError
+from ..progress import progress_bar
+from .journal import MemoryStore, ResultStore, frame
+
+__all__ = ["execute", "local_cluster", "run_tasks"]
+
+
+def _chunks(seq, n):
+    return [seq[i:i + n] for i in range(0, len(seq), n)]
+
+
+def _run_batch(fn, tasks):
+    return [fn(t) for t in tasks]
+
+
+def execute(tasks, fn, store: ResultStore, table_of, *, workers=None, scheduler=None, progress=True,
+             desc="runs", table_every: float = 5.0):
+    """Run the ``tasks`` (dicts with a ``key``) that the store lacks; return (table, computed)."""
+    done = store.rows()
+    todo = [t for t in tasks if t["key"] not in done]
+    bar = progress_bar(total=len(tasks), initial=len(tasks) - len(todo), desc=desc, unit="run",
+                       disable=not progress, smoothing=0.05)
+    due, every = time.monotonic() + table_every, table_every
+
+    def finished(row):
+        nonlocal due, every
+        store.append(row)
+        done[row["key"]] = row
+        bar.update(1)
+        if time.monotonic() > due:
+            t0 = time.monotonic()
+            store.write_table(table_of(done))
+            # a big table takes a while to write: keep that under 5 % of the sweep's time
+            every = max(table_every, 20 * (time.monotonic() - t0))
+            due = time.monotonic() + every
+
+    try:
+        if todo and (workers or scheduler):
+            _execute_dask(todo, fn, finished, workers, scheduler)
+        else:
+            for t in todo:
+                finished(fn(t))
+    finally:
+        bar.close()
+        final = table_of(done)
+        store.write_table(final)
+    return final, len(todo)
+
+
+def local_cluster(workers: int):
+    """A Dask ``LocalCluster`` of single-threaded worker processes, tuned for many short runs.
+
+    Each worker's event loop wakes far less often: the statistical profiler
+    (100 stack samples a second) is off, and the loop's tick and the memory
+    and system monitors run every few seconds instead of every 20-500 ms.
+    Each wake-up takes the GIL from the run; on this project's 2-CPU machine
+    the defaults made a 2-worker sweep of millisecond-long runs slower than a
+    serial one, and these settings give it a 1.5x speed-up
+    (``benchmarks/bench_sweep.py``).
+    """
+    import dask
+    from dask.distributed import LocalCluster
+
+    quiet = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
+             "distributed.admin.system-monitor.interval": "5s", "distributed.worker.memory.monitor-interval": "5s"}
+    with dask.config.set(quiet):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+
+
+def _execute_dask(todo, fn, finished, workers, scheduler):
+    try:
+        from dask.distributed import Client, as_completed
+    except ImportError as e:  # pragma: no cover - dask is in environment.txt
+        raise HybridPlanError(f"parallel sweeps need dask[distributed]: {e}") from None
+    cluster = None
+    if scheduler:
+        client = Client(scheduler)
+    else:
+        cluster = local_cluster(int(workers))
+        client = Client(cluster)
+    try:
+        n = max(1, sum(client.nthreads().values()))
+        # a few batches per worker: cheap runs do not pay the scheduler's per-task cost each,
+        # and a killed sweep loses at most the batches in flight
+        size = max(1, min(64, math.ceil(len(todo) / (8 * n))))
+        futures = [client.submit(_run_batch, fn, b, pure=False) for b in _chunks(todo, size)]
+        for fut in as_completed(futures):
+            for row in fut.result():
+                finished(row)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def run_tasks(tasks, fn, first, out=None, table="csv", workers=None, scheduler=None, progress=False, desc="runs"):
+    """Run ``fn`` on every task (a dict with a ``key``) the store lacks; the table of all, in the tasks' order.
+
+    ``first`` names the columns that lead the table.  With ``out`` the runs
+    are journaled there and a rerun computes only the missing keys;
+    ``df.attrs["computed"]`` is how many this call computed.
+    """
+    if workers is not None:
+        workers = whole(workers, "workers", low=1)
+    if workers and scheduler:
+        raise ParameterError("give workers (a local cluster) or scheduler (a running one), not both")
+    order = [t["key"] for t in tasks]
+
+    def table_of(done):
+        return frame([done[k] for k in order if k in done], first)
+
+    kw = dict(workers=workers, scheduler=scheduler, progress=progress, desc=desc)
+    if out is None:
+        df, computed = execute(tasks, fn, MemoryStore(), table_of, **kw)
+    else:
+        with ResultStore(out, table) as store:
+            df, computed = execute(tasks, fn, store, table_of, **kw)
+    df.attrs["computed"] = computed
+    return df

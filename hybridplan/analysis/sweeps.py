@@ -1,0 +1,167 @@
+"""Parameter sweeps: a planner over many scenes, or a notebook through papermill.
+
+A sweep is the product of parameter values, run once per combination (and
+per scene), with one row of results per run.  Both kinds use the same
+back ends and journal (:mod:`.backends`, :mod:`.journal`):
+
+* :func:`sweep` is the experiment runner
+  (:func:`~hybridplan.analysis.runner.run_experiment`) for one planner over
+  scene files, scene mappings or generated random scenes;
+* :func:`notebook_sweep` executes a notebook with papermill, passing the
+  parameters and a ``results_file`` path; the notebook's
+  :func:`hybridplan.repro.report.report_target` calls append their measured
+  numbers to that file, and the sweep turns them into columns.
+
+Runs go serially, on a Dask ``LocalCluster`` (``workers=N``) or on a running
+Dask scheduler (``scheduler="tcp://HOST:PORT"``).  With ``out`` every finished
+run is journaled at once and a rerun computes only what is missing.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+import traceback
+from pathlib import Path
+
+import pandas as pd
+
+from ..exceptions import HybridPlanError
+from .backends import run_tasks
+from .journal import run_key
+from .runner import parameter_grid, run_experiment
+
+__all__ = ["sweep", "notebook_sweep"]
+
+
+def sweep(planner: str, scenes=None, params=None, *, random: int | None = None, seed: int = 0,
+          scene_options: dict | None = None, out=None, workers: int | None = None,
+          scheduler: str | None = None, table: str = "csv", progress: bool = True) -> pd.DataFrame:
+    """Run a planner over scenes and every combination of parameter values.
+
+    Parameters
+    ----------
+    planner : str
+        A registered planner (:data:`hybridplan.planners.registry.PLANNERS`).
+    scenes : list of path or dict, optional
+        Scene files or scene mappings.
+    params : dict of name -> list, optional
+        Values to sweep; each combination is passed to the planner
+        (``dilation`` re-dilates the scene).  Every value is checked
+        against the planner's spec before anything runs.
+    random, seed, scene_options
+        Add ``random`` generated scenes (:func:`~hybridplan.analysis.runner.scene_specs`).
+    out : path, optional
+        Folder for ``runs.jsonl`` and ``results.csv``; with it the sweep
+        resumes where an earlier one with the same folder stopped.  Without
+        it the runs are kept in memory only.
+    workers : int, optional
+        Run on a Dask ``LocalCluster`` of that many single-threaded processes.
+    scheduler : str, optional
+        Address of a running Dask scheduler; its workers need hybridplan.
+    table : {"csv", "parquet"}
+    progress : bool
+        Show a tqdm bar with the count and the time left.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The runner's rows, in the order of the sweep (scenes outer, then the
+        parameter grid), with a column per swept parameter.
+        ``df.attrs["computed"]`` is how many runs this call computed.
+
+    Examples
+    --------
+    >>> from hybridplan import data_path, sweep
+    >>> df = sweep("astar", [data_path("u-trap.yaml")], {"weight": [1.0, 2.0]}, progress=False)
+    >>> df[["weight", "reached", "outcome"]].values.tolist()
+    [[1.0, True, 'reached'], [2.0, True, 'reached']]
+    """
+    if not isinstance(planner, str):
+        raise HybridPlanError(f"sweep takes one planner name, got {planner!r}; use run_experiment for several")
+    return run_experiment(planner, scenes, params=params, random=random, seed=seed, scene_options=scene_options,
+                          out=out, workers=workers, scheduler=scheduler, table=table, progress=progress,
+                          desc=f"{planner} runs")
+
+
+# ---------------------------------------------------------------- notebook sweeps
+
+
+def _number(v):
+    """Text from a results file back to a number or bool where it is one."""
+    if isinstance(v, str):
+        if v in ("True", "False"):
+            return v == "True"
+        try:
+            f = float(v)
+        except ValueError:
+            return v
+        return int(f) if f.is_integer() and v.lstrip("-").isdigit() else f
+    return v
+
+
+def _notebook_task(task) -> dict:
+    """Execute one notebook run with papermill; an error in a cell becomes the row's ``error``."""
+    import papermill as pm
+
+    nb = Path(task["notebook"])
+    results = Path(task["results_file"])
+    results.parent.mkdir(parents=True, exist_ok=True)
+    results.unlink(missing_ok=True)  # a run killed before it finished left part of a file
+    Path(task["figures_dir"]).mkdir(parents=True, exist_ok=True)
+    row = {"key": task["key"], "notebook": nb.name, **task["params"], "status": "ok", "error": ""}
+    t0 = time.perf_counter()
+    try:
+        pm.execute_notebook(str(nb), task["output"], cwd=str(nb.parent), progress_bar=False,
+                            parameters={**task["params"], "results_file": str(results),
+                                        "figures_dir": task["figures_dir"]})
+    except Exception as e:
+        ename = getattr(e, "ename", type(e).__name__)
+        evalue = getattr(e, "evalue", str(e))
+        row.update(status="error", error=f"{ename}: {evalue}".replace("\n", " ")[:500])
+        if not hasattr(e, "ename"):
+            row["error"] += " | " + traceback.format_exc(limit=1).replace("\n", " ")[:300]
+    row["time_s"] = round(time.perf_counter() - t0, 3)
+    if results.exists():
+        for line in results.read_text().splitlines():
+            rec = json.loads(line)
+            if rec.get("verdict") is not None:
+                row[f"{rec['target']} verdict"] = rec["verdict"]
+            for name, value in rec["measured"]:
+                row[f"{rec['target']}: {name}"] = _number(value)
+    return row
+
+
+def notebook_sweep(notebook, params, out, *, workers: int | None = None, scheduler: str | None = None,
+                   table: str = "csv", progress: bool = True) -> pd.DataFrame:
+    """Execute a notebook once per combination of parameter values.
+
+    Each run gets its parameters, ``results_file`` (where the notebook's
+    :func:`~hybridplan.repro.report.report_target` calls append their records) and
+    ``figures_dir`` (its own folder, so runs do not overwrite each other's or
+    the project's figures).  The executed notebooks are kept as
+    ``OUT/notebooks/<name>-<key>.ipynb``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per run: ``key``, ``notebook``, the parameters, ``status``
+        (``"ok"`` or ``"error"``), ``error``, ``time_s`` and, for each target
+        the notebook reports, ``"<target> verdict"`` and one column
+        ``"<target>: <measured name>"`` per measured number.
+    """
+    nb = Path(notebook)
+    if not nb.is_file() or nb.suffix != ".ipynb":
+        raise HybridPlanError(f"not a notebook file: {nb}")
+    grid = parameter_grid(params)
+    out = Path(out).resolve()
+    tasks = []
+    for p in grid:
+        key = run_key("notebook", nb.name, p)
+        tasks.append({"key": key, "notebook": str(nb.resolve()), "params": p,
+                      "output": str(out / "notebooks" / f"{nb.stem}-{key}.ipynb"),
+                      "results_file": str(out / "results" / f"{key}.jsonl"),
+                      "figures_dir": str(out / "figures" / key)})
+    (out / "notebooks").mkdir(parents=True, exist_ok=True)
+    first = ["key", "notebook", *(grid[0] if grid else {}), "status", "error", "time_s"]
+    return run_tasks(tasks, _notebook_task, first, out, table, workers, scheduler, progress, f"{nb.stem} runs")

@@ -1,0 +1,114 @@
+"""Checks of numbers, choices and poses: the one place input values are validated.
+
+Every helper returns the value in its checked form or raises a
+:class:`~hybridplan.exceptions.ParameterError` (or, with ``error=``, one of its
+subclasses such as :class:`~hybridplan.exceptions.SceneError`) whose message
+names the value and says what is allowed.  A number is a number: a string is
+never read digit by digit, and a boolean is not 0 or 1.
+
+Examples
+--------
+>>> from hybridplan.checks import number, numbers, whole
+>>> number(0.5, "step", low=0, low_open=True)
+0.5
+>>> whole(8, "moves", low=1)
+8
+>>> numbers([1, 2.5], 2, "origin")
+[1.0, 2.5]
+>>> number("25", "start")
+Traceback (most recent call last):
+...
+hybridplan.exceptions.ParameterError: start must be a finite number, got '25'
+"""
+
+from __future__ import annotations
+
+import math
+import numbers as _abc
+
+from .exceptions import ParameterError
+
+__all__ = ["is_number", "number", "whole", "numbers", "choice", "point", "number_list", "range_text"]
+
+
+def is_number(value) -> bool:
+    """True for a real number that is not a bool (ints, floats, numpy scalars)."""
+    return isinstance(value, _abc.Real) and not isinstance(value, bool) and not hasattr(value, "__len__")
+
+
+def range_text(low=None, high=None, low_open=False, high_open=False) -> str:
+    """``"> 0"``, ``"in [0, 1]"``, ... : the allowed range in words, for messages and specs."""
+    if low is not None and high is not None:
+        return f"in {'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
+    if low is not None:
+        return f"{'>' if low_open else '>='} {low:g}"
+    if high is not None:
+        return f"{'<' if high_open else '<='} {high:g}"
+    return ""
+
+
+def _fail(error, what, want, value):
+    raise error(f"{what} must be {want}, got {value!r}")
+
+
+def number(value, what: str, *, low=None, high=None, low_open=False, high_open=False, unit: str = "",
+           error=ParameterError) -> float:
+    """``value`` as a finite float in the range, or ``error`` naming ``what``."""
+    rng = range_text(low, high, low_open, high_open)
+    want = "a finite number" + (f"{unit}" if unit else "") + (f" {rng}" if rng else "")
+    if not is_number(value):
+        _fail(error, what, want, value)
+    v = float(value)
+    if not math.isfinite(v) or (low is not None and (v < low or (low_open and v == low))) \
+            or (high is not None and (v > high or (high_open and v == high))):
+        _fail(error, what, want, value)
+    return v
+
+
+def whole(value, what: str, *, low=None, high=None, error=ParameterError) -> int:
+    """``value`` as an int (``3`` or ``3.0``, never ``3.5`` or ``True``) in ``[low, high]``."""
+    rng = range_text(low, high)
+    want = "a whole number" + (f" {rng}" if rng else "")
+    if not is_number(value) or not math.isfinite(float(value)) or float(value) != int(value):
+        _fail(error, what, want, value)
+    v = int(value)
+    if (low is not None and v < low) or (high is not None and v > high):
+        _fail(error, what, want, value)
+    return v
+
+
+def numbers(value, n: int, what: str, *, at_least: int | None = None, error=ParameterError) -> list[float]:
+    """A list or tuple of ``n`` (or ``at_least`` to ``n``) finite numbers, as floats."""
+    want = f"{n}" if at_least is None else f"{at_least} to {n}"
+    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__len__") or not hasattr(value, "__iter__"):
+        _fail(error, what, f"a list of {want} finite numbers", value)
+    vals = list(value)
+    ok = len(vals) == n if at_least is None else at_least <= len(vals) <= n
+    if not ok or not all(is_number(v) and math.isfinite(float(v)) for v in vals):
+        _fail(error, what, f"{want} finite numbers", value)
+    return [float(v) for v in vals]
+
+
+def choice(value, allowed, what: str, *, error=ParameterError):
+    """``value`` if it is one of ``allowed``."""
+    if isinstance(value, bool) or value not in tuple(allowed):
+        raise error(f"{what} must be one of {', '.join(map(repr, allowed))}, got {value!r}")
+    return value
+
+
+def point(value, what: str, *, heading: bool = True, error=ParameterError) -> tuple:
+    """A world pose ``(x, y)`` or, with ``heading``, ``(x, y, heading)`` of finite numbers, as a tuple."""
+    return tuple(numbers(value, 3 if heading else 2, what, at_least=2, error=error))
+
+
+def number_list(values, what: str, check=None) -> list[float]:
+    """A non-empty list of numbers, each passed through ``check(value, what)`` (default :func:`number`)."""
+    if is_number(values):
+        values = [values]
+    if isinstance(values, (str, bytes, dict)) or not hasattr(values, "__iter__"):
+        raise ParameterError(f"{what} must be a non-empty list of numbers, got {values!r}")
+    vals = list(values)
+    if not vals:
+        raise ParameterError(f"{what} must be a non-empty list of numbers, got {values!r}")
+    check = check or number
+    return [check(v, what) for v in vals]

@@ -1,0 +1,35 @@
+"""Planners: one problem, one result, one registry.
+
+Every registered planner takes a :class:`~.problem.Problem` and its own
+parameters and returns a :class:`~.result.PlanResult` with typed
+:class:`~.result.PathMetrics`; :func:`~.registry.plan` is the one way to call
+them, and :data:`~.registry.PLANNERS` holds their specs.  The grid-level
+functions stay as the low-level API:
+
+* grid search: :func:`~.grid_search.astar` (4, 6, 8 moves), :func:`~.grid_search.jps`;
+* potential fields: :func:`~.potential.apf`, :func:`~.potential.iapf`,
+  :func:`~.grid_potential.apf_grid`;
+* hybrids: :func:`~.hybrids.iapf_ia_star`, :func:`~.hybrids.astar_apf`,
+  :func:`~.hybrids.astar_apf_search`;
+* incremental: :class:`~.dstar.DStarLite`;
+* sampling baselines: :func:`~.sampling.ompl_plan`.
+
+Compiled kernels live in private modules beside the algorithm they serve and
+register their warm-ups in :mod:`.warmup`.
+"""
+
+from . import builtin  # noqa: F401  (registers the shipped planners)
+from .dstar import DStarLite, dstar
+from .grid_potential import apf_grid
+from .grid_search import astar, jps
+from .hybrids import astar_apf, astar_apf_search, iapf_ia_star
+from .potential import apf, force_field, iapf
+from .problem import Pose, Problem, cell_queries
+from .registry import PLANNERS, Param, PlannerSpec, get_spec, plan, planner_names, register, unregister
+from .result import PathMetrics, PlanResult
+from .sampling import ompl_plan
+from .warmup import warm_up
+
+__all__ = ["Problem", "Pose", "cell_queries", "PlanResult", "PathMetrics", "PLANNERS", "Param", "PlannerSpec", "plan", "register",
+           "unregister", "get_spec", "planner_names", "warm_up", "astar", "jps", "apf", "iapf", "apf_grid",
+           "force_field", "iapf_ia_star", "astar_apf", "astar_apf_search", "DStarLite", "dstar", "ompl_plan"]

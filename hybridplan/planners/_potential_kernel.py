@@ -1,0 +1,270 @@
+"""The compiled stepping core of the continuous potential-field planners (numba)."""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from ..world.grid import GridMap
+
+#: Outcome names by the compiled core's codes.
+OUTCOMES = ("reached", "stalled", "oscillating", "collided", "max_steps")
+REACHED, STALLED, OSCILLATING, COLLIDED, MAX_STEPS = range(5)
+
+
+# ---------------------------------------------------------------------------
+# The obstacle points the robot senses, binned for range queries
+# ---------------------------------------------------------------------------
+class Boundary:
+    """Centres of obstacle squares with a free 8-neighbour, in buckets of side ``bucket``."""
+
+    def __init__(self, grid: GridMap, bucket: float):
+        occ = grid.occupancy
+        pad = np.pad(occ, 1, constant_values=True)
+        free_nb = np.zeros(occ.shape, dtype=bool)
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                if dr or dc:
+                    free_nb |= ~pad[1 + dr:1 + dr + occ.shape[0], 1 + dc:1 + dc + occ.shape[1]]
+        cells = np.argwhere(occ & free_nb)
+        pts = grid.cell_to_world(cells) if len(cells) else np.zeros((0, 2))
+        x0, x1, y0, y1 = grid.extent
+        self.bucket = float(max(bucket, grid.resolution))
+        self.origin = (x0 - self.bucket, y0 - self.bucket)  # one bucket of margin all round
+        self.nx = int(math.ceil((x1 - x0) / self.bucket)) + 2
+        self.ny = int(math.ceil((y1 - y0) / self.bucket)) + 2
+        bx = np.floor((pts[:, 0] - self.origin[0]) / self.bucket).astype(np.int64)
+        by = np.floor((pts[:, 1] - self.origin[1]) / self.bucket).astype(np.int64)
+        key = by * self.nx + bx
+        order = np.argsort(key, kind="stable")
+        self.points = np.ascontiguousarray(pts[order])
+        self.start = np.searchsorted(key[order], np.arange(self.nx * self.ny + 1)).astype(np.int64)
+
+
+def boundary_points(grid: GridMap, rho0: float) -> Boundary:
+    return grid.cached(("apf_boundary", float(rho0)), lambda: Boundary(grid, rho0))
+
+
+# ---------------------------------------------------------------------------
+# Compiled core
+# ---------------------------------------------------------------------------
+@nb.njit(cache=True, error_model="numpy")
+def repulsion_force(px, py, gx, gy, pts, bstart, box, boy, bsize, nbx, nby, half, weight, k_rep, rho0,
+               nearest, m_d, theta):
+    """Repulsive force at (px, py): eqs. 3-5 (``m_d < 0``) or eqs. 8-10 (``m_d >= 0``)."""
+    fx = 0.0
+    fy = 0.0
+    ix = int(math.floor((px - box) / bsize))
+    iy = int(math.floor((py - boy) / bsize))
+    best = rho0
+    bex = 0.0
+    bey = 0.0
+    ax = gx - px
+    ay = gy - py
+    an = math.hypot(ax, ay)
+    for by in range(max(iy - 1, 0), min(iy + 2, nby)):
+        for bx in range(max(ix - 1, 0), min(ix + 2, nbx)):
+            b = by * nbx + bx
+            for k in range(bstart[b], bstart[b + 1]):
+                # nearest point of the obstacle square centred at pts[k]
+                qx = min(max(px, pts[k, 0] - half), pts[k, 0] + half)
+                qy = min(max(py, pts[k, 1] - half), pts[k, 1] + half)
+                dx = px - qx
+                dy = py - qy
+                rho = math.hypot(dx, dy)
+                if rho >= rho0 or rho <= 0.0:
+                    continue
+                ex = dx / rho
+                ey = dy / rho
+                if nearest:
+                    if rho < best:
+                        best = rho
+                        bex = ex
+                        bey = ey
+                    continue
+                fx, fy = add_term(fx, fy, ex, ey, rho, ax, ay, an, weight, k_rep, rho0, m_d, theta)
+    if nearest and best < rho0:
+        fx, fy = add_term(fx, fy, bex, bey, best, ax, ay, an, 1.0, k_rep, rho0, m_d, theta)
+    return fx, fy
+
+
+@nb.njit(cache=True, inline="always")
+def add_term(fx, fy, ex, ey, rho, ax, ay, an, weight, k_rep, rho0, m_d, theta):
+    kd = 1.0
+    if m_d >= 0.0:  # distance factor, eq. 9: phi between repulsion and attraction
+        cphi = (ex * ax + ey * ay) / an if an > 0.0 else 1.0
+        phi = math.acos(min(max(cphi, -1.0), 1.0))
+        kd = math.sin(phi) + m_d if 0.0 < phi < theta else 1.0 + m_d
+    inv = 1.0 / (kd * rho) - 1.0 / rho0
+    if inv <= 0.0:
+        return fx, fy
+    mag = 0.5 * k_rep * inv * inv * weight
+    return fx + mag * ex, fy + mag * ey
+
+
+@nb.njit(cache=True, error_model="numpy")
+def segment_hits(occ, ox, oy, res, x0, y0, x1, y1):
+    """True if the segment enters an obstacle cell or leaves the map (sampled every res/4)."""
+    h, w = occ.shape
+    n = max(int(math.ceil(math.hypot(x1 - x0, y1 - y0) / (0.25 * res))), 1)
+    for i in range(1, n + 1):
+        t = i / n
+        c = int(math.floor((x0 + t * (x1 - x0) - ox) / res))
+        r = int(math.floor((y0 + t * (y1 - y0) - oy) / res))
+        if r < 0 or r >= h or c < 0 or c >= w or occ[r, c]:
+            return True
+    return False
+
+
+@nb.njit(cache=True, error_model="numpy")
+def run_field(sx, sy, gx, gy, heading0, k_att, k_rep, rho0, step, max_steps, tol, window, nearest,
+         theta1, m_d, theta, n_virtual, virtual_distance,
+         pts, bstart, box, boy, bsize, nbx, nby, half, weight,
+         occ, ox, oy, res, traj, virt, mpos, mvel, mrad, sigma, speed):
+    """Step the robot; returns (outcome, steps, virtual targets used, what was hit).
+
+    ``mpos``/``mvel`` hold the moving discs' positions and velocities at
+    each step (``(max_steps + 1, M, 2)``), ``mrad`` their radii; they repel
+    like static points, plus ``sigma`` times the speed at which they close in
+    (paper 001, eqs. 6 and 9).  The robot moves at ``speed`` m/s, so a step
+    lasts ``step / speed`` seconds.  "What was hit": -1 nothing, 0 a static
+    obstacle or the map's edge, ``j + 1`` moving disc ``j``.
+
+    ``theta1 <= 0`` means no steering limit; ``m_d < 0`` the classic
+    repulsion; ``n_virtual`` how many virtual targets may be set.
+    ``traj`` receives the positions and headings (row 0 is the start),
+    ``virt`` the virtual target points.
+    """
+    px = sx
+    py = sy
+    hd = heading0
+    traj[0, 0] = px
+    traj[0, 1] = py
+    traj[0, 2] = hd
+    tx = gx  # the point attracting the robot: the goal or a virtual target
+    ty = gy
+    used = 0
+    on_virtual = False
+    best = math.hypot(tx - px, ty - py)
+    last_gain = 0
+    n_moving = mrad.shape[0]
+    vx = 0.0  # the robot's velocity, for the relative-velocity repulsion
+    vy = 0.0
+    for it in range(1, max_steps + 1):
+        if math.hypot(gx - px, gy - py) <= tol:
+            return REACHED, it - 1, used, -1
+        if on_virtual and (math.hypot(tx - px, ty - py) <= step or it - last_gain >= window):
+            on_virtual = False  # the real goal takes over again
+            tx = gx
+            ty = gy
+            best = math.hypot(tx - px, ty - py)
+            last_gain = it
+        fx = k_att * (tx - px)
+        fy = k_att * (ty - py)
+        rx, ry = repulsion_force(px, py, tx, ty, pts, bstart, box, boy, bsize, nbx, nby, half, weight, k_rep,
+                            rho0, nearest, m_d, theta)
+        fx += rx
+        fy += ry
+        for j in range(n_moving):  # the moving discs where they are now
+            dx = px - mpos[it - 1, j, 0]
+            dy = py - mpos[it - 1, j, 1]
+            dc = math.hypot(dx, dy)
+            rho = dc - mrad[j]
+            if rho >= rho0 or rho <= 0.0:
+                continue
+            ex = dx / dc
+            ey = dy / dc
+            fx, fy = add_term(fx, fy, ex, ey, rho, tx - px, ty - py, math.hypot(tx - px, ty - py), 1.0,
+                               k_rep, rho0, m_d, theta)
+            closing = (mvel[it - 1, j, 0] - vx) * ex + (mvel[it - 1, j, 1] - vy) * ey
+            if closing > 0.0:
+                fx += sigma * closing * ex
+                fy += sigma * closing * ey
+        fn = math.hypot(fx, fy)
+        stuck = fn <= 1e-12 * max(k_att, 1.0)
+        if not stuck and it - last_gain >= window:
+            stuck = True
+        if stuck:
+            if used < n_virtual and not on_virtual:
+                # virtual target on the robot's left of the line to the goal (Fig. 5)
+                ux = gx - px
+                uy = gy - py
+                un = math.hypot(ux, uy)
+                tx = px - uy / un * virtual_distance
+                ty = py + ux / un * virtual_distance
+                virt[used, 0] = tx
+                virt[used, 1] = ty
+                used += 1
+                on_virtual = True
+                best = math.hypot(tx - px, ty - py)
+                last_gain = it
+                fx = k_att * (tx - px)
+                fy = k_att * (ty - py)
+                fn = math.hypot(fx, fy)
+            else:
+                return classify(traj, it - 1, window, step), it - 1, used, -1
+        want = math.atan2(fy, fx)
+        move = step
+        if theta1 > 0.0:  # steering limit, eq. 7
+            turn = (want - hd + math.pi) % (2.0 * math.pi) - math.pi
+            if abs(turn) > 0.5 * math.pi:
+                move = 0.0  # the force points backwards: turn in place rather than drive on
+            turn = min(max(turn, -theta1), theta1)
+            hd = hd + turn
+        else:
+            hd = want
+        nx = px + move * math.cos(hd)
+        ny = py + move * math.sin(hd)
+        if segment_hits(occ, ox, oy, res, px, py, nx, ny):
+            return COLLIDED, it - 1, used, 0
+        for j in range(n_moving):
+            for f in (0.5, 1.0):  # midpoint and end of the step, the disc moving meanwhile
+                cx = mpos[it - 1, j, 0] + f * (mpos[it, j, 0] - mpos[it - 1, j, 0])
+                cy = mpos[it - 1, j, 1] + f * (mpos[it, j, 1] - mpos[it - 1, j, 1])
+                if math.hypot(px + f * (nx - px) - cx, py + f * (ny - py) - cy) <= mrad[j]:
+                    return COLLIDED, it - 1, used, j + 1
+        vx = (nx - px) / step * speed
+        vy = (ny - py) / step * speed
+        px = nx
+        py = ny
+        traj[it, 0] = px
+        traj[it, 1] = py
+        traj[it, 2] = hd
+        d = math.hypot(tx - px, ty - py)
+        if d < best - 0.25 * step:
+            best = d
+            last_gain = it
+    if math.hypot(gx - px, gy - py) <= tol:
+        return REACHED, max_steps, used, -1
+    return MAX_STEPS, max_steps, used, -1
+
+
+@nb.njit(cache=True)
+def classify(traj, n, window, step):
+    """No progress for ``window`` steps: oscillating if the heading keeps reversing over a spread, else stalled."""
+    lo = max(n - window, 0)
+    cx = 0.0
+    cy = 0.0
+    for i in range(lo, n + 1):
+        cx += traj[i, 0]
+        cy += traj[i, 1]
+    cx /= n + 1 - lo
+    cy /= n + 1 - lo
+    spread = 0.0
+    for i in range(lo, n + 1):
+        spread = max(spread, math.hypot(traj[i, 0] - cx, traj[i, 1] - cy))
+    flips = 0
+    for i in range(lo + 2, n + 1):
+        ax = traj[i - 1, 0] - traj[i - 2, 0]
+        ay = traj[i - 1, 1] - traj[i - 2, 1]
+        bx = traj[i, 0] - traj[i - 1, 0]
+        by = traj[i, 1] - traj[i - 1, 1]
+        if ax * bx + ay * by < 0.0:  # the heading turned by more than 90 degrees
+            flips += 1
+    if spread >= 2.0 * step and flips * 4 >= window:
+        return OSCILLATING
+    return STALLED
+
+

@@ -1,0 +1,305 @@
+"""The compiled core of grid A* and jump point search (numba), and its reusable workspaces."""
+
+from __future__ import annotations
+
+import math
+import threading
+
+import numba as nb
+import numpy as np
+
+from ..exceptions import ParameterError
+
+#: The eight moves ``(drow, dcol)`` counter-clockwise from east; index = heading.
+DIRECTIONS = np.array([(0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1)], dtype=np.int64)
+
+#: Heuristic names and the codes the kernel uses.
+HEURISTICS = {"zero": 0, "manhattan": 1, "euclidean": 2, "octile": 3, "chebyshev": 4}
+HEURISTIC_ALIASES = {"dijkstra": "zero", "none": "zero", "euclid": "euclidean", "diagonal": "octile"}
+
+SIX_MODES = ("steer", "hex")
+_SQRT2 = math.sqrt(2.0)
+EMPTY = np.empty(0, dtype=np.float64)
+
+
+# ---------------------------------------------------------------------------
+# Compiled kernel
+# ---------------------------------------------------------------------------
+@nb.njit(cache=True, inline="always")
+def _heuristic(code, r, c, gr, gc):
+    dr = abs(r - gr)
+    dc = abs(c - gc)
+    if code == 3:  # octile first: the default
+        lo = min(dr, dc)
+        return float(max(dr, dc) - lo) + 1.4142135623730951 * lo
+    if code == 0:
+        return 0.0
+    if code == 1:
+        return float(dr + dc)
+    if code == 2:
+        return math.sqrt(float(dr * dr + dc * dc))
+    return float(max(dr, dc))
+
+
+#: Heuristic inflation that breaks the many ties of grid costs towards the goal.  With a
+#: consistent heuristic the path is within a factor (1 + 1e-9) of the optimum (weighted A*).
+TIE = 1e-9
+
+_STEP = np.array([math.sqrt(2.0) if dr and dc else 1.0 for dr, dc in DIRECTIONS])
+DIR_R = DIRECTIONS[:, 0].copy()
+DIR_C = DIRECTIONS[:, 1].copy()
+# For each 8-bit move mask, its set bits in order: the expansion loop visits legal moves only.
+_BIT_COUNT = np.array([bin(m).count("1") for m in range(256)], dtype=np.int64)
+_BIT_LIST = np.array([[d for d in range(8) if m >> d & 1] + [0] * (8 - bin(m).count("1")) for m in range(256)],
+                     dtype=np.int64)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _jump_straight(moves_ok, off, cell, d, goal):
+    """Walk straight in direction ``d`` from ``cell``; the first jump point, or -1.
+
+    A cell is a jump point when it is the goal or has a forced neighbour: a
+    side cell that is free here but blocked beside the previous cell, so the
+    corner rule kept the diagonal from reaching it more cheaply.
+    """
+    left = (d + 2) & 7
+    right = (d + 6) & 7
+    while (moves_ok[cell] >> d) & 1:
+        back = cell
+        cell += off[d]
+        if cell == goal:
+            return cell
+        m = moves_ok[cell]
+        mb = moves_ok[back]
+        if ((m >> left) & 1 and not (mb >> left) & 1) or ((m >> right) & 1 and not (mb >> right) & 1):
+            return cell
+    return -1
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _jump(moves_ok, off, cell, d, goal):
+    """The first jump point from ``cell`` in direction ``d`` (straight or diagonal), or -1."""
+    if d & 1 == 0:
+        return _jump_straight(moves_ok, off, cell, d, goal)
+    a = (d + 7) & 7
+    b = (d + 1) & 7
+    while (moves_ok[cell] >> d) & 1:
+        cell += off[d]
+        if cell == goal:
+            return cell
+        # a diagonal step stops where one of its straight components finds something
+        if _jump_straight(moves_ok, off, cell, a, goal) >= 0 or _jump_straight(moves_ok, off, cell, b, goal) >= 0:
+            return cell
+    return -1
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _jps_directions(moves_ok, off, cell, d_in):
+    """Directions jump point search keeps at ``cell`` after arriving in direction ``d_in``."""
+    if d_in & 1:  # diagonal arrival: the diagonal and its two straight components
+        return (1 << d_in) | (1 << ((d_in + 1) & 7)) | (1 << ((d_in + 7) & 7))
+    keep = 1 << d_in  # straight arrival: straight on, and each forced side with its diagonal
+    m = moves_ok[cell]
+    mb = moves_ok[cell - off[d_in]]
+    left = (d_in + 2) & 7
+    right = (d_in + 6) & 7
+    if (m >> left) & 1 and not (mb >> left) & 1:
+        keep |= (1 << left) | (1 << ((d_in + 1) & 7))
+    if (m >> right) & 1 and not (mb >> right) & 1:
+        keep |= (1 << right) | (1 << ((d_in + 7) & 7))
+    return keep
+
+
+@nb.njit(cache=True, error_model="numpy")
+def astar_kernel(moves_ok, width, start, goal, n_head, start_heading, dir_mask, turn_mask,
+                  hcode, h_weight, f_bias, cell_cost, jump_points, g, parent, stamp, came,
+                  heap_key, heap_state, cur, size, expanded):
+    """A* over states ``cell * n_head + heading`` (``n_head`` 1: cells only; 9: with heading).
+
+    ``moves_ok[cell]`` has bit ``d`` set where move ``d`` (``DIRECTIONS``) from
+    the cell is legal (on the map, free, corner rule applied), so the loop
+    makes no bounds or obstacle test.  Heading 8 is "no previous move".
+    ``stamp[s] == cur`` marks an open state (``g``, ``parent`` valid),
+    ``-cur`` a closed one.  The heap is lazy: a state improved while open is
+    pushed again and its stale entry skipped when popped.  Returns
+    ``(goal_state, expanded, heap_size)``: ``goal_state`` is -1 when the open
+    list runs dry, -2 when the heap is full (grow it and call again with the
+    returned size and count to resume).  The heap is 4-ary (fewer levels than
+    a binary heap, for the same comparisons).
+
+    With ``jump_points`` the successors of a cell are not its neighbours but
+    the jump points found along the directions that survive pruning (jump
+    point search, Harabor and Grastien): straight on, plus each forced side
+    and its diagonal, after a straight arrival; the diagonal and its two
+    components after a diagonal one.  ``came[cell]`` keeps the arrival
+    direction; ``n_head`` must be 1 and the heuristic octile.
+    """
+    off = DIR_R * width + DIR_C
+    gr = goal // width
+    gc = goal - gr * width
+    inv_width = 1.0 / width
+    use_bias = f_bias.shape[0] > 0
+    use_cost = cell_cost.shape[0] > 0
+    if size == 0:  # a new search; otherwise resume one whose heap was grown
+        s0 = start * n_head + start_heading if n_head > 1 else start
+        stamp[s0] = cur
+        g[s0] = 0.0
+        parent[s0] = -1
+        came[s0] = 8
+        sr = start // width
+        heap_key[0] = h_weight * _heuristic(hcode, sr, start - sr * width, gr, gc)
+        heap_state[0] = s0
+        size = 1
+    while size > 0:
+        if size + 8 > heap_key.shape[0]:  # an expansion pushes at most 8 entries
+            return -2, expanded, size
+        # pop the 4-ary heap, written out: as a function call it costs a quarter of the run time
+        s = heap_state[0]
+        size -= 1
+        if size > 0:  # move the last entry down from the root
+            key = heap_key[size]
+            st = heap_state[size]
+            i = 0
+            while True:
+                child = 4 * i + 1
+                if child >= size:
+                    break
+                best = child
+                bk = heap_key[child]
+                last = min(child + 4, size)
+                for j in range(child + 1, last):
+                    if heap_key[j] < bk:
+                        bk = heap_key[j]
+                        best = j
+                if bk < key:
+                    heap_key[i] = bk
+                    heap_state[i] = heap_state[best]
+                    i = best
+                else:
+                    break
+            heap_key[i] = key
+            heap_state[i] = st
+        if stamp[s] != cur:  # a stale entry of a state already closed
+            continue
+        stamp[s] = -cur
+        if n_head == 1:
+            cell = s
+            head = 8
+        else:
+            cell = s // n_head
+            head = s - cell * n_head
+        if cell == goal:
+            return s, expanded, size
+        expanded += 1
+        m = moves_ok[cell] & dir_mask
+        if head < 8:  # heading-relative rule: rotate the allowed turns onto this heading
+            m &= ((turn_mask << head) | (turn_mask >> (8 - head))) & 0xFF
+        if jump_points and came[cell] < 8:
+            m &= _jps_directions(moves_ok, off, cell, came[cell])
+        if m == 0:
+            continue
+        r = int((cell + 0.5) * inv_width)  # exact, and cheaper than an integer division
+        c = cell - r * width
+        gs = g[s]
+        for k in range(_BIT_COUNT[m]):
+            d = _BIT_LIST[m, k]
+            if jump_points:
+                ncell = _jump(moves_ok, off, cell, d, goal)
+                if ncell < 0:
+                    continue
+                n_steps = (ncell - cell) // off[d]
+                nr = r + n_steps * DIR_R[d]
+                nc = c + n_steps * DIR_C[d]
+                step = n_steps * _STEP[d]
+            else:
+                nr = r + DIR_R[d]
+                nc = c + DIR_C[d]
+                ncell = nr * width + nc
+                step = _STEP[d]
+            ns = ncell if n_head == 1 else ncell * n_head + d
+            if stamp[ns] == -cur:
+                continue
+            if use_cost:
+                step *= 1.0 + cell_cost[ncell]
+            ng = gs + step
+            if stamp[ns] == cur and ng >= g[ns]:
+                continue
+            stamp[ns] = cur
+            g[ns] = ng
+            parent[ns] = s
+            if jump_points:
+                came[ns] = d
+            key = ng + h_weight * _heuristic(hcode, nr, nc, gr, gc)
+            if use_bias:
+                key += f_bias[ncell]
+            i = size  # push: sift the new entry up
+            size += 1
+            while i > 0:
+                p = (i - 1) >> 2
+                if key < heap_key[p]:
+                    heap_key[i] = heap_key[p]
+                    heap_state[i] = heap_state[p]
+                    i = p
+                else:
+                    break
+            heap_key[i] = key
+            heap_state[i] = ns
+    return -1, expanded, size
+
+
+@nb.njit(cache=True)
+def trace(parent, goal_state, n_head):
+    n = 0
+    s = goal_state
+    while s >= 0:
+        n += 1
+        s = parent[s]
+    cells = np.empty(n, dtype=np.int64)
+    s = goal_state
+    for i in range(n - 1, -1, -1):
+        cells[i] = s // n_head
+        s = parent[s]
+    return cells
+
+
+class Workspace:
+    """Per-thread search arrays for one state count, reused across queries."""
+
+    def __init__(self, n_states):
+        if n_states >= 2**31:
+            raise ParameterError(f"the search would have {n_states} states; at most 2**31 - 1 are supported")
+        self.g = np.empty(n_states, dtype=np.float64)
+        self.parent = np.empty(n_states, dtype=np.int32)
+        self.stamp = np.zeros(n_states, dtype=np.int32)
+        self.came = np.empty(n_states, dtype=np.int8)  # arrival direction (jump point search)
+        cap = min(n_states, 1 << 14) + 16
+        self.heap_key = np.empty(cap, dtype=np.float64)
+        self.heap_state = np.empty(cap, dtype=np.int32)
+        self.cur = 0
+
+    def grow_heap(self):
+        self.heap_key = np.concatenate((self.heap_key, np.empty_like(self.heap_key)))
+        self.heap_state = np.concatenate((self.heap_state, np.empty_like(self.heap_state)))
+
+    def next_stamp(self):
+        self.cur += 1
+        if self.cur >= 2**31 - 1:
+            self.stamp[:] = 0
+            self.cur = 1
+        return self.cur
+
+
+_local = threading.local()
+
+
+def workspace(n_states) -> Workspace:
+    cache = getattr(_local, "ws", None)
+    if cache is None:
+        cache = _local.ws = {}
+    ws = cache.get(n_states)
+    if ws is None:
+        if len(cache) >= 4:
+            cache.clear()
+        ws = cache[n_states] = Workspace(n_states)
+    return ws
+

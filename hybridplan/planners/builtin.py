@@ -1,0 +1,179 @@
+"""The planners hybridplan ships, registered with their parameters.
+
+This is the one place that adapts a :class:`~hybridplan.planners.problem.Problem`
+to the grid-level functions: grid planners get the endpoint cells, continuous
+ones the world poses, the real obstacles and the moving discs.  Each entry's
+parameters carry the low-level function's defaults (a test checks they agree).
+"""
+
+from __future__ import annotations
+
+import math
+
+from .dstar import dstar
+from .grid_potential import apf_grid
+from .grid_search import HEURISTICS, SIX_MODES, astar, jps
+from .hybrids import astar_apf, astar_apf_search, iapf_ia_star
+from .potential import apf, iapf
+from .registry import Param, PlannerSpec, register
+from .sampling import OMPL_PLANNERS, ompl_plan
+
+__all__ = ["APF_PARAMS", "IAPF_PARAMS", "GRID_SEARCH_PARAMS"]
+
+
+def _pos(name, default, doc="", unit="", **kw):
+    """A number > 0."""
+    return Param(name, default, "float", low=0, low_open=True, doc=doc, unit=unit, **kw)
+
+
+def _nonneg(name, default, doc="", unit="", **kw):
+    """A number >= 0."""
+    return Param(name, default, "float", low=0, doc=doc, unit=unit, **kw)
+
+
+#: Paper 000's classic APF (eqs. 2-6) and what every APF variant shares.
+APF_PARAMS = (
+    _pos("k_att", 1.0, "attraction gain (eq. 2)", typical=(0.1, 20.0)),
+    _nonneg("k_rep", 100.0, "repulsion gain (eq. 3)", typical=(0.0, 500.0)),
+    _pos("rho0", 5.0, "influence radius of an obstacle point (eq. 3)", "m", typical=(0.5, 15.0)),
+    _pos("step", 0.5, "distance moved per step", "m", typical=(0.05, 2.0)),
+    Param("max_steps", 2000, "int", low=1, doc="steps before giving up", typical=(10, 10000)),
+    _pos("goal_tolerance", None, "reached within this distance (null: one step)", "m", nullable=True),
+    Param("repulsion", "boundary", "choice", choices=("boundary", "nearest"),
+          doc="sum over the boundary points in range (eq. 4) or the nearest one only"),
+    Param("window", 40, "int", low=2, doc="steps without progress before stalled or oscillating",
+          typical=(2, 200)),
+    _nonneg("sigma", 0.0, "relative-velocity repulsion of moving obstacles (paper 001, eq. 9)", typical=(0.0, 50.0)),
+    _pos("speed", 1.0, "robot speed, for the moving obstacles' clock", "m/s", typical=(0.1, 5.0)),
+)
+
+#: The improved APF's additions (paper 000, eqs. 7-10, Figs. 4-6).
+IAPF_EXTRA = (
+    Param("theta1", math.radians(30), "float", low=0, high=math.pi, nullable=True, unit="rad",
+          doc="steering limit per step (eq. 7); null or 0 for none"),
+    _nonneg("m_d", 0.6, "distance factor constant (eq. 9); null for the classic repulsion", nullable=True,
+            typical=(0.0, 2.0)),
+    Param("theta", math.pi / 2, "float", low=0, high=math.pi, low_open=True, unit="rad",
+          doc="upper end of the angle range of the distance factor"),
+    Param("virtual_target", True, "bool", doc="set a virtual target on the left when progress stops"),
+    Param("max_virtual", 5, "int", low=0, doc="virtual targets a run may set", typical=(0, 20)),
+    _pos("virtual_distance", None, "how far left the virtual target goes (null: 2 rho0)", "m", nullable=True),
+)
+IAPF_PARAMS = APF_PARAMS + IAPF_EXTRA
+
+#: Grid A*'s settings (paper 000's IA*: six moves, Manhattan; paper 001: a weight gamma).
+GRID_SEARCH_PARAMS = (
+    Param("moves", 8, "choice", choices=(4, 6, 8), doc="neighbourhood"),
+    Param("heuristic", "octile", "choice", choices=tuple(HEURISTICS), doc="h(n); zero is Dijkstra"),
+    _nonneg("weight", 1.0, "heuristic weight gamma (paper 001, eq. 2)", typical=(0.0, 5.0)),
+    Param("corner_cutting", False, "bool", doc="allow diagonal moves past obstacle corners"),
+    Param("six", "steer", "choice", choices=SIX_MODES, doc="reading of six directions (moves=6)"),
+)
+
+
+def _search_unit(p) -> str:
+    return "states" if p.get("moves") == 6 and p.get("six") == "steer" else "nodes"
+
+
+def _run_astar(pb, **p):
+    return astar(pb.grid, pb.start_cell, pb.goal_cell, start_heading=pb.start.heading, **p)
+
+
+def _run_jps(pb):
+    return jps(pb.grid, pb.start_cell, pb.goal_cell)
+
+
+def _run_dstar(pb):
+    return dstar(pb.grid, pb.start_cell, pb.goal_cell)
+
+
+def _run_apf(pb, **p):
+    return apf(pb.grid, pb.start.as_tuple(), pb.goal.xy, collision_grid=pb.collision_grid, moving=pb.moving, **p)
+
+
+def _run_iapf(pb, **p):
+    return iapf(pb.grid, pb.start.as_tuple(), pb.goal.xy, collision_grid=pb.collision_grid, moving=pb.moving, **p)
+
+
+def _run_iapf_ia_star(pb, **p):
+    # both parts keep out of the dilated layer: the IAPF part is held to the planning grid
+    return iapf_ia_star(pb.grid, pb.start.as_tuple(), pb.goal.xy, **p)
+
+
+def _run_astar_apf(pb, **p):
+    return astar_apf(pb.grid, pb.start.as_tuple(), pb.goal.xy, collision_grid=pb.collision_grid, moving=pb.moving,
+                     **p)
+
+
+def _run_astar_apf_search(pb, **p):
+    return astar_apf_search(pb.grid, pb.start_cell, pb.goal_cell, **p)
+
+
+def _run_apf_grid(pb, **p):
+    return apf_grid(pb.grid, pb.start_cell, pb.goal_cell, **p)
+
+
+register(PlannerSpec("astar", "grid search", _run_astar, GRID_SEARCH_PARAMS, effort=_search_unit,
+                     summary="A* with 4, 6 or 8 moves (paper 000's IA* with moves=6, heuristic=manhattan)"))
+register(PlannerSpec("jps", "grid search", _run_jps, (), effort="jump points",
+                     summary="jump point search: 8-move A*'s optimal length, fewer expansions"))
+register(PlannerSpec("dstar", "incremental search", _run_dstar, (), effort="nodes",
+                     summary="D* Lite (paper 000's D*), planned once"))
+register(PlannerSpec("apf", "potential field", _run_apf, APF_PARAMS, effort="steps",
+                     summary="classic artificial potential field (paper 000, eqs. 2-6)"))
+register(PlannerSpec("iapf", "potential field", _run_iapf, IAPF_PARAMS, effort="steps",
+                     summary="improved APF: steering limit, distance factor, virtual target (paper 000, 3.1)"))
+register(PlannerSpec(
+    "iapf-ia*", "hybrid", _run_iapf_ia_star,
+    tuple(p if p.name != "virtual_target" else Param("virtual_target", False, "bool", doc=p.doc)
+          for p in IAPF_PARAMS)
+    + (Param("moves", 6, "choice", choices=(4, 6, 8), doc="IA*'s neighbourhood"),
+       Param("heuristic", "manhattan", "choice", choices=tuple(HEURISTICS), doc="IA*'s heuristic (eq. 12)"),
+       Param("six", "steer", "choice", choices=SIX_MODES, doc="reading of six directions")),
+    effort=lambda p: f"APF steps + IA* {_search_unit(p)}",
+    summary="paper 000's hybrid: IAPF until it stops making progress, then IA*"))
+register(PlannerSpec(
+    "astar-apf", "hybrid", _run_astar_apf,
+    (_pos("k_att", 15.0, "attraction gain (paper 001, Table 1)"), _nonneg("k_rep", 50.0, "repulsion gain"),
+     _pos("rho0", 2.5, "influence distance", "m"), _pos("step", 0.2, "distance per step", "m"),
+     _pos("waypoint_tolerance", None, "a waypoint counts as reached within this (null: rho0)", "m", nullable=True),
+     Param("max_steps", 5000, "int", low=1, doc="steps per leg"),
+     Param("moves", 8, "choice", choices=(4, 6, 8), doc="the global A*'s neighbourhood"),
+     APF_PARAMS[6], APF_PARAMS[7],
+     _nonneg("sigma", 15.0, "relative-velocity repulsion (paper 001, Table 1)"), APF_PARAMS[9]),
+    effort="steps", summary="paper 001's fusion: the A* path's turning points as the APF's goals"))
+register(PlannerSpec(
+    "astar-apf-search", "grid search", _run_astar_apf_search,
+    (_nonneg("k_att", 0.0, "attraction term of P(n) (paper 001, eq. 13)"),
+     _nonneg("k_rep", 1.0, "repulsion term of P(n)"),
+     Param("moves", 8, "choice", choices=(4, 6, 8), doc="neighbourhood"),
+     Param("heuristic", "euclidean", "choice", choices=tuple(HEURISTICS), doc="H_new(n)"),
+     Param("accumulate", False, "bool", doc="P(n) as a cost of entering cells instead of a term of f")),
+    effort="nodes", summary="paper 001's A*_APF search, f = g + H_new + P (eqs. 12-13)"))
+register(PlannerSpec(
+    "apf-grid", "potential field", _run_apf_grid,
+    (_pos("k_att", 1.0, "attraction gain (paper 003, eq. 3)"), _nonneg("k_rep", 1.0, "repulsion gain (eq. 4)"),
+     _pos("d0", 0.5, "influence distance (eq. 4)", "m"),
+     Param("max_steps", 100000, "int", low=1, doc="steps before giving up")),
+    effort="steps", summary="paper 003's grid potentials with steepest descent"))
+
+_OMPL_PARAMS = (
+    Param("seed", 1, "int", low=0, doc="OMPL's random seed"),
+    Param("iterations", 20000, "int", low=1, doc="termination checks (RRT*, BIT*: the budget; others: a cap)"),
+    _pos("time_limit", 1.0, "seconds, for PRM only", "s"),
+    _pos("range_", None, "the planner's step (OMPL's range)", "m", nullable=True),
+    Param("simplify", True, "bool", doc="also report OMPL's simplified path"),
+    _pos("check_step", None, "motion-checking step (null: a quarter cell)", "m", nullable=True),
+)
+
+
+def _ompl_spec(name: str) -> PlannerSpec:
+    def run(pb, **p):
+        return ompl_plan(pb.grid, pb.start.xy, pb.goal.xy, name, **p)
+
+    return PlannerSpec(name, "sampling", run, _OMPL_PARAMS, effort="validity checks", seeded=True,
+                       summary=f"OMPL's {OMPL_PLANNERS[name]} on the dilated grid")
+
+
+for _name in OMPL_PLANNERS:
+    register(_ompl_spec(_name))

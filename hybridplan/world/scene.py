@@ -1,0 +1,256 @@
+"""Scenes: a map, obstacles, a robot radius, a start and a goal, read from YAML.
+
+A scene file (read with ``yaml.safe_load``)::
+
+    name: patrol-100x50
+    size: [100, 50]          # width, height in cells
+    resolution: 1.0          # metres per cell
+    origin: [0, 0]           # optional: world x, y of the map's lower-left corner
+    robot_radius: 1.5        # metres
+    dilation: 2.0            # optional: dilation radius in metres (default robot_radius)
+    map: base.map            # optional: MovingAI .map or ROS map_server .yaml, relative to this file
+    obstacles:               # world coordinates, metres
+      - rect: [10, 5, 8, 20]     # x, y of the lower-left corner, width, height
+      - circle: [40, 25, 6]      # centre x, centre y, radius
+      - polygon: [[60, 5], [75, 5], [75, 30]]
+    start: [5, 25]           # x, y; a third number is a heading in radians
+    goal: [95, 25]
+    moving_obstacles:        # optional: discs on straight or back-and-forth tracks
+      - circle: [50, 10, 1]      # position at time 0, radius
+        velocity: [0, 0.5]       # m/s, straight on
+      - circle: [70, 40, 1]
+        track: [[70, 40], [70, 10]]
+        speed: 0.8               # m/s, back and forth between the two points
+
+Shapes are rasterised conservatively: every cell whose square overlaps a
+shape with positive area becomes an obstacle, so the obstacle cells cover the
+real shapes and any clearance measured against the cells is a lower bound of
+the clearance to the shapes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+
+import numpy as np
+
+from ..checks import numbers
+from ..exceptions import InvalidEndpointError, ParameterError, SceneError
+from .dilation import dilate, point_clearance
+from .grid import GridMap
+from .shapes import moving_from_dict, shape_from_dict
+
+__all__ = ["Scene", "load_scene", "scene_from_dict", "endpoint_cell"]
+
+
+@dataclass(eq=False)
+class Scene:
+    """A planning problem: the real obstacles, the robot and its endpoints.
+
+    Attributes
+    ----------
+    grid : GridMap
+        The real obstacles rasterised (base map plus shapes), not dilated.
+    robot_radius : float
+        Metres.
+    dilation : float
+        Radius (m) by which :meth:`planning_grid` grows the obstacles.
+    start, goal : tuple
+        World ``(x, y)`` or ``(x, y, heading)``.
+    shapes : list
+        The geometric obstacles, for exact clearance.
+    moving : list of MovingDisc
+        Obstacles that move (``moving_obstacles:``); planners that know about
+        time re-read them every step.
+    base : GridMap or None
+        The base occupancy from a ``map:`` file, if any.
+    """
+
+    name: str
+    grid: GridMap
+    robot_radius: float
+    dilation: float
+    start: tuple
+    goal: tuple
+    shapes: list = field(default_factory=list)
+    base: GridMap | None = None
+    source: Path | None = None
+    extra: dict = field(default_factory=dict)
+    moving: list = field(default_factory=list)
+
+    def __post_init__(self):
+        for what, v in (("robot_radius", self.robot_radius), ("dilation", self.dilation)):
+            if not math.isfinite(v) or v < 0:
+                raise ParameterError(f"{what} must be a finite number >= 0 metres, got {v!r}")
+        self._planning = {}
+
+    @property
+    def start_xy(self) -> tuple[float, float]:
+        return (float(self.start[0]), float(self.start[1]))
+
+    @property
+    def goal_xy(self) -> tuple[float, float]:
+        return (float(self.goal[0]), float(self.goal[1]))
+
+    @property
+    def start_heading(self) -> float | None:
+        return float(self.start[2]) if len(self.start) > 2 else None
+
+    def planning_grid(self, dilation: float | None = None) -> GridMap:
+        """The grid the planners use: obstacles grown by ``dilation`` (default: the scene's)."""
+        r = self.dilation if dilation is None else float(dilation)
+        if r not in self._planning:
+            self._planning[r] = dilate(self.grid, r) if r > 0 else self.grid
+        return self._planning[r]
+
+    def endpoint_cells(self, grid: GridMap | None = None, dilation: float | None = None
+                       ) -> tuple[tuple[int, int], tuple[int, int]]:
+        """Start and goal cells on ``grid`` (default the planning grid), checked free.
+
+        ``dilation`` is the radius ``grid`` was dilated by (default the
+        scene's), named in the error when an endpoint lies within it.
+        """
+        grid = self.planning_grid(dilation) if grid is None else grid
+        radius = self.dilation if dilation is None else float(dilation)
+        return (endpoint_cell(grid, self.grid, self.start_xy, "start", radius),
+                endpoint_cell(grid, self.grid, self.goal_xy, "goal", radius))
+
+    def suggested_params(self, planner: str) -> dict:
+        """Parameters the scene file suggests for ``planner`` (its ``planner:`` mapping), else ``{}``."""
+        table = self.extra.get("planner") or {}
+        if not isinstance(table, dict):
+            raise SceneError(f"{self.name}: 'planner:' must map planner names to parameter mappings")
+        entry = table.get(planner) or {}
+        if not isinstance(entry, dict):
+            raise SceneError(f"{self.name}: 'planner: {planner}:' must be a mapping of parameters")
+        return dict(entry)
+
+    def clearance(self, points) -> np.ndarray:
+        """Distance (m) from world points to the nearest *real* obstacle.
+
+        Exact against the geometric shapes; against the cells of a base map
+        (``map:`` key) it is the distance to those cells' squares.
+        """
+        pts = np.atleast_2d(np.asarray(points, dtype=float))
+        d = np.full(len(pts), np.inf)
+        if self.base is not None:
+            d = np.minimum(d, point_clearance(self.base, pts))
+        for s in self.shapes:
+            d = np.minimum(d, s.distance(pts))
+        return d
+
+
+def endpoint_cell(grid: GridMap, real: GridMap, point, what: str, radius: float) -> tuple[int, int]:
+    """The cell of ``grid`` (the dilated map) holding world ``point``, or an error saying why it is unusable.
+
+    ``real`` holds the real obstacles; the message tells apart a point off the
+    map, inside a real obstacle, and within ``radius`` (the dilation) of one.
+    """
+    p = (float(point[0]), float(point[1]))
+    cell = grid.world_to_cell(p)
+    if not grid.in_bounds(cell):
+        raise InvalidEndpointError(f"{what} {p} is off the map (extent {grid.extent})")
+    if real.occupancy[cell]:
+        raise InvalidEndpointError(f"{what} {p} is inside an obstacle")
+    if grid.occupancy[cell]:
+        raise InvalidEndpointError(f"{what} {p} is within the dilation radius ({radius:g} m) of an obstacle")
+    return cell
+
+
+def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
+    """Build a :class:`Scene` from the mapping a scene YAML file holds."""
+    from ..world.formats import read_map
+
+    if not isinstance(data, dict):
+        raise SceneError("a scene must be a mapping of keys (name, size, resolution, ...)")
+    known = {"name", "size", "resolution", "origin", "robot_radius", "dilation", "map", "obstacles",
+             "start", "goal", "description", "paper", "moving_obstacles", "planner"}
+    unknown = set(data) - known
+    if unknown:
+        raise SceneError(f"unknown scene key(s) {sorted(unknown)}; known keys: {sorted(known)}")
+    for key in ("start", "goal"):
+        if key not in data:
+            raise SceneError(f"scene lacks {key!r}")
+    res = float(numbers([data.get("resolution", 1.0)], 1, "resolution", error=SceneError)[0])
+    if res <= 0:
+        raise ParameterError(f"resolution must be positive, got {res}")
+    origin = tuple(numbers(data.get("origin", [0.0, 0.0]), 2, "origin", error=SceneError))
+    base = None
+    if "map" in data:
+        mp = Path(str(data["map"]))
+        if not mp.is_absolute() and base_dir is not None:
+            mp = base_dir / mp
+        base = read_map(mp, resolution=res if mp.suffix == ".map" else None)
+        if mp.suffix == ".map":
+            base = GridMap(base.occupancy, res, origin, base.name)
+        res, origin = base.resolution, base.origin
+        if "size" in data and list(data["size"]) != [base.width, base.height]:
+            raise SceneError(f"size {data['size']} disagrees with the map file ({base.width} x {base.height})")
+        occ = base.occupancy.copy()
+    else:
+        if "size" not in data:
+            raise SceneError("scene needs 'size: [width, height]' (cells) or a 'map:' file")
+        size = numbers(data["size"], 2, "size", error=SceneError)
+        if not all(s >= 1 and float(s).is_integer() for s in size):
+            raise SceneError(f"size must be two positive whole numbers of cells, got {data['size']!r}")
+        occ = np.zeros((int(size[1]), int(size[0])), dtype=bool)
+    grid = GridMap(occ, res, origin)
+    obstacles = data.get("obstacles") or []
+    if not isinstance(obstacles, list):
+        raise SceneError("obstacles must be a list")
+    shapes = [shape_from_dict(o) for o in obstacles]
+    for s in shapes:
+        occ |= s.rasterise(grid)
+    name = str(data.get("name", "scene"))
+    radius = float(numbers([data.get("robot_radius", 0.0)], 1, "robot_radius", error=SceneError)[0])
+    dilation = float(numbers([data.get("dilation", radius)], 1, "dilation", error=SceneError)[0])
+    extra = {k: data[k] for k in ("description", "paper", "planner") if k in data}
+    moving = data.get("moving_obstacles") or []
+    if not isinstance(moving, list):
+        raise SceneError("moving_obstacles must be a list")
+    return Scene(
+        name=name,
+        grid=GridMap(occ, res, origin, name),
+        robot_radius=radius,
+        dilation=dilation,
+        start=tuple(numbers(data["start"], 3, "start", at_least=2, error=SceneError)),
+        goal=tuple(numbers(data["goal"], 3, "goal", at_least=2, error=SceneError)),
+        shapes=shapes,
+        base=base,
+        extra=extra,
+        moving=[moving_from_dict(m) for m in moving],
+    )
+
+
+def load_scene(path) -> Scene:
+    """Read a scene YAML file (see the module docstring for its keys).
+
+    Examples
+    --------
+    >>> from hybridplan import data_path, load_scene
+    >>> scene = load_scene(data_path("patrol-100x50.yaml"))
+    >>> scene.grid.shape
+    (50, 100)
+    """
+    import yaml
+
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise SceneError(f"scene file not found: {path}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise SceneError(f"{path}: invalid YAML: {e}") from None
+    try:
+        scene = scene_from_dict(data, base_dir=path.parent)
+    except SceneError as e:
+        raise SceneError(f"{path}: {e}") from None
+    scene.source = path
+    return scene
+
+

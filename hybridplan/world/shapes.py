@@ -1,0 +1,236 @@
+"""Obstacle shapes of a scene: rectangles, circles, simple polygons and moving discs.
+
+Each shape rasterises itself conservatively onto a :class:`~hybridplan.world.grid.GridMap`
+(every cell whose square overlaps it with positive area) and measures the exact
+distance from world points to itself.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..checks import numbers
+from ..exceptions import SceneError
+from .grid import GridMap
+
+__all__ = ["Rect", "Circle", "Polygon", "MovingDisc", "shape_from_dict", "moving_from_dict"]
+
+_EPS = 1e-9
+
+
+def _cell_bounds(grid: GridMap):
+    """Lower-left corners (x0, y0) of all cells as (H, W) arrays."""
+    ox, oy = grid.origin
+    res = grid.resolution
+    x0 = ox + np.arange(grid.width) * res
+    y0 = oy + np.arange(grid.height) * res
+    return np.meshgrid(x0, y0)
+
+
+@dataclass(frozen=True)
+class Rect:
+    """Axis-aligned rectangle: lower-left corner ``(x, y)``, ``width``, ``height`` (m)."""
+
+    x: float
+    y: float
+    width: float
+    height: float
+
+    def __post_init__(self):
+        if not (self.width > 0 and self.height > 0):
+            raise SceneError(f"rect width and height must be positive, got {self.width} x {self.height}")
+
+    def rasterise(self, grid: GridMap) -> np.ndarray:
+        x0, y0 = _cell_bounds(grid)
+        res = grid.resolution
+        return ((x0 < self.x + self.width - _EPS) & (x0 + res > self.x + _EPS)
+                & (y0 < self.y + self.height - _EPS) & (y0 + res > self.y + _EPS))
+
+    def distance(self, pts: np.ndarray) -> np.ndarray:
+        cx, cy = self.x + self.width / 2, self.y + self.height / 2
+        d = np.abs(pts - [cx, cy]) - [self.width / 2, self.height / 2]
+        return np.hypot(np.maximum(d[:, 0], 0), np.maximum(d[:, 1], 0))
+
+    def to_dict(self):
+        return {"rect": [self.x, self.y, self.width, self.height]}
+
+
+@dataclass(frozen=True)
+class Circle:
+    """Disc: centre ``(cx, cy)`` and ``radius`` (m)."""
+
+    cx: float
+    cy: float
+    radius: float
+
+    def __post_init__(self):
+        if not self.radius > 0:
+            raise SceneError(f"circle radius must be positive, got {self.radius}")
+
+    def rasterise(self, grid: GridMap) -> np.ndarray:
+        x0, y0 = _cell_bounds(grid)
+        res = grid.resolution
+        dx = np.maximum(np.maximum(x0 - self.cx, self.cx - (x0 + res)), 0.0)
+        dy = np.maximum(np.maximum(y0 - self.cy, self.cy - (y0 + res)), 0.0)
+        return np.hypot(dx, dy) < self.radius - _EPS
+
+    def distance(self, pts: np.ndarray) -> np.ndarray:
+        return np.maximum(np.hypot(pts[:, 0] - self.cx, pts[:, 1] - self.cy) - self.radius, 0.0)
+
+    def to_dict(self):
+        return {"circle": [self.cx, self.cy, self.radius]}
+
+
+@dataclass(frozen=True)
+class Polygon:
+    """Simple polygon given by its vertices ``[(x, y), ...]`` (m), either winding."""
+
+    vertices: tuple
+
+    def __post_init__(self):
+        v = np.asarray(self.vertices, dtype=float)
+        if v.ndim != 2 or v.shape[1] != 2 or len(v) < 3:
+            raise SceneError("polygon needs at least three [x, y] vertices")
+        if abs(_signed_area(v)) < _EPS:
+            raise SceneError("polygon has zero area")
+        object.__setattr__(self, "vertices", tuple(map(tuple, v.tolist())))
+
+    @property
+    def _v(self) -> np.ndarray:
+        return np.asarray(self.vertices, dtype=float)
+
+    def contains(self, pts: np.ndarray) -> np.ndarray:
+        from matplotlib.path import Path as MplPath
+
+        return MplPath(self._v).contains_points(pts)
+
+    def rasterise(self, grid: GridMap) -> np.ndarray:
+        res = grid.resolution
+        centres = grid.cell_to_world(np.argwhere(np.ones(grid.shape, dtype=bool)))
+        out = self.contains(centres).reshape(grid.shape)
+        v = self._v
+        ox, oy = grid.origin
+        # Cells whose open square an edge crosses (separating-axis test).
+        for p, q in zip(v, np.roll(v, -1, axis=0)):
+            c0 = max(int(math.floor((min(p[0], q[0]) - ox) / res)), 0)
+            c1 = min(int(math.floor((max(p[0], q[0]) - ox) / res)), grid.width - 1)
+            r0 = max(int(math.floor((min(p[1], q[1]) - oy) / res)), 0)
+            r1 = min(int(math.floor((max(p[1], q[1]) - oy) / res)), grid.height - 1)
+            if c0 > c1 or r0 > r1:
+                continue
+            cols, rows = np.meshgrid(np.arange(c0, c1 + 1), np.arange(r0, r1 + 1))
+            x0, y0 = ox + cols * res, oy + rows * res
+            sep = ((x0 >= max(p[0], q[0]) - _EPS) | (x0 + res <= min(p[0], q[0]) + _EPS)
+                   | (y0 >= max(p[1], q[1]) - _EPS) | (y0 + res <= min(p[1], q[1]) + _EPS))
+            n = np.array([q[1] - p[1], p[0] - q[0]])
+            s = n @ p
+            proj = np.stack([n[0] * (x0 + dx) + n[1] * (y0 + dy) for dx in (0, res) for dy in (0, res)])
+            scale = _EPS * max(np.abs(n).max(), 1.0)
+            sep |= (proj.min(axis=0) >= s - scale) | (proj.max(axis=0) <= s + scale)
+            out[r0:r1 + 1, c0:c1 + 1] |= ~sep
+        return out
+
+    def distance(self, pts: np.ndarray) -> np.ndarray:
+        v = self._v
+        a, b = v, np.roll(v, -1, axis=0)
+        ab = b - a
+        t = np.clip(((pts[:, None, :] - a) * ab).sum(-1) / (ab * ab).sum(-1), 0.0, 1.0)
+        near = a + t[..., None] * ab
+        d = np.linalg.norm(pts[:, None, :] - near, axis=-1).min(axis=1)
+        d[self.contains(pts)] = 0.0
+        return d
+
+    def to_dict(self):
+        return {"polygon": [list(p) for p in self.vertices]}
+
+
+@dataclass(frozen=True)
+class MovingDisc:
+    """A disc obstacle that moves: on a straight line, or back and forth along a segment.
+
+    ``centre`` is its position at time 0 and ``radius`` its size (m).  Either
+    ``velocity`` ``(vx, vy)`` (m/s, straight on for ever) or ``track``, two
+    points it shuttles between at ``speed`` m/s, starting at the first one.
+    """
+
+    radius: float
+    centre: tuple = (0.0, 0.0)
+    velocity: tuple | None = None
+    track: tuple | None = None
+    speed: float = 0.0
+
+    def __post_init__(self):
+        if not self.radius > 0:
+            raise SceneError(f"moving obstacle radius must be positive, got {self.radius}")
+        if (self.velocity is None) == (self.track is None):
+            raise SceneError("a moving obstacle needs exactly one of velocity: [vx, vy] or track: [[x0, y0], [x1, y1]]")
+        if self.track is not None and not self.speed > 0:
+            raise SceneError(f"a tracked obstacle needs speed > 0, got {self.speed}")
+
+    def state(self, times) -> tuple[np.ndarray, np.ndarray]:
+        """Positions and velocities at ``times`` (s): two ``(T, 2)`` arrays."""
+        t = np.asarray(times, dtype=float)[:, None]
+        if self.velocity is not None:
+            v = np.asarray(self.velocity, dtype=float)
+            return np.asarray(self.centre, dtype=float) + t * v, np.broadcast_to(v, (len(t), 2)).copy()
+        a, b = (np.asarray(p, dtype=float) for p in self.track)
+        length = float(np.hypot(*(b - a)))
+        if length == 0:
+            return np.broadcast_to(a, (len(t), 2)).copy(), np.zeros((len(t), 2))
+        u = (b - a) / length
+        s = (t[:, 0] * self.speed) % (2 * length)  # a triangle wave along the segment
+        forward = s <= length
+        d = np.where(forward, s, 2 * length - s)
+        vel = np.where(forward[:, None], u, -u) * self.speed
+        return a + d[:, None] * u, vel
+
+    def to_dict(self):
+        out = {"circle": [*self.centre, self.radius]}
+        if self.velocity is not None:
+            out["velocity"] = list(self.velocity)
+        else:
+            out.update(track=[list(p) for p in self.track], speed=self.speed)
+        return out
+
+
+def moving_from_dict(item) -> MovingDisc:
+    if not isinstance(item, dict) or "circle" not in item:
+        raise SceneError(f"a moving obstacle needs circle: [x, y, r] and a velocity or track, got {item!r}")
+    unknown = set(item) - {"circle", "velocity", "track", "speed"}
+    if unknown:
+        raise SceneError(f"unknown moving-obstacle key(s) {sorted(unknown)}")
+    x, y, r = numbers(item["circle"], 3, "moving circle", error=SceneError)
+    if ("track" in item) == ("velocity" in item):
+        raise SceneError("a moving obstacle needs exactly one of velocity: [vx, vy] or track: [[x0, y0], [x1, y1]]")
+    if "track" in item:
+        track = item["track"]
+        if not isinstance(track, list) or len(track) != 2:
+            raise SceneError("track must be two points [[x0, y0], [x1, y1]]")
+        pts = tuple(tuple(numbers(p, 2, "track point", error=SceneError)) for p in track)
+        speed = numbers([item.get("speed", 0.0)], 1, "speed", error=SceneError)[0]
+        return MovingDisc(r, pts[0], None, pts, speed)
+    return MovingDisc(r, (x, y), tuple(numbers(item.get("velocity"), 2, "velocity", error=SceneError)), None)
+
+
+def _signed_area(v: np.ndarray) -> float:
+    x, y = v[:, 0], v[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+def shape_from_dict(item) -> Rect | Circle | Polygon:
+    if not isinstance(item, dict) or len(item) != 1:
+        raise SceneError(f"each obstacle must be one of rect:, circle:, polygon:, got {item!r}")
+    (kind, value), = item.items()
+    if kind == "rect":
+        return Rect(*numbers(value, 4, "rect", error=SceneError))
+    if kind == "circle":
+        return Circle(*numbers(value, 3, "circle", error=SceneError))
+    if kind == "polygon":
+        if not isinstance(value, list):
+            raise SceneError("polygon must be a list of [x, y] vertices")
+        return Polygon(tuple(tuple(numbers(p, 2, "polygon vertex", error=SceneError)) for p in value))
+    raise SceneError(f"unknown obstacle kind {kind!r} (expected rect, circle or polygon)")
+
