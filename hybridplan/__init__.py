@@ -2,8 +2,8 @@
 
 The package tree follows the data path::
 
-    scene -> grid -> dilated grid -> planner -> path -> smoother -> metrics -> figure and report
-    world/                           planners/  paths   smoothing/  analysis/  viz/, repro/
+    scene -> grid -> dilated grid -> planner -> path -> smoother -> metrics, drivability -> figure and report
+    world/                           planners/  paths   smoothing/  driving/, analysis/     viz/, repro/
 
 What notebooks use is here at the top:
 

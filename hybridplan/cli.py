@@ -1,6 +1,6 @@
 """The ``hybridplan`` command: ``scen``, ``plan``, ``sweep`` and ``reproduce``.
 
-Exit status: 0 success; 1 a planner did not reach the goal, a smoothed curve
+Exit status: 0 success; 1 a planner did not reach the goal, a tracked run did not, a smoothed curve
 collides with the dilated map, or ``scen`` found a length off the optimum;
 2 bad input (the message names the problem).
 """
@@ -130,6 +130,15 @@ def _plan(args) -> int:
             raise HybridPlanError("--degree does not apply to the polyline smoother")
         smoothed = smooth(res.points, args.smooth, collision_grid=scene.planning_grid(args.dilation),
                           clearance_fn=scene.clearance, **sp)
+    tracked = None
+    if args.track:
+        from .driving import track
+
+        if not res.reached:
+            raise HybridPlanError(f"--track: nothing to follow: the planner's outcome is {res.outcome!r}")
+        tracked = track(smoothed.curve if smoothed is not None else res.points, scene.vehicle,
+                        controller=args.track, speed=args.track_speed, clearance_fn=scene.clearance,
+                        collision_grid=scene.grid, start_heading=scene.start_heading)
     if args.plot:
         import matplotlib
 
@@ -143,6 +152,8 @@ def _plan(args) -> int:
         plot_path(res, ax, label=f"{args.planner} ({res.outcome})", color="#d7301f")
         if smoothed is not None:
             plot_path(smoothed.curve, ax, label=f"{args.smooth}", color="#313695", ls="--")
+        if tracked is not None:
+            plot_path(tracked["trajectory"][:, :2], ax, label=f"driven ({args.track})", color="#1a9850")
         ax.legend(loc="best", fontsize=8)
         p = Path(args.plot)
         save_figure(fig, p.name, p.parent)
@@ -150,8 +161,16 @@ def _plan(args) -> int:
     if args.json:
         d = res.to_dict()
         d.pop("cells", None)
+        d["vehicle"] = scene.vehicle.to_dict()
+        d["feasibility"] = res.feasibility
+        if tracked is not None:
+            d["tracking"] = {k: tracked[k] for k in ("controller", "outcome", "reached", "collided",
+                                                     "max_lateral_error", "mean_lateral_error", "time_s",
+                                                     "first_collision")}
+            d["tracking"]["trajectory"] = [[round(float(v), 6) for v in row] for row in tracked["trajectory"]]
         if smoothed is not None:
             d["smoothing"] = {"method": smoothed.method, **smoothed.params, **smoothed.report,
+                              "feasibility": _curve_feasibility(smoothed, scene),
                               "curve": [[round(float(x), 6), round(float(y), 6)] for x, y in smoothed.curve]}
         print(json.dumps(_strict(d), allow_nan=False))
     else:
@@ -166,9 +185,22 @@ def _plan(args) -> int:
                   f"min clearance {r['min_clearance']:.3f} m, "
                   + (f"COLLIDES with the dilated map at {tuple(round(v, 3) for v in r['first_collision'])}"
                      if r["collides"] else "clear of the dilated map"))
+    if tracked is not None and not args.json:
+        print(f"  {args.track}: {tracked['outcome']} in {tracked['time_s']:.2f} s, off the path by "
+              f"{tracked['max_lateral_error']:.3f} m at most ({tracked['mean_lateral_error']:.3f} m on average)")
     if smoothed is not None and smoothed.report["collides"]:
         return 1
+    if tracked is not None and not tracked["reached"]:
+        return 1
     return 0 if res.reached else 1
+
+
+def _curve_feasibility(smoothed, scene) -> dict:
+    """The drivability of a smoothed curve under the scene's vehicle (exact on the fitted curve)."""
+    from .driving import feasibility
+
+    return feasibility(smoothed.fitted if smoothed.fitted is not None else smoothed.curve, scene.vehicle,
+                       kind="samples", clearance_fn=scene.clearance, collision_grid=scene.grid)
 
 
 def _strict(obj):
@@ -293,6 +325,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--smooth", choices=("polyline", "bezier", "bspline", "poly"),
                    help="smooth the path and report what the curve does")
     s.add_argument("--degree", type=int, metavar="K", help="polynomial degree (poly) or B-spline order (bspline)")
+    s.add_argument("--track", choices=("pure-pursuit", "stanley"),
+                   help="follow the path (the smoothed curve with --smooth) with the scene's vehicle and report the run")
+    s.add_argument("--track-speed", type=float, default=1.0, metavar="V", help="tracking speed, m/s (default 1)")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.add_argument("--plot", metavar="FILE.png", help="save a figure of the scene and path")
     s.set_defaults(func=_plan)

@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 __all__ = ["polyline_length", "cells_length", "signed_turn_angles", "turn_angles", "turning_point_indices",
-           "count_turns", "max_turn_deg", "heading_reversals", "turn_stats", "start_turn_deg", "sample_polyline", "min_clearance",
+           "count_turns", "menger_curvature", "max_turn_deg", "heading_reversals", "turn_stats", "start_turn_deg", "sample_polyline", "min_clearance",
            "point_to_polyline_distance"]
 
 #: Segments shorter than this (m or cells) are repeated points.
@@ -111,6 +111,35 @@ def turning_point_indices(points, tol_deg: float = 1e-3) -> np.ndarray:
     if len(d) < 2:
         return np.zeros(0, dtype=np.int64)
     return start[1:][turn_angles(points) > math.radians(tol_deg)].astype(np.int64)
+
+
+def menger_curvature(points) -> np.ndarray:
+    """Curvature (1/m) at each interior point: of the circle through it and its two neighbours.
+
+    ``4 * area / (product of the three sides)``; exact for points on a circle,
+    an estimate for dense samples of any smooth curve.  Repeated points are
+    skipped, as everywhere in this module.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from hybridplan.paths import menger_curvature
+    >>> t = np.linspace(0, 1, 5)
+    >>> menger_curvature(np.column_stack([2 * np.cos(t), 2 * np.sin(t)])).round(6).tolist()
+    [0.5, 0.5, 0.5]
+    """
+    p = np.asarray(points, dtype=float)
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise ValueError(f"points must have shape (N, 2), got {p.shape}")
+    _, keep = _moving(p)
+    c = np.vstack([p[keep], p[-1:]]) if len(keep) else p[:1]
+    if len(c) < 3:
+        return np.zeros(0)
+    a, b, d = c[:-2], c[1:-1], c[2:]
+    area2 = np.abs((b[:, 0] - a[:, 0]) * (d[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (d[:, 0] - a[:, 0]))
+    sides = np.hypot(*(b - a).T) * np.hypot(*(d - b).T) * np.hypot(*(d - a).T)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(sides > 0, 2.0 * area2 / sides, 0.0)
 
 
 def count_turns(points, tol_deg: float = 1e-3) -> int:

@@ -12,10 +12,14 @@
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 
 import pytest
 from hypothesis import settings
+
+# test modules import shared oracles from tests/oracles.py (the import mode keeps tests/ off the path)
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from hybridplan.repro.reproduce import shared_dir as shared_dir_lookup
 
@@ -80,3 +84,4 @@ def shared_dir() -> Path:
     if d is None:
         pytest.skip("shared folder not found (set HYBRIDPLAN_SHARED or place it at ../shared)")
     return d
+

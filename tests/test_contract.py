@@ -17,6 +17,7 @@ import pytest
 from hybridplan import compare, data_path, load_scene, plan, sweep
 from hybridplan.cli import main
 from hybridplan.exceptions import InvalidEndpointError, ParameterError
+from hybridplan.planners.car_sampling import car_plan
 from hybridplan.planners import (PLANNERS, Param, PathMetrics, PlannerSpec, PlanResult, Problem, apf, apf_grid, astar,
                                  astar_apf, astar_apf_search, iapf, iapf_ia_star, ompl_plan, register, unregister)
 
@@ -25,7 +26,8 @@ U_TRAP = data_path("u-trap.yaml")
 #: Each shipped planner's grid-level function; the spec's defaults must be that function's own.
 LOW_LEVEL = {"astar": astar, "apf": apf, "iapf": iapf, "astar-apf": astar_apf, "astar-apf-search": astar_apf_search,
              "apf-grid": apf_grid, "rrt": ompl_plan, "rrtconnect": ompl_plan, "rrtstar": ompl_plan,
-             "prm": ompl_plan, "bitstar": ompl_plan}
+             "prm": ompl_plan, "bitstar": ompl_plan, "dubins-rrtstar": car_plan, "dubins-rrtconnect": car_plan,
+             "reeds-shepp-rrtstar": car_plan}
 UNITS = {"nodes", "states", "steps", "jump points", "validity checks", "APF steps + IA* states",
          "APF steps + IA* nodes"}
 
@@ -35,9 +37,26 @@ def problem():
     return Problem.from_scene(load_scene(U_TRAP))
 
 
+@pytest.fixture(scope="module")
+def car_problem():
+    import yaml
+
+    from hybridplan import scene_from_dict
+
+    data = yaml.safe_load(U_TRAP.read_text())
+    car = {"model": "ackermann", "wheelbase": 1.2, "max_steer_deg": 30, "reverse": True}
+    return Problem.from_scene(scene_from_dict({**data, "vehicle": car}))
+
+
 @pytest.mark.parametrize("name", list(PLANNERS))
-def test_every_planner_takes_a_problem_and_returns_typed_metrics(name, problem):
-    kw = {"iterations": 300, "time_limit": 0.2} if PLANNERS[name].seeded else {}
+def test_every_planner_takes_a_problem_and_returns_typed_metrics(name, problem, car_problem):
+    spec = PLANNERS[name]
+    car = spec.family.startswith("car")
+    if car:
+        with pytest.raises(ParameterError, match="turn"):   # a robot that turns in place is refused
+            plan(problem, name)
+        problem = car_problem
+    kw = {k: v for k, v in {"iterations": 100 if car else 300, "time_limit": 0.2}.items() if k in spec.param_names}
     res = plan(problem, name, **kw)
     assert isinstance(res, PlanResult) and isinstance(res.metrics, PathMetrics)
     m = res.metrics

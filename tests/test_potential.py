@@ -23,6 +23,12 @@ from hybridplan.world.scene import scene_from_dict
 CCW = [(0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1)]
 
 
+def yaml_data(name):
+    import yaml
+
+    return yaml.safe_load(data_path(f"{name}.yaml").read_text())
+
+
 def scene(name):
     return load_scene(data_path(f"{name}.yaml"))
 
@@ -344,3 +350,58 @@ def test_hybrid_path_never_enters_the_dilated_layer(seed):
     assert res.reached  # every random scene is solvable and IA* finishes whatever the IAPF left
     assert not enters_obstacle(scene.planning_grid(), res.points)
     assert res.metrics.min_clearance >= scene.robot_radius - 1e-9
+
+
+# ------------------------------------------------------------------ the improved APF on a car (issue 10)
+
+
+def _car_scene(data, rmin=2.0):
+    from hybridplan import scene_from_dict
+
+    return scene_from_dict({**data, "vehicle": {"model": "ackermann", "min_turning_radius": rmin}})
+
+
+@settings(max_examples=12, deadline=None)
+@given(seed=st.integers(0, 10_000), rmin=st.floats(0.8, 6.0))
+def test_the_improved_apf_drives_arcs_no_tighter_than_the_car_can(seed, rmin):
+    from hybridplan.world.random_scenes import random_scene_dict
+
+    s = _car_scene(random_scene_dict(seed, size=(60, 30), density=0.1), rmin)
+    res = plan(s, "iapf")
+    pts, h = res.points[: res.info["steps"] + 1], res.arrays["heading"]
+    chord = np.hypot(*np.diff(pts, axis=0).T)
+    dh = np.abs((np.diff(h) + np.pi) % (2 * np.pi) - np.pi)
+    arc = np.where(dh > 1e-12, chord * (dh / 2) / np.sin(np.maximum(dh, 1e-300) / 2), chord)
+    assert np.allclose(arc, 0.5, rtol=1e-6)               # every step an arc of one step: no turning in place
+    assert (dh / arc <= 1 / rmin * (1 + 1e-6)).all()       # ... turning no tighter than the car can
+    assert res.info["turns_in_place"] == 0 and res.info["car"]
+    f = res.feasibility
+    assert f["violations"] == 0 and f["turns_in_place"] == 0 and f["cusps"] == 0
+
+
+def test_a_point_robot_turns_in_place_and_says_how_often():
+    s = scene("u-trap")
+    res = plan(s, "iapf", virtual_target=False)
+    pts, h = res.points[: res.info["steps"] + 1], res.arrays["heading"]
+    still = np.hypot(*np.diff(pts, axis=0).T) == 0
+    turned = np.abs((np.diff(h) + np.pi) % (2 * np.pi) - np.pi) > 1e-9
+    assert res.info["turns_in_place"] == int((still & turned).sum()) > 0   # the trap's wall is ahead
+    assert res.feasibility["turns_in_place"] == res.info["turns_in_place"]
+    car = plan(_car_scene(yaml_data("u-trap")), "iapf", virtual_target=False)
+    assert car.info["turns_in_place"] == 0 and car.info["steps_with_force_behind"] > 0
+
+
+def test_the_hybrid_says_whether_its_joint_is_drivable():
+    point = plan(scene("u-trap"), "iapf-ia*")
+    car = plan(_car_scene(yaml_data("u-trap")), "iapf-ia*")
+    for res in (point, car):
+        assert res.info["switched"]
+        k = res.info["apf_steps"] + 1             # the IAPF part's points, then IA*'s cells
+        here, link_end, first_end = res.points[k - 1], res.points[k], res.points[k + 1]
+        dirs = [res.info["switch_heading"]] + [math.atan2(*(b - a)[::-1]) for a, b in
+                                               ((here, link_end), (link_end, first_end)) if np.any(b != a)]
+        want = max(abs(math.degrees((b - a + math.pi) % (2 * math.pi) - math.pi)) for a, b in zip(dirs, dirs[1:]))
+        assert res.info["joint_turn_deg"] == pytest.approx(want)
+    assert point.info["joint_drivable"]                              # a point robot turns on the spot
+    assert car.info["joint_drivable"] == (car.info["joint_turn_deg"] < 1e-6)
+    assert not car.metrics.feasible                                  # IA*'s grid corners: no car drives them

@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from hybridplan import read_movingai_map, read_movingai_scen
+from hybridplan import read_movingai_scen
 from hybridplan.exceptions import InvalidEndpointError, ParameterError
 from hybridplan.world.grid import GridMap
 from hybridplan.world.dilation import dilate
@@ -562,24 +562,26 @@ def test_turning_points_by_hand():
 # ---------------------------------------------------------------------------
 # 4. MovingAI benchmark scenarios (optimal lengths from the files)
 # ---------------------------------------------------------------------------
-def _check_scenarios(map_path, scen_path, every, planner=astar):
-    grid = read_movingai_map(map_path)
-    rows = read_movingai_scen(scen_path)
-    assert rows, f"{scen_path} has no scenario rows"
-    bad = []
-    for s in rows[::every]:
-        assert (s.width, s.height) == (grid.width, grid.height)
-        assert s.map_name.replace("\\", "/").split("/")[-1] == map_path.name
-        res = planner(grid, s.start, s.goal)
-        if not (res.reached and abs(res.length - s.optimal) <= s.tolerance()):
-            bad.append((s.start_xy, s.goal_xy, s.optimal, res.length))
-    assert not bad, f"{len(bad)} of {len(rows[::every])} rows disagree, e.g. {bad[:5]}"
-
-
-@pytest.mark.parametrize("planner", [astar, jps], ids=["astar", "jps"])
+@pytest.mark.parametrize("planner", ["astar", "jps"])
 def test_movingai_every_row(movingai_pair, planner):
-    # astar's defaults are the files' rule: eight directions, octile heuristic, no corner cutting
-    _check_scenarios(*movingai_pair, every=1, planner=planner)
+    # astar's defaults are the files' rule: eight directions, octile heuristic, no corner cutting.
+    # Every row, split over the machine's cores (a 512 x 512 maze has 9,730 rows).
+    import multiprocessing
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+
+    from oracles import movingai_disagreements
+
+    map_path, scen_path = movingai_pair
+    n = len(read_movingai_scen(scen_path))
+    assert n, f"{scen_path} has no scenario rows"
+    workers = max(1, min(os.cpu_count() or 1, 4))
+    bounds = np.linspace(0, n, workers * 4 + 1).astype(int)
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
+        parts = pool.map(movingai_disagreements, *zip(*[(map_path, scen_path, planner, a, b)
+                                                         for a, b in zip(bounds[:-1], bounds[1:])]))
+        bad = [row for part in parts for row in part]
+    assert not bad, f"{len(bad)} of {n} rows disagree, e.g. {bad[:5]}"
 
 
 # ---------------------------------------------------------------------------

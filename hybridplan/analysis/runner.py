@@ -51,7 +51,8 @@ ROW_COLUMNS = IDENTITY_COLUMNS + METRIC_COLUMNS + ("run_ms", "error")
 
 _ERROR_METRICS = {"reached": False, "outcome": "error", "length": math.nan, "turning_points": 0, "sharp_turns": 0,
                   "max_turn_deg": math.nan, "heading_reversals": 0, "start_turn_deg": math.nan,
-                  "min_clearance": math.nan, "expanded": 0, "time_ms": math.nan}
+                  "min_clearance": math.nan, "feasible": False, "max_curvature": math.nan, "expanded": 0,
+                  "time_ms": math.nan}
 
 
 def parameter_grid(params) -> list[dict]:

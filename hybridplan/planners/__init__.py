@@ -12,7 +12,10 @@ functions stay as the low-level API:
 * hybrids: :func:`~.hybrids.iapf_ia_star`, :func:`~.hybrids.astar_apf`,
   :func:`~.hybrids.astar_apf_search`;
 * incremental: :class:`~.dstar.DStarLite`;
-* sampling baselines: :func:`~.sampling.ompl_plan`.
+* sampling baselines: :func:`~.sampling.ompl_plan`;
+* car-like: :func:`~.car_sampling.car_plan` (OMPL in Dubins / Reeds-Shepp space),
+  :func:`~.hybrid_astar.hybrid_astar`, and the shortest car paths
+  :func:`~.car_paths.reeds_shepp_path`, :func:`~.car_paths.dubins_path`.
 
 Compiled kernels live in private modules beside the algorithm they serve and
 register their warm-ups in :mod:`.warmup`.
@@ -28,8 +31,12 @@ from .problem import Pose, Problem, cell_queries
 from .registry import PLANNERS, Param, PlannerSpec, get_spec, plan, planner_names, register, unregister
 from .result import PathMetrics, PlanResult
 from .sampling import ompl_plan
+from .car_paths import dubins_path, reeds_shepp_path
+from .car_sampling import car_plan
+from .hybrid_astar import hybrid_astar
 from .warmup import warm_up
 
 __all__ = ["Problem", "Pose", "cell_queries", "PlanResult", "PathMetrics", "PLANNERS", "Param", "PlannerSpec", "plan", "register",
            "unregister", "get_spec", "planner_names", "warm_up", "astar", "jps", "apf", "iapf", "apf_grid",
-           "force_field", "iapf_ia_star", "astar_apf", "astar_apf_search", "DStarLite", "dstar", "ompl_plan"]
+           "force_field", "iapf_ia_star", "astar_apf", "astar_apf_search", "DStarLite", "dstar", "ompl_plan", "car_plan", "hybrid_astar",
+           "reeds_shepp_path", "dubins_path"]

@@ -118,11 +118,17 @@ def segment_hits(occ, ox, oy, res, x0, y0, x1, y1):
     return False
 
 
+@nb.njit(cache=True, inline="always")
+def _sinc(x):
+    """sin(x) / x, 1 at 0."""
+    return 1.0 - x * x / 6.0 if abs(x) < 1e-4 else math.sin(x) / x
+
+
 @nb.njit(cache=True, error_model="numpy")
 def run_field(sx, sy, gx, gy, heading0, k_att, k_rep, rho0, step, max_steps, tol, window, nearest,
          theta1, m_d, theta, n_virtual, virtual_distance,
          pts, bstart, box, boy, bsize, nbx, nby, half, weight,
-         occ, ox, oy, res, traj, virt, mpos, mvel, mrad, sigma, speed):
+         occ, ox, oy, res, traj, virt, mpos, mvel, mrad, sigma, speed, kappa_max, stats):
     """Step the robot; returns (outcome, steps, virtual targets used, what was hit).
 
     ``mpos``/``mvel`` hold the moving discs' positions and velocities at
@@ -134,6 +140,11 @@ def run_field(sx, sy, gx, gy, heading0, k_att, k_rep, rho0, step, max_steps, tol
 
     ``theta1 <= 0`` means no steering limit; ``m_d < 0`` the classic
     repulsion; ``n_virtual`` how many virtual targets may be set.
+    ``kappa_max > 0`` makes the robot an Ackermann car: every step is an arc
+    of length ``step`` and curvature at most ``kappa_max``, and it never turns
+    in place; when the force points behind it, it drives on at full lock
+    towards the force's side.  ``stats`` receives the counts of turns in
+    place, of steps at the steering limit and of steps with the force behind.
     ``traj`` receives the positions and headings (row 0 is the start),
     ``virt`` the virtual target points.
     """
@@ -206,18 +217,47 @@ def run_field(sx, sy, gx, gy, heading0, k_att, k_rep, rho0, step, max_steps, tol
             else:
                 return classify(traj, it - 1, window, step), it - 1, used, -1
         want = math.atan2(fy, fx)
-        move = step
-        if theta1 > 0.0:  # steering limit, eq. 7
-            turn = (want - hd + math.pi) % (2.0 * math.pi) - math.pi
-            if abs(turn) > 0.5 * math.pi:
-                move = 0.0  # the force points backwards: turn in place rather than drive on
-            turn = min(max(turn, -theta1), theta1)
+        turn = (want - hd + math.pi) % (2.0 * math.pi) - math.pi
+        if abs(turn) > 0.5 * math.pi:
+            stats[2] += 1  # the force points behind the robot
+        arc = False  # a car's step is an arc: its chord is checked in two halves, through the arc's midpoint
+        mx = 0.0
+        my = 0.0
+        if kappa_max > 0.0:  # an Ackermann car: an arc no tighter than the turning radius
+            lim = step * kappa_max
+            if 0.0 < theta1 < lim:
+                lim = theta1
+            if abs(turn) > lim:
+                stats[1] += 1
+                turn = lim if turn > 0 else -lim
+            # the arc's chord: length step * sin(turn / 2) / (turn / 2), along the mean heading (stable as turn -> 0)
+            chord = step * _sinc(0.5 * turn)
+            nx = px + chord * math.cos(hd + 0.5 * turn)
+            ny = py + chord * math.sin(hd + 0.5 * turn)
+            if turn != 0.0:
+                half = 0.5 * step * _sinc(0.25 * turn)
+                mx = px + half * math.cos(hd + 0.25 * turn)
+                my = py + half * math.sin(hd + 0.25 * turn)
+                arc = True
             hd = hd + turn
         else:
-            hd = want
-        nx = px + move * math.cos(hd)
-        ny = py + move * math.sin(hd)
-        if segment_hits(occ, ox, oy, res, px, py, nx, ny):
+            move = step
+            if theta1 > 0.0:  # steering limit, eq. 7
+                if abs(turn) > 0.5 * math.pi:
+                    move = 0.0  # the force points backwards: turn in place rather than drive on
+                    stats[0] += 1
+                if abs(turn) > theta1:
+                    stats[1] += 1
+                turn = min(max(turn, -theta1), theta1)
+                hd = hd + turn
+            else:
+                hd = want
+            nx = px + move * math.cos(hd)
+            ny = py + move * math.sin(hd)
+        if arc:
+            if segment_hits(occ, ox, oy, res, px, py, mx, my) or segment_hits(occ, ox, oy, res, mx, my, nx, ny):
+                return COLLIDED, it - 1, used, 0
+        elif segment_hits(occ, ox, oy, res, px, py, nx, ny):
             return COLLIDED, it - 1, used, 0
         for j in range(n_moving):
             for f in (0.5, 1.0):  # midpoint and end of the step, the disc moving meanwhile

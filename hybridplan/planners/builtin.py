@@ -91,13 +91,20 @@ def _run_apf(pb, **p):
     return apf(pb.grid, pb.start.as_tuple(), pb.goal.xy, collision_grid=pb.collision_grid, moving=pb.moving, **p)
 
 
+def _car(pb) -> dict:
+    """An Ackermann vehicle's curvature limit for the improved APF; other robots turn in place."""
+    v = pb.vehicle
+    return {"max_curvature": v.max_curvature} if v.model == "ackermann" else {}
+
+
 def _run_iapf(pb, **p):
-    return iapf(pb.grid, pb.start.as_tuple(), pb.goal.xy, collision_grid=pb.collision_grid, moving=pb.moving, **p)
+    return iapf(pb.grid, pb.start.as_tuple(), pb.goal.xy, collision_grid=pb.collision_grid, moving=pb.moving,
+                **_car(pb), **p)
 
 
 def _run_iapf_ia_star(pb, **p):
     # both parts keep out of the dilated layer: the IAPF part is held to the planning grid
-    return iapf_ia_star(pb.grid, pb.start.as_tuple(), pb.goal.xy, **p)
+    return iapf_ia_star(pb.grid, pb.start.as_tuple(), pb.goal.xy, **_car(pb), **p)
 
 
 def _run_astar_apf(pb, **p):
@@ -119,9 +126,9 @@ register(PlannerSpec("jps", "grid search", _run_jps, (), effort="jump points",
                      summary="jump point search: 8-move A*'s optimal length, fewer expansions"))
 register(PlannerSpec("dstar", "incremental search", _run_dstar, (), effort="nodes",
                      summary="D* Lite (paper 000's D*), planned once"))
-register(PlannerSpec("apf", "potential field", _run_apf, APF_PARAMS, effort="steps",
+register(PlannerSpec("apf", "potential field", _run_apf, APF_PARAMS, effort="steps", path_kind="samples",
                      summary="classic artificial potential field (paper 000, eqs. 2-6)"))
-register(PlannerSpec("iapf", "potential field", _run_iapf, IAPF_PARAMS, effort="steps",
+register(PlannerSpec("iapf", "potential field", _run_iapf, IAPF_PARAMS, effort="steps", path_kind="samples",
                      summary="improved APF: steering limit, distance factor, virtual target (paper 000, 3.1)"))
 register(PlannerSpec(
     "iapf-ia*", "hybrid", _run_iapf_ia_star,
@@ -141,7 +148,8 @@ register(PlannerSpec(
      Param("moves", 8, "choice", choices=(4, 6, 8), doc="the global A*'s neighbourhood"),
      APF_PARAMS[6], APF_PARAMS[7],
      _nonneg("sigma", 15.0, "relative-velocity repulsion (paper 001, Table 1)"), APF_PARAMS[9]),
-    effort="steps", summary="paper 001's fusion: the A* path's turning points as the APF's goals"))
+    effort="steps", path_kind="samples",
+    summary="paper 001's fusion: the A* path's turning points as the APF's goals"))
 register(PlannerSpec(
     "astar-apf-search", "grid search", _run_astar_apf_search,
     (_nonneg("k_att", 0.0, "attraction term of P(n) (paper 001, eq. 13)"),
@@ -177,3 +185,57 @@ def _ompl_spec(name: str) -> PlannerSpec:
 
 for _name in OMPL_PLANNERS:
     register(_ompl_spec(_name))
+
+
+# -- car-like sampling: OMPL's RRT* and RRTConnect in Dubins and Reeds-Shepp space (issue 10) ---------------
+from .car_sampling import car_plan_problem  # noqa: E402  (an appended block)
+
+_CAR_PARAMS = (
+    Param("seed", 1, "int", low=0, doc="OMPL's random seed"),
+    Param("iterations", 500, "int", low=1,
+          doc="termination checks (RRT*: the budget, its time grows with its square; RRTConnect: a cap)"),
+    _pos("check_step", None, "motion-checking step along the curve (null: a quarter cell)", "m", nullable=True),
+    _pos("samples_step", None, "spacing of the returned samples (null: a quarter of min(cell, turning radius))",
+         "m", nullable=True),
+    _pos("turning_radius", None, "smallest turning radius (null: the vehicle's; a robot that turns in place "
+         "has none and is refused)", "m", nullable=True),
+)
+
+
+def _car_spec(name: str, space: str, planner: str, summary: str) -> PlannerSpec:
+    def run(pb, **p):
+        return car_plan_problem(pb, planner, space, name=name, **p)
+
+    return PlannerSpec(name, "car sampling", run, _CAR_PARAMS, effort="validity checks", seeded=True,
+                       path_kind="samples", summary=summary)
+
+
+register(_car_spec("dubins-rrtstar", "dubins", "rrtstar", "OMPL's RRT* in Dubins space: a car that drives forward"))
+register(_car_spec("dubins-rrtconnect", "dubins", "rrtconnect",
+                   "OMPL's RRTConnect in Dubins space: a car that drives forward, first path found"))
+register(_car_spec("reeds-shepp-rrtstar", "reeds-shepp", "rrtstar",
+                   "OMPL's RRT* in Reeds-Shepp space: a car that may back up"))
+
+
+# -- Hybrid A* for a car (issue 10) ------------------------------------------------------------------------
+from .hybrid_astar import DEFAULTS as _HA, run_hybrid_astar  # noqa: E402  (an appended block)
+
+register(PlannerSpec(
+    "hybrid-astar", "car search", run_hybrid_astar,
+    (Param("heading_bins", _HA["heading_bins"], "int", low=8, high=720, typical=(16, 144),
+           doc="heading bins of the (x, y, heading) lattice"),
+     Param("reverse_penalty", _HA["reverse_penalty"], "float", low=1, typical=(1.0, 5.0),
+           doc="multiplies the length of every primitive (and analytic segment) driven in reverse"),
+     Param("change_penalty", _HA["change_penalty"], "float", low=1, typical=(1.0, 10.0),
+           doc="multiplies the primitive on which forward and reverse change: each cusp adds "
+               "(change_penalty - 1) primitive lengths"),
+     Param("non_straight_penalty", _HA["non_straight_penalty"], "float", low=1, typical=(1.0, 2.0),
+           doc="multiplies the length of arcs (Nav2: 1.2)"),
+     Param("analytic_every", _HA["analytic_every"], "int", low=0, typical=(0, 50),
+           doc="expansions between Reeds-Shepp / Dubins shots at the goal (0: never; more often near it)"),
+     _pos("time_budget", _HA["time_budget"], "seconds for the whole search; then outcome 'timeout'", "s",
+          typical=(0.1, 30.0)),
+     _pos("step", _HA["step"], "spacing of the returned samples (null: a quarter cell)", "m", nullable=True)),
+    effort="states", path_kind="samples",
+    summary="Hybrid A* (Nav2 Smac style): arcs of the turning radius over (cell, heading), "
+            "Reeds-Shepp / Dubins heuristic and analytic expansion"))

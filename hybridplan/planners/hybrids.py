@@ -21,7 +21,7 @@ from scipy import ndimage
 from ..world.grid import GridMap
 from ..paths import sample_polyline
 from ..planners.potential import iapf
-from ..paths import polyline_length, turning_point_indices
+from ..paths import max_turn_deg, polyline_length, turning_point_indices
 from .result import PlanResult
 from .warmup import warm_up
 from ..planners.grid_search import astar
@@ -72,9 +72,13 @@ def iapf_ia_star(grid: GridMap, start, goal, *, collision_grid=None, moves=6, he
     PlanResult
         ``info["switched"]`` tells whether IA* took over; then
         ``info["switch_point"]`` (world), ``info["switch_step"]``,
-        ``info["switch_reason"]`` (the IAPF outcome that caused it) and
-        ``info["astar_expanded"]``.  ``reached`` only if the joined path ends
-        at the goal.
+        ``info["switch_reason"]`` (the IAPF outcome that caused it),
+        ``info["astar_expanded"]``, and at the joint ``info["switch_heading"]``
+        (the robot's heading when IAPF stopped) and ``info["joint_turn_deg"]``
+        (the largest heading change from it into IA*'s path)
+        with ``info["joint_drivable"]``: false when the joint is a corner and
+        the robot is a car (``max_curvature`` given), which cannot drive one.
+        ``reached`` only if the joined path ends at the goal.
     """
     warm_up("grid search", "potential field")
     t0 = time.perf_counter()
@@ -104,6 +108,11 @@ def iapf_ia_star(grid: GridMap, start, goal, *, collision_grid=None, moves=6, he
         return PlanResult("iapf-ia*", False, "collided", points=part1.points, length=part1.length,
                           expanded=part1.expanded, time_ms=(time.perf_counter() - t0) * 1e3, info=info)
     pts = np.vstack([part1.points, tail, [np.asarray(goal[:2], dtype=float)]])
+    # the robot's heading when IAPF stops (it may have turned in place), the link to IA*'s first cell, its first move
+    info["switch_heading"] = float(part1.arrays["heading"][-1])
+    joint = np.vstack([here - [math.cos(info["switch_heading"]), math.sin(info["switch_heading"])], here, tail[:2]])
+    info["joint_turn_deg"] = max_turn_deg(joint)
+    info["joint_drivable"] = bool(info["joint_turn_deg"] < 1e-6 or iapf_params.get("max_curvature") is None)
     return PlanResult("iapf-ia*", True, "reached", cells=part2.cells, points=pts, length=polyline_length(pts),
                       expanded=part1.expanded + part2.expanded, time_ms=(time.perf_counter() - t0) * 1e3,
                       info=info)

@@ -94,18 +94,18 @@ def _warm_kernels():
         occ = np.zeros((2, 4), dtype=bool)
         occ[0, 0] = True
         g = GridMap(occ)
-        for kw in ({}, {"theta1": 0.5, "m_d": 0.6, "n_virtual": 1}):
+        for kw in ({}, {"theta1": 0.5, "m_d": 0.6, "n_virtual": 1}, {"max_curvature": 1.0}):
             _potential_run("warm-up", g, (1.5, 1.5), (3.5, 1.5), **{**_WARM_ARGS, **kw})
 
 
 _WARM_ARGS = dict(k_att=1.0, k_rep=1.0, rho0=1.0, step=0.5, max_steps=4, goal_tolerance=None, repulsion="boundary",
                   collision_grid=None, window=2, start_heading=None, theta1=0.0, m_d=-1.0, theta=1.0,
-                  n_virtual=0, virtual_distance=1.0, moving=())
+                  n_virtual=0, virtual_distance=1.0, moving=(), max_curvature=None)
 
 
 def _potential_run(name, grid, start, goal, *, k_att, k_rep, rho0, step, max_steps, goal_tolerance,
                    repulsion, collision_grid, window, start_heading, theta1, m_d, theta, n_virtual,
-                   virtual_distance, moving=(), sigma=0.0, speed=1.0, time_offset=0.0):
+                   virtual_distance, moving=(), sigma=0.0, speed=1.0, time_offset=0.0, max_curvature=None):
     if name != "warm-up":
         warm_up("potential field")
     t0 = time.perf_counter()
@@ -139,12 +139,14 @@ def _potential_run(name, grid, start, goal, *, k_att, k_rep, rho0, step, max_ste
     for j, m in enumerate(moving):
         if math.hypot(sx - mpos[0, j, 0], sy - mpos[0, j, 1]) <= m.radius:
             raise InvalidEndpointError(f"start ({sx:g}, {sy:g}) is inside moving obstacle {j} at time {times[0]:g} s")
+    kappa = 0.0 if max_curvature is None else number(max_curvature, "max_curvature", low=0, low_open=True)
+    stats = np.zeros(3, dtype=np.int64)
     code, n, used, hit = run_field(
         sx, sy, gx, gy, heading0, float(k_att), float(k_rep), float(rho0), float(step), int(max_steps), tol,
         int(window), repulsion == "nearest", float(theta1), float(m_d), float(theta), int(n_virtual),
         float(virtual_distance), b.points, b.start, b.origin[0], b.origin[1], b.bucket, b.nx, b.ny,
         grid.resolution / 2.0, grid.resolution, coll.occupancy, coll.origin[0], coll.origin[1],
-        coll.resolution, traj, virt, mpos, mvel, mrad, float(sigma), float(speed))
+        coll.resolution, traj, virt, mpos, mvel, mrad, float(sigma), float(speed), kappa, stats)
     pts = traj[: n + 1, :2]
     outcome = OUTCOMES[code]
     if outcome == "reached":
@@ -152,7 +154,10 @@ def _potential_run(name, grid, start, goal, *, k_att, k_rep, rho0, step, max_ste
     info = {"k_att": k_att, "k_rep": k_rep, "rho0": rho0, "step": step, "repulsion": repulsion,
             "steps": int(n), "end": [float(pts[-1, 0]), float(pts[-1, 1])],
             "goal_distance": float(math.hypot(gx - traj[n, 0], gy - traj[n, 1])),
-            "end_time": float(times[n])}
+            "end_time": float(times[n]), "turns_in_place": int(stats[0]), "steps_at_steering_limit": int(stats[1]),
+            "steps_with_force_behind": int(stats[2])}
+    if kappa > 0:
+        info.update(car=True, max_curvature=kappa)
     if hit >= 0:
         info["collided_with"] = "static obstacle" if hit == 0 else f"moving obstacle {hit - 1}"
     if len(moving):
@@ -226,7 +231,7 @@ def iapf(grid, start, goal, *, k_att=1.0, k_rep=100.0, rho0=5.0, step=0.5, max_s
          goal_tolerance=None, repulsion="boundary", collision_grid=None, window=40,
          theta1=math.radians(30), m_d=0.6, theta=math.pi / 2, virtual_target=True, max_virtual=5,
          virtual_distance=None, start_heading=None, moving=(), sigma=0.0, speed=1.0,
-         time_offset=0.0) -> PlanResult:
+         time_offset=0.0, max_curvature=None) -> PlanResult:
     """Improved APF (paper 000, section 3.1): steering limit, distance factor, virtual target.
 
     Parameters are those of :func:`apf`, plus
@@ -247,6 +252,17 @@ def iapf(grid, start, goal, *, k_att=1.0, k_rep=100.0, rho0=5.0, step=0.5, max_s
     start_heading : float, optional
         Initial heading in radians (default: the start's third number, else 0,
         parallel to the x axis as the paper has it).
+    max_curvature : float, optional
+        Drive as an Ackermann car of this largest curvature (``1 / R_min``,
+        1/m): each step is an arc of length ``step`` turning by at most
+        ``step * max_curvature`` (the steering limit of eq. 7 then follows from
+        the car: ``theta1`` is kept only where it is tighter, and since the
+        bicycle model turns by ``step * tan(delta) / L`` per step,
+        ``theta1 = step * tan(max_steer) / wheelbase``), and the car never
+        turns in place: when the force points behind it, it drives on at full
+        lock towards the force's side (``info["steps_with_force_behind"]``).
+        ``None`` (default): a point robot, which turns in place when the force
+        points backwards (``info["turns_in_place"]`` counts them).
 
     Examples
     --------
@@ -270,7 +286,8 @@ def iapf(grid, start, goal, *, k_att=1.0, k_rep=100.0, rho0=5.0, step=0.5, max_s
                           collision_grid=collision_grid, window=window, start_heading=start_heading,
                           theta1=theta1, m_d=-1.0 if m_d is None else float(m_d), theta=float(theta),
                           n_virtual=int(max_virtual) if virtual_target else 0, virtual_distance=vd,
-                          moving=moving, sigma=sigma, speed=speed, time_offset=time_offset)
+                          moving=moving, sigma=sigma, speed=speed, time_offset=time_offset,
+                          max_curvature=max_curvature)
 
 
 

@@ -30,6 +30,7 @@ from ..exceptions import ParameterError
 from ..world.dilation import point_clearance
 from ..world.grid import GridMap
 from ..world.scene import Scene, endpoint_cell
+from ..world.vehicle import Vehicle
 
 __all__ = ["Pose", "Problem", "cell_queries"]
 
@@ -74,6 +75,9 @@ class Problem:
         Metres.
     moving : tuple of MovingDisc
         Obstacles that move (:class:`hybridplan.world.shapes.MovingDisc`).
+    vehicle : Vehicle
+        How the robot steers and its footprint (:class:`hybridplan.world.vehicle.Vehicle`;
+        default a point robot of ``robot_radius``).
     clearance_fn : callable
         Maps ``(N, 2)`` world points to their distance to the real obstacles
         (exact against a scene's shapes); default: against ``collision_grid``'s cells.
@@ -89,6 +93,7 @@ class Problem:
     robot_radius: float = 0.0
     dilation: float = 0.0
     moving: tuple = ()
+    vehicle: Vehicle | None = None
     clearance_fn: Callable | None = None
     name: str = ""
     scene: Scene | None = field(default=None, repr=False)
@@ -102,6 +107,8 @@ class Problem:
         if c.shape != g.shape or c.resolution != g.resolution or c.origin != g.origin:
             raise ParameterError("the collision grid must have the planning grid's shape, resolution and origin")
         self.moving = tuple(self.moving)
+        if self.vehicle is None:
+            self.vehicle = Vehicle(radius=self.robot_radius)
         if self.clearance_fn is None:
             self.clearance_fn = lambda pts: point_clearance(self.collision_grid, pts)
 
@@ -112,7 +119,7 @@ class Problem:
         r = scene.dilation if dilation is None else number(dilation, "dilation", low=0, unit=" of metres")
         return cls(grid=scene.planning_grid(r), collision_grid=scene.grid,
                    start=scene.start if start is None else start, goal=scene.goal if goal is None else goal,
-                   robot_radius=scene.robot_radius, dilation=r, moving=tuple(scene.moving),
+                   robot_radius=scene.robot_radius, dilation=r, moving=tuple(scene.moving), vehicle=scene.vehicle,
                    clearance_fn=scene.clearance, name=scene.name, scene=scene)
 
     @classmethod

@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from ..checks import choice, number, range_text, whole
+from ..driving.feasibility import feasibility
 from ..exceptions import ParameterError
 from ..world.scene import Scene, load_scene
 from .problem import Problem
@@ -145,6 +146,12 @@ class PlannerSpec:
         when it depends on the parameters.
     seeded : bool
         The planner is random: it takes a ``seed`` parameter and its runs differ by seed.
+    path_kind : {"polyline", "samples"}
+        What the result's points are: the vertices of a polyline joined by
+        straight segments, whose corners are corners (grid search, OMPL's
+        geometric planners), or samples along the curve the robot drives
+        (potential fields, car-like planners).  The drivability report reads
+        each kind accordingly.
     summary : str
         One line for listings.
     """
@@ -155,6 +162,7 @@ class PlannerSpec:
     params: tuple = ()
     effort: str | Callable[[dict], str] = "nodes"
     seeded: bool = False
+    path_kind: str = "polyline"
     summary: str = ""
     _by_name: dict = field(default=None, init=False, repr=False, compare=False)
 
@@ -166,6 +174,7 @@ class PlannerSpec:
             raise ParameterError(f"planner {self.name!r} names a parameter twice: {names}")
         if self.seeded and "seed" not in names:
             raise ParameterError(f"seeded planner {self.name!r} needs a 'seed' parameter")
+        choice(self.path_kind, ("polyline", "samples"), f"planner {self.name!r}: path_kind")
         object.__setattr__(self, "_by_name", {p.name: p for p in params})
 
     @property
@@ -264,7 +273,9 @@ def plan(where, planner: str = "astar", *, dilation: float | None = None, **para
     -------
     PlanResult
         With ``metrics`` (:class:`~hybridplan.planners.result.PathMetrics`):
-        clearance to the real obstacles, turns, effort and its unit; and
+        clearance to the real obstacles, turns, effort and its unit,
+        drivability; ``feasibility``, the drivability report under the
+        problem's vehicle (read by the spec's ``path_kind``); and
         ``info["dilation"]`` and ``info["scene"]``.
 
     Examples
@@ -283,8 +294,13 @@ def plan(where, planner: str = "astar", *, dilation: float | None = None, **para
     bound = spec.bind({**problem.suggested(planner), **params})
     problem.start_cell, problem.goal_cell  # endpoints checked the same way for every planner
     res = spec.run(problem, **bound)
+    if len(res.points):
+        res.feasibility = feasibility(res.points, problem.vehicle, kind=spec.path_kind,
+                                      headings=res.arrays.get("heading"), clearance_fn=problem.clearance_fn,
+                                      collision_grid=problem.collision_grid)
     res.metrics = measure_path(res, clearance_fn=problem.clearance_fn, step=problem.grid.resolution / 10,
-                               effort_unit=spec.effort_unit(bound), start_heading=problem.start.heading)
+                               effort_unit=spec.effort_unit(bound), start_heading=problem.start.heading,
+                               feasibility=res.feasibility)
     res.info.update(scene=problem.name, dilation=problem.dilation)
     return res
 

@@ -42,6 +42,12 @@ class PathMetrics:
         From the start pose's heading to the first move (``nan`` without a heading).
     min_clearance : float
         Metres from the path to the nearest *real* obstacle (``nan`` without a path).
+    feasible : bool
+        The problem's vehicle can drive the path (:func:`hybridplan.driving.feasibility`):
+        curvature within its turning radius, no cusp or turn in place it cannot make,
+        its footprint clear of the real obstacles.  False without a path.
+    max_curvature : float
+        The path's largest curvature (1/m; ``inf`` at a polyline's corner, ``nan`` without a path).
     expanded : int
         The planner's effort, counted in ``effort_unit``.
     effort_unit : str
@@ -60,6 +66,8 @@ class PathMetrics:
     heading_reversals: int
     start_turn_deg: float
     min_clearance: float
+    feasible: bool
+    max_curvature: float
     expanded: int
     effort_unit: str
     time_ms: float
@@ -108,6 +116,10 @@ class PlanResult:
     metrics : PathMetrics or None
         Set by :func:`hybridplan.plan` (which knows the real obstacles and the
         effort unit); ``None`` from the grid-level functions.
+    feasibility : dict or None
+        The drivability report under the problem's vehicle
+        (:func:`hybridplan.driving.feasibility`), set by :func:`hybridplan.plan`
+        when there is a path.
     """
 
     planner: str
@@ -121,6 +133,7 @@ class PlanResult:
     info: dict = field(default_factory=dict)
     arrays: dict = field(default_factory=dict, repr=False)
     metrics: PathMetrics | None = None
+    feasibility: dict | None = None
 
     def __bool__(self) -> bool:
         return self.reached
@@ -176,12 +189,14 @@ def _jsonable(v, num):
 
 
 def measure_path(result: PlanResult, *, clearance_fn=None, step: float = 0.05, effort_unit: str = "",
-                 start_heading: float | None = None, sharp_deg: float = 30.0) -> PathMetrics:
+                 start_heading: float | None = None, sharp_deg: float = 30.0,
+                 feasibility: dict | None = None) -> PathMetrics:
     """The :class:`PathMetrics` of a result.
 
     ``clearance_fn`` maps ``(N, 2)`` world points to the distance to the real
     obstacles (``Scene.clearance``); the path is sampled every ``step``
-    metres for ``min_clearance``.
+    metres for ``min_clearance``.  ``feasibility`` is the path's drivability
+    report, whose clearance (measured the same way) is taken when given.
 
     Examples
     --------
@@ -202,7 +217,10 @@ def measure_path(result: PlanResult, *, clearance_fn=None, step: float = 0.05, e
         length=float(result.length) if result.reached else math.nan,
         **turns,
         start_turn_deg=start_turn_deg(pts, start_heading),
-        min_clearance=min_clearance(pts, clearance_fn, step) if (moved and clearance_fn is not None) else math.nan,
+        min_clearance=(feasibility["min_clearance"] if feasibility is not None
+                       else min_clearance(pts, clearance_fn, step) if (moved and clearance_fn is not None) else math.nan),
+        feasible=bool(feasibility["feasible"]) if (feasibility is not None and result.reached) else False,
+        max_curvature=float(feasibility["max_curvature"]) if feasibility is not None else math.nan,
         expanded=int(result.expanded),
         effort_unit=effort_unit,
         time_ms=float(result.time_ms),

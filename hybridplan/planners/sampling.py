@@ -28,13 +28,27 @@ from ..paths import sample_polyline
 from ..paths import polyline_length
 from .result import PlanResult
 
-__all__ = ["ompl_plan", "OMPL_PLANNERS"]
+__all__ = ["ompl_plan", "OMPL_PLANNERS", "square_free", "square_checker", "extent_bounds"]
 
 OMPL_PLANNERS = {"rrt": "RRT", "rrtconnect": "RRTConnect", "rrtstar": "RRTstar", "prm": "PRM", "bitstar": "BITstar"}
 _OPTIMIZING = {"rrtstar", "bitstar"}
 
 
-def _square_free(occ: np.ndarray, grid: GridMap, x: float, y: float, half: float) -> bool:
+def extent_bounds(grid: GridMap):
+    """OMPL ``RealVectorBounds`` of the map's extent in x and y."""
+    import ompl.base as ob
+
+    x0, x1, y0, y1 = grid.extent
+    bounds = ob.RealVectorBounds(2)
+    bounds.setLow(0, x0)
+    bounds.setHigh(0, x1)
+    bounds.setLow(1, y0)
+    bounds.setHigh(1, y1)
+    return bounds
+
+
+def square_free(occ: np.ndarray, grid: GridMap, x: float, y: float, half: float) -> bool:
+    """The axis-aligned square of half-width ``half`` about ``(x, y)`` is on the map and touches no cell set in ``occ``."""
     ox, oy = grid.origin
     res = grid.resolution
     c0 = int(math.floor((x - half - ox) / res))
@@ -46,8 +60,8 @@ def _square_free(occ: np.ndarray, grid: GridMap, x: float, y: float, half: float
     return not occ[r0:r1 + 1, c0:c1 + 1].any()
 
 
-def _square_checker(grid: GridMap, half: float):
-    """A fast ``(x, y) -> bool`` equal to :func:`_square_free` with this ``half``.
+def square_checker(grid: GridMap, half: float):
+    """A fast ``(x, y) -> bool`` equal to :func:`square_free` with this ``half``.
 
     OMPL calls the validity check thousands of times a solve, and a NumPy
     slice costs microseconds.  When the square is at most one cell wide it
@@ -56,7 +70,7 @@ def _square_checker(grid: GridMap, half: float):
     """
     occ = grid.occupancy
     if 2 * half > grid.resolution:
-        return lambda x, y: _square_free(occ, grid, x, y, half)
+        return lambda x, y: square_free(occ, grid, x, y, half)
     rows = occ.tolist()
     ox, oy = grid.origin
     res, height, width = grid.resolution, grid.height, grid.width
@@ -71,6 +85,10 @@ def _square_checker(grid: GridMap, half: float):
         return not (lo[c0] or lo[c1] or hi[c0] or hi[c1])
 
     return free
+
+
+# the names the baseline tests import
+_square_free, _square_checker = square_free, square_checker
 
 
 def _path_valid(grid: GridMap, pts: np.ndarray) -> bool:
@@ -127,27 +145,21 @@ def ompl_plan(grid: GridMap, start, goal, planner: str = "rrt", *, seed: int = 1
         raise ParameterError(f"check_step must be positive, got {check_step!r}")
     half = step / 2
     for what, p in (("start", start), ("goal", goal)):
-        if not _square_free(occ, grid, float(p[0]), float(p[1]), 0.0):
+        if not square_free(occ, grid, float(p[0]), float(p[1]), 0.0):
             raise InvalidEndpointError(f"{what} ({p[0]:g}, {p[1]:g}) is off the map or inside an obstacle")
     # re-seeding once OMPL's RNG exists works but logs an Error line: silence the log around it
     ou.setLogLevel(ou.LogLevel.LOG_NONE)
     ou.RNG.setSeed(int(seed))
     ou.setLogLevel(ou.LogLevel.LOG_WARN)
-    x0, x1, y0, y1 = grid.extent
     space = ob.RealVectorStateSpace(2)
-    bounds = ob.RealVectorBounds(2)
-    bounds.setLow(0, x0)
-    bounds.setHigh(0, x1)
-    bounds.setLow(1, y0)
-    bounds.setHigh(1, y1)
-    space.setBounds(bounds)
+    space.setBounds(extent_bounds(grid))
     ss = og.SimpleSetup(space)
     checks = [0]
-    square_free = _square_checker(grid, half)
+    free_at = square_checker(grid, half)
 
     def valid(s):
         checks[0] += 1
-        return square_free(s[0], s[1])
+        return free_at(s[0], s[1])
 
     ss.setStateValidityChecker(valid)
     a = space.allocState()

@@ -39,7 +39,7 @@ from numpy.polynomial import Polynomial
 from scipy.interpolate import BPoly, BSpline, make_lsq_spline
 
 from ..exceptions import ParameterError
-from ..paths import polyline_length, signed_turn_angles
+from ..paths import menger_curvature, polyline_length, signed_turn_angles
 
 __all__ = ["Curve", "polyline", "bezier_curve", "bspline_curve", "polynomial_curve", "fit_curve", "normal_equations",
            "least_squares_fit", "chord_parameter", "curvature", "waypoint_influence", "waypoints", "SMOOTHERS"]
@@ -87,7 +87,7 @@ class Curve:
         else:
             self.pieces = len(getattr(fn, "x", (0, 1))) - 1
 
-    def _grid(self, samples: int) -> np.ndarray:
+    def parameters(self, samples: int) -> np.ndarray:
         """At least ``samples`` evenly spaced ``u``, and at least 16 on every polynomial piece."""
         if int(samples) != samples or samples < 2:
             raise ParameterError(f"samples must be a whole number >= 2, got {samples!r}")
@@ -139,7 +139,7 @@ class Curve:
         kmax = math.inf if len(self.kinks) else 0.0
         if self.fn is None:
             return kmax, corner
-        u = self._grid(samples)
+        u = self.parameters(samples)
         cross, speed = self._cross_speed(u)
         if (speed <= 0).any():  # a cusp: the tangent turns without the curve moving
             return math.inf, corner + float(np.trapezoid(np.where(speed > 0, cross / np.maximum(speed, 1e-300) ** 2,
@@ -387,20 +387,12 @@ def fit_curve(points, method: str, **params) -> Curve:
 
 
 def curvature(curve) -> np.ndarray:
-    """Menger curvature (1/m) at each interior sample: 4 * area / (product of the three sides).
+    """Menger curvature (1/m) at each interior sample (:func:`hybridplan.paths.menger_curvature`).
 
     An estimate for dense samples of a smooth curve; :meth:`Curve.curvature`
     is exact.
     """
-    c = np.asarray(curve, dtype=float)
-    if len(c) < 3:
-        return np.zeros(0)
-    a, b, d = c[:-2], c[1:-1], c[2:]
-    area2 = np.abs((b[:, 0] - a[:, 0]) * (d[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (d[:, 0] - a[:, 0]))
-    sides = np.hypot(*(b - a).T) * np.hypot(*(d - b).T) * np.hypot(*(d - a).T)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        k = np.where(sides > 0, 2.0 * area2 / sides, 0.0)
-    return k
+    return menger_curvature(curve)
 
 
 def waypoint_influence(points, index: int, offset, method: str, samples: int = 2001, tol: float = 1e-9,

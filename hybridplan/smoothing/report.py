@@ -109,7 +109,7 @@ def curve_report(curve, path, *, collision_grid: GridMap | None = None, clearanc
     """
     path = waypoints(path)
     if isinstance(curve, Curve):
-        c = curve.sample(len(curve._grid(samples)))
+        c = curve.sample(len(curve.parameters(samples)))
         kmax, turning = curve.bending(samples)
         kinks = len(curve.kinks)
     else:

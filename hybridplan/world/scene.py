@@ -42,6 +42,7 @@ from ..exceptions import InvalidEndpointError, ParameterError, SceneError
 from .dilation import dilate, point_clearance
 from .grid import GridMap
 from .shapes import moving_from_dict, shape_from_dict
+from .vehicle import Vehicle
 
 __all__ = ["Scene", "load_scene", "scene_from_dict", "endpoint_cell"]
 
@@ -65,6 +66,8 @@ class Scene:
     moving : list of MovingDisc
         Obstacles that move (``moving_obstacles:``); planners that know about
         time re-read them every step.
+    vehicle : Vehicle
+        How the robot steers (``vehicle:``; default a point robot of ``robot_radius``).
     base : GridMap or None
         The base occupancy from a ``map:`` file, if any.
     """
@@ -80,11 +83,14 @@ class Scene:
     source: Path | None = None
     extra: dict = field(default_factory=dict)
     moving: list = field(default_factory=list)
+    vehicle: Vehicle | None = None
 
     def __post_init__(self):
         for what, v in (("robot_radius", self.robot_radius), ("dilation", self.dilation)):
             if not math.isfinite(v) or v < 0:
                 raise ParameterError(f"{what} must be a finite number >= 0 metres, got {v!r}")
+        if self.vehicle is None:  # a point robot of the scene's radius unless the file says otherwise
+            self.vehicle = Vehicle(radius=self.robot_radius)
         self._planning = {}
 
     @property
@@ -167,7 +173,7 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
     if not isinstance(data, dict):
         raise SceneError("a scene must be a mapping of keys (name, size, resolution, ...)")
     known = {"name", "size", "resolution", "origin", "robot_radius", "dilation", "map", "obstacles",
-             "start", "goal", "description", "paper", "moving_obstacles", "planner"}
+             "start", "goal", "description", "paper", "moving_obstacles", "planner", "vehicle"}
     unknown = set(data) - known
     if unknown:
         raise SceneError(f"unknown scene key(s) {sorted(unknown)}; known keys: {sorted(known)}")
@@ -208,6 +214,7 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
     radius = float(numbers([data.get("robot_radius", 0.0)], 1, "robot_radius", error=SceneError)[0])
     dilation = float(numbers([data.get("dilation", radius)], 1, "dilation", error=SceneError)[0])
     extra = {k: data[k] for k in ("description", "paper", "planner") if k in data}
+    vehicle = Vehicle.from_dict(data["vehicle"], radius=radius) if "vehicle" in data else Vehicle(radius=radius)
     moving = data.get("moving_obstacles") or []
     if not isinstance(moving, list):
         raise SceneError("moving_obstacles must be a list")
@@ -222,6 +229,7 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
         base=base,
         extra=extra,
         moving=[moving_from_dict(m) for m in moving],
+        vehicle=vehicle,
     )
 
 

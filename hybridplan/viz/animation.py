@@ -1,0 +1,133 @@
+"""Animations: a tracked run (:func:`hybridplan.driving.tracking.track`) as a GIF.
+
+Written with matplotlib's :class:`~matplotlib.animation.PillowWriter`, as the
+moving-obstacle animation of notebook T001-E12 (each frame redraws the figure:
+about a tenth of a second a frame).  The frames hold no timestamp
+or other varying data, so the same run gives the same bytes; a few dozen
+frames at a low resolution keep the file to a few hundred kilobytes.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.animation import PillowWriter
+
+from ..checks import whole
+from ..exceptions import ParameterError
+from .plotting import plot_path, plot_scene
+
+__all__ = ["animate_tracking", "footprint_outline"]
+
+_CAR = "#d7301f"
+
+
+def footprint_outline(pose, footprint: dict) -> np.ndarray:
+    """The footprint's outline at ``pose = (x, y, heading)``: a closed ``(M, 2)`` polygon in world metres.
+
+    ``footprint`` is a tracked run's ``footprint`` entry: ``{"kind": "disc",
+    "radius": r}`` or ``{"kind": "rectangle", "length", "width",
+    "rear_overhang"}`` (the rectangle about the rear axle).
+
+    Examples
+    --------
+    >>> footprint_outline((1.0, 0.0, 0.0), {"kind": "rectangle", "length": 2, "width": 1, "rear_overhang": 0.5})[:2]
+    array([[ 0.5, -0.5],
+           [ 2.5, -0.5]])
+    """
+    x, y, th = (float(v) for v in pose[:3])
+    if footprint.get("kind") == "rectangle":
+        back, front = -footprint["rear_overhang"], footprint["length"] - footprint["rear_overhang"]
+        w = footprint["width"] / 2
+        body = np.array([[back, -w], [front, -w], [front, w], [back, w]])
+    else:
+        r = max(float(footprint.get("radius", 0.0)), 0.0)
+        a = np.linspace(0, 2 * math.pi, 33)[:-1]
+        body = np.column_stack([r * np.cos(a), r * np.sin(a)])
+    c, s = math.cos(th), math.sin(th)
+    return np.column_stack([x + c * body[:, 0] - s * body[:, 1], y + s * body[:, 0] + c * body[:, 1]])
+
+
+def _frame_indices(n: int, max_frames: int) -> list[int]:
+    """Evenly spread state indices, the first and the last included."""
+    if n <= max_frames:
+        return list(range(n))
+    return sorted(set(np.linspace(0, n - 1, max_frames).round().astype(int).tolist()))
+
+
+def animate_tracking(scene, path, tracked: dict, filename: str, figures_dir="../figures", *, fps: int = 10,
+                     max_frames: int = 40, dpi: int = 80, width_in: float = 6.0, dilation=None) -> Path:
+    """Write a GIF of a tracked run over its scene: the path, the car's footprint and its trail.
+
+    Parameters
+    ----------
+    scene : Scene
+        Drawn with :func:`hybridplan.viz.plotting.plot_scene` (real obstacles,
+        the dilation layer at ``dilation``, start and goal).
+    path : (N, 2) array, PlanResult or SmoothResult
+        The path the car followed (drawn dashed).
+    tracked : dict
+        What :func:`hybridplan.driving.tracking.track` returned.
+    filename : str
+        Ends in ``.gif``; written to ``figures_dir/filename``.
+    fps : int
+        Frames a second (1 to 50).
+    max_frames : int
+        At most this many frames (2 to 500), spread evenly over the run.
+    dpi, width_in
+        Resolution and figure width (inches): the file size.
+
+    Returns
+    -------
+    Path
+        The GIF written.
+    """
+    if not isinstance(filename, str) or not filename.lower().endswith(".gif"):
+        raise ParameterError(f"filename must be a file name ending in .gif, got {filename!r}")
+    if not isinstance(tracked, dict) or "trajectory" not in tracked:
+        raise ParameterError("tracked must be the dict hybridplan.driving.tracking.track returned")
+    fps = whole(fps, "fps", low=1, high=50)
+    max_frames = whole(max_frames, "max_frames", low=2, high=500)
+    dpi = whole(dpi, "dpi", low=20, high=300)
+    traj = np.asarray(tracked["trajectory"], dtype=float)
+    pts = path.points if hasattr(path, "points") and not isinstance(path, np.ndarray) else \
+        path.curve if hasattr(path, "curve") and not isinstance(path, np.ndarray) else np.asarray(path, dtype=float)
+    footprint = tracked.get("footprint") or {"kind": "disc", "radius": scene.robot_radius}
+    dt = float(tracked.get("dt", 0.05))
+    x0, x1, y0, y1 = scene.grid.extent
+    fig, ax = plt.subplots(figsize=(width_in, max(2.0, width_in * (y1 - y0) / (x1 - x0) + 0.8)))
+    plot_scene(scene, ax, dilation=dilation)
+    plot_path(np.asarray(pts)[:, :2], ax, color="#4d4d4d", ls="--", lw=1.2, label="path")
+    trail, = ax.plot([], [], color=_CAR, lw=1.6, zorder=7, label="driven")
+    body = plt.Polygon(footprint_outline(traj[0], footprint), closed=True, facecolor=_CAR, alpha=0.45,
+                       edgecolor=_CAR, zorder=8)
+    ax.add_patch(body)
+    nose, = ax.plot([], [], color="k", lw=1.2, zorder=9)
+    ax.legend(loc="upper left", fontsize=7)
+    frames = _frame_indices(len(traj), max_frames)
+    name = tracked.get("controller", "")
+    arm = max(float(tracked.get("model", {}).get("wheelbase", 1.0)), 0.5)
+
+    def show(k):
+        x, y, th = traj[k]
+        trail.set_data(traj[: k + 1, 0], traj[: k + 1, 1])
+        body.set_xy(footprint_outline(traj[k], footprint))
+        nose.set_data([x, x + arm * math.cos(th)], [y, y + arm * math.sin(th)])
+        end = f" - {tracked.get('outcome', '')}" if k == len(traj) - 1 else ""
+        ax.set_title(f"{name}  t = {k * dt:.1f} s{end}", fontsize=9)
+        return [trail, body, nose]
+
+    out = Path(figures_dir) / filename
+    out.parent.mkdir(parents=True, exist_ok=True)
+    writer = PillowWriter(fps=fps)
+    try:  # the writer's own loop: FuncAnimation.save would draw every frame twice
+        with writer.saving(fig, str(out), dpi):
+            for k in frames:
+                show(k)
+                writer.grab_frame()
+    finally:
+        plt.close(fig)
+    return out

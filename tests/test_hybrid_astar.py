@@ -1,0 +1,251 @@
+"""Hybrid A*: against OMPL's Reeds-Shepp and Dubins lengths on an empty map, and drivable, collision-free
+paths on maps with obstacles."""
+
+from __future__ import annotations
+
+import inspect
+import math
+
+import numpy as np
+import pytest
+
+from oracles import ompl_car_distance
+from hybridplan import data_path, load_scene, plan
+from hybridplan.driving.feasibility import feasibility
+from hybridplan.exceptions import ParameterError
+from hybridplan.planners import PLANNERS
+from hybridplan.planners.car_paths import CarPath
+from hybridplan.planners.hybrid_astar import DEFAULTS, holonomic_distance, hybrid_astar, primitive_set
+from hybridplan.planners.problem import Problem
+from hybridplan.world.grid import GridMap
+from hybridplan.world.random_scenes import random_scene
+from hybridplan.world.vehicle import Vehicle
+
+ob = pytest.importorskip("ompl.base")
+
+CAR = {"model": "ackermann", "wheelbase": 1.2, "max_steer_deg": 30}   # paper 000's car: R = 2.078 m
+R_CAR = 1.2 / math.tan(math.radians(30))
+#: The discretisation bound of the lattice alone (no analytic expansion), with cells of about half the
+#: turning radius: the path is at most 3 R longer than the shortest car path to where it ends.
+LATTICE_EXCESS = 3.0
+
+
+ompl_length = ompl_car_distance
+
+
+def random_pose_pairs(n, seed, lo, hi):
+    rng = np.random.default_rng(seed)
+    return [((*rng.uniform(lo, hi, 2), rng.uniform(-math.pi, math.pi)),
+             (*rng.uniform(lo, hi, 2), rng.uniform(-math.pi, math.pi))) for _ in range(n)]
+
+
+def end_pose(res):
+    return (float(res.points[-1, 0]), float(res.points[-1, 1]), float(res.arrays["heading"][-1]))
+
+
+@pytest.mark.parametrize("reverse", [True, False])
+def test_empty_map_first_analytic_expansion_is_the_oracle_path(reverse):
+    grid = GridMap(np.zeros((60, 60), dtype=bool))
+    for a, b in random_pose_pairs(6, 5, 25, 35):
+        res = hybrid_astar(grid, a, b, R_CAR, reverse=reverse, reverse_penalty=1.0, change_penalty=1.0)
+        assert res.reached and res.info["analytic"] and res.info["lattice_primitives"] == 0
+        assert res.length == pytest.approx(ompl_length(reverse, R_CAR, a, b), rel=1e-6)
+        assert res.info["goal_error_m"] < 1e-9 and res.info["goal_error_rad"] < 1e-9
+
+
+@pytest.mark.parametrize("reverse", [True, False])
+def test_empty_map_lattice_alone_is_within_its_discretisation_bound(reverse):
+    """Without analytic expansion the path ends in the goal's cell and bin, at most 3 R longer than the
+    oracle's shortest path to where it ends, and never shorter."""
+    grid = GridMap(np.zeros((50, 50), dtype=bool))
+    for a, b in random_pose_pairs(5, 11, 15, 35):
+        res = hybrid_astar(grid, a, b, R_CAR, reverse=reverse, analytic_every=0, reverse_penalty=1.0,
+                           change_penalty=1.0, time_budget=30)
+        assert res.reached and not res.info["analytic"]
+        end = end_pose(res)
+        assert grid.world_to_cell(end[:2]) == grid.world_to_cell(b[:2])
+        assert res.info["goal_error_rad"] <= math.pi / 72 + 1e-9      # half a bin
+        oracle = ompl_length(reverse, R_CAR, a, end)
+        assert oracle - 1e-9 <= res.length <= oracle + LATTICE_EXCESS * R_CAR
+
+
+@pytest.mark.parametrize("reverse", [True, False])
+def test_around_a_block_the_path_is_no_shorter_than_the_oracle_and_within_the_bound(reverse):
+    """A block between start and goal stops the first shots; the path still ends exactly at the goal, no
+    shorter than the obstacle-free oracle's and within the lattice's bound of it."""
+    occ = np.zeros((30, 40), dtype=bool)
+    occ[13:17, 18:22] = True
+    grid = GridMap(occ)
+    rng = np.random.default_rng(8)
+    for _ in range(5):
+        a = (rng.uniform(6, 12), rng.uniform(13, 17), rng.uniform(-0.4, 0.4))
+        b = (rng.uniform(28, 34), rng.uniform(13, 17), rng.uniform(-0.4, 0.4))
+        res = hybrid_astar(grid, a, b, R_CAR, reverse=reverse, reverse_penalty=1.0, change_penalty=1.0)
+        assert res.reached and res.info["analytic"] and res.info["lattice_primitives"] > 0
+        assert res.info["goal_error_m"] < 1e-9 and res.info["goal_error_rad"] < 1e-9
+        oracle = ompl_length(reverse, R_CAR, a, b)
+        assert oracle - 1e-9 <= res.length <= oracle + LATTICE_EXCESS * R_CAR
+
+
+def check_drivable(problem, res, radius):
+    """Collision-free at a twentieth of a cell along the driven curve, curvature within 1 / R."""
+    grid = problem.grid
+    segs = res.info["segments"]
+    curve = CarPath((problem.start.x, problem.start.y, res.info["start_heading"]), radius, "reeds-shepp",
+                    tuple(t for t, _ in segs), tuple(v for _, v in segs))
+    fine = curve.sample(grid.resolution / 20)
+    fine_xy = np.column_stack([fine["x"], fine["y"]])
+    assert not grid.blocked(fine_xy).any()
+    assert not grid.blocked(res.points).any()
+    assert np.allclose(fine_xy[-1], res.points[-1], atol=1e-9)
+    assert fine["s"][-1] == pytest.approx(res.length, abs=1e-9)
+    # three-point curvature 4 * area / (product of the sides), within each stretch of one direction
+    p, d = res.points, res.arrays["direction"]
+    a, b, c = p[:-2], p[1:-1], p[2:]
+    area2 = np.abs((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    sides = np.linalg.norm(b - a, axis=1) * np.linalg.norm(c - b, axis=1) * np.linalg.norm(c - a, axis=1)
+    one_way = (d[1:-1] == d[2:]) & (sides > 1e-12)
+    kappa = 2 * area2[one_way] / sides[one_way]
+    assert kappa.max() <= (1 + 1e-6) / radius
+    assert kappa.max() >= 0.9 / radius   # it does turn at the limit somewhere
+    rep = feasibility(res.points, problem.vehicle, kind="samples", headings=res.arrays["heading"])
+    assert rep["feasible"], rep
+    assert rep["cusps"] == res.info["cusps"]
+
+
+@pytest.mark.parametrize("reverse", [True, False])
+@pytest.mark.parametrize("goal_heading", [None, math.pi / 2])
+def test_u_trap_paths_are_collision_free_and_drivable(reverse, goal_heading):
+    scene = load_scene(data_path("u-trap.yaml"))
+    pb = Problem.from_scene(scene)
+    pb.vehicle = Vehicle.from_dict({**CAR, "reverse": reverse}, radius=scene.robot_radius)
+    goal = pb.goal.xy if goal_heading is None else (*pb.goal.xy, goal_heading)
+    pb = pb.with_endpoints(pb.start.as_tuple(), goal)
+    res = plan(pb, "hybrid-astar")
+    assert res.reached and res.outcome == "reached" and res.metrics.effort_unit == "states"
+    assert res.info["goal_error_m"] < 1e-9
+    if goal_heading is not None:
+        assert abs(math.remainder(res.arrays["heading"][-1] - goal_heading, 2 * math.pi)) < 1e-9
+    # the U's back wall is in the way: around it, not through it
+    assert res.length > 85 - 10 and res.metrics.min_clearance >= scene.robot_radius - 1e-9
+    check_drivable(pb, res, pb.vehicle.min_turning_radius)
+    if not reverse:
+        assert (res.arrays["direction"] == 1).all() and res.info["cusps"] == 0
+        assert res.info["reverse_length"] == 0
+
+
+@pytest.mark.parametrize("seed", [0, 3, 5])
+def test_random_scenes_give_drivable_paths(seed):
+    scene = random_scene(seed)
+    pb = Problem.from_scene(scene)
+    pb.vehicle = Vehicle.from_dict({"model": "ackermann", "min_turning_radius": 2.0, "reverse": True},
+                                   radius=scene.robot_radius)
+    pb = pb.with_endpoints((*pb.start.xy, 0.0), (*pb.goal.xy, math.pi))
+    res = plan(pb, "hybrid-astar", heading_bins=36)
+    assert res.reached
+    check_drivable(pb, res, 2.0)
+
+
+def test_a_goal_behind_the_car_is_reached_in_reverse_unless_it_cannot_reverse():
+    grid = GridMap(np.zeros((30, 40), dtype=bool))
+    a, b = (25.0, 15.0, 0.0), (17.0, 15.0, 0.0)
+    back = hybrid_astar(grid, a, b, R_CAR, reverse=True, reverse_penalty=1.0)
+    assert back.info["word"] == "S-" and back.length == pytest.approx(8.0)
+    assert (back.arrays["direction"] == -1).all()
+    costly = hybrid_astar(grid, a, b, R_CAR, reverse=True, reverse_penalty=10.0)
+    assert costly.info["cost"] < 10.0 * 8.0 and costly.length > 8.0
+    fwd = hybrid_astar(grid, a, b, R_CAR, reverse=False)
+    assert (fwd.arrays["direction"] == 1).all() and fwd.info["cusps"] == 0
+    assert fwd.length == pytest.approx(ompl_length(False, R_CAR, a, b), rel=1e-6)
+
+
+def test_a_tiny_time_budget_times_out():
+    scene = load_scene(data_path("patrol-100x50.yaml"))
+    pb = Problem.from_scene(scene)
+    pb.vehicle = Vehicle.from_dict(CAR, radius=scene.robot_radius)
+    pb = pb.with_endpoints(pb.start.as_tuple(), (*pb.goal.xy, math.pi))
+    res = plan(pb, "hybrid-astar", time_budget=0.05, analytic_every=0, heading_bins=144)
+    assert not res.reached and res.outcome == "timeout"
+    assert res.expanded > 0 and res.time_ms < 1000
+    res = plan(pb, "hybrid-astar", time_budget=1e-6)
+    assert res.outcome == "timeout" and not res.reached
+
+
+def test_no_path_says_so():
+    occ = np.zeros((20, 30), dtype=bool)
+    occ[:, 14:16] = True          # a wall across the map
+    grid = GridMap(occ)
+    res = hybrid_astar(grid, (3.0, 10.0, 0.0), (27.0, 10.0, 0.0), 2.0)
+    assert not res.reached and res.outcome == "no_path" and res.expanded == 0
+    # a dead-end corridor 3 m wide: a car that turns on 4 m cannot come out of it facing the exit
+    occ = np.ones((20, 40), dtype=bool)
+    occ[:, :20] = False
+    occ[9:12, 20:36] = False
+    grid = GridMap(occ)
+    into = hybrid_astar(grid, (5.0, 10.5, 0.0), (33.5, 10.5, 0.0), 4.0, reverse=False, heading_bins=16)
+    assert into.reached
+    out = hybrid_astar(grid, (5.0, 10.5, 0.0), (33.5, 10.5, math.pi), 4.0, reverse=False, heading_bins=16)
+    assert not out.reached and out.outcome == "no_path" and out.expanded > 100
+    backed_in = hybrid_astar(grid, (5.0, 10.5, 0.0), (33.5, 10.5, math.pi), 4.0, reverse=True, heading_bins=16)
+    assert backed_in.reached and backed_in.info["cusps"] >= 1 and backed_in.arrays["direction"][-1] == -1
+
+
+def test_the_registered_planner_and_its_checks():
+    spec = PLANNERS["hybrid-astar"]
+    assert spec.family == "car search" and spec.path_kind == "samples" and spec.effort == "states"
+    sig = inspect.signature(hybrid_astar).parameters
+    for prm in spec.params:
+        assert prm.default == DEFAULTS[prm.name] == sig[prm.name].default, prm.name
+    scene = load_scene(data_path("u-trap.yaml"))          # its robot is a point robot: refused by name
+    with pytest.raises(ParameterError, match="'point'.*min_turning_radius 0"):
+        plan(scene, "hybrid-astar")
+    pb = Problem.from_scene(scene)
+    pb.vehicle = Vehicle.from_dict(CAR, radius=scene.robot_radius)
+    with pytest.raises(ParameterError, match="heading_bins"):
+        plan(pb, "hybrid-astar", heading_bins=4)
+    with pytest.raises(ParameterError, match="reverse_penalty"):
+        plan(pb, "hybrid-astar", reverse_penalty=0.5)
+
+
+def test_primitives_leave_their_cell_and_reach_every_heading_bin():
+    for radius, res_m, bins in ((2.078, 1.0, 72), (5.0, 0.25, 72), (0.4, 1.0, 36), (3.0, 0.5, 16)):
+        types, lens, shift, _ = primitive_set(radius, res_m, bins, reverse=True)
+        assert math.gcd(bins, *np.abs(shift).tolist()) == 1       # some sequence of them reaches every bin
+        for ty, ln, k in zip(types, lens, shift):
+            path = CarPath((0.0, 0.0, 0.0), radius, "reeds-shepp", tuple("LSR"[t] for t in ty), tuple(ln))
+            x, y, th = path.end
+            assert math.hypot(x, y) >= math.sqrt(2) * res_m - 1e-9      # at least a cell diagonal away
+            assert abs(math.remainder(th - k * 2 * math.pi / bins, 2 * math.pi)) < 1e-9   # on its bin
+            assert len(set(np.sign(ln[ln != 0]))) == 1                   # one direction per primitive
+
+
+def test_the_holonomic_distance_is_a_cached_dijkstra():
+    scipy_graph = pytest.importorskip("scipy.sparse.csgraph")
+    from scipy.sparse import lil_matrix
+
+    rng = np.random.default_rng(4)
+    occ = rng.random((12, 15)) < 0.25
+    occ[6, 7] = False
+    grid = GridMap(occ, resolution=0.5)
+    d = holonomic_distance(grid, (6, 7))
+    assert holonomic_distance(grid, (6, 7)) is d
+    # brute force: the same 16 moves as a sparse graph
+    h, w = occ.shape
+    free = lambda r, c: 0 <= r < h and 0 <= c < w and not occ[r, c]  # noqa: E731
+    m = lil_matrix((h * w, h * w))
+    for r in range(h):
+        for c in range(w):
+            if not free(r, c):
+                continue
+            for dr in range(-2, 3):
+                for dc in range(-2, 3):
+                    if (dr, dc) == (0, 0) or abs(dr) + abs(dc) > 3 or (abs(dr) == 2 and abs(dc) != 1) \
+                            or (abs(dc) == 2 and abs(dr) != 1) or not free(r + dr, c + dc):
+                        continue
+                    cells = {(r + dr, c), (r, c + dc)} if abs(dr) == abs(dc) == 1 else (
+                        {(r, c + dc // 2), (r + dr, c + dc // 2)} if abs(dc) == 2 else
+                        {(r + dr // 2, c), (r + dr // 2, c + dc)}) if abs(dr) + abs(dc) > 1 else set()
+                    if all(free(*q) for q in cells):
+                        m[r * w + c, (r + dr) * w + c + dc] = math.hypot(dr, dc) * 0.5
+    ref = scipy_graph.dijkstra(m.tocsr(), indices=6 * w + 7).reshape(h, w)
+    assert np.allclose(np.where(np.isinf(ref), -1, ref), np.where(np.isinf(d), -1, d))
