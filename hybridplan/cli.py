@@ -136,9 +136,15 @@ def _plan(args) -> int:
 
         if not res.reached:
             raise HybridPlanError(f"--track: nothing to follow: the planner's outcome is {res.outcome!r}")
-        tracked = track(smoothed.curve if smoothed is not None else res.points, scene.vehicle,
-                        controller=args.track, speed=args.track_speed, clearance_fn=scene.clearance,
-                        collision_grid=scene.grid, start_heading=scene.start_heading)
+        from .exceptions import ParameterError
+
+        try:
+            tracked = track(smoothed.curve if smoothed is not None else res.points, scene.vehicle,
+                            controller=args.track, speed=args.track_speed, clearance_fn=scene.clearance,
+                            collision_grid=scene.grid, start_heading=scene.start_heading)
+        except ParameterError as e:  # name the flag the bad value came from
+            where = "--track-speed" if str(e).startswith("speed") else "--track"
+            raise HybridPlanError(f"{where}: {e}") from None
     if args.plot:
         import matplotlib
 

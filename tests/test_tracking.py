@@ -254,3 +254,18 @@ def test_gif(tmp_path, utrap):
         animate_tracking(scene, smooth, run, "run.png", tmp_path)
     with pytest.raises(ParameterError):
         animate_tracking(scene, smooth, run, "run.gif", tmp_path, fps=0)
+
+
+def test_plan_track_on_the_command_line(capsys):
+    import json
+
+    from hybridplan import data_path
+    from hybridplan.cli import main
+
+    assert main(["plan", str(data_path("u-trap.yaml")), "--smooth", "bspline", "--track", "stanley", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    t = out["tracking"]
+    assert t["reached"] and not t["collided"] and t["controller"] == "stanley"
+    assert len(t["trajectory"]) > 10 and t["max_lateral_error"] >= t["mean_lateral_error"] >= 0
+    assert main(["plan", str(data_path("u-trap.yaml")), "--track", "stanley", "--track-speed", "0"]) == 2
+    assert capsys.readouterr().err.startswith("hybridplan: error: --track-speed: speed must be")
