@@ -375,7 +375,10 @@ def test_the_improved_apf_drives_arcs_no_tighter_than_the_car_can(seed, rmin):
     assert np.allclose(arc, 0.5, rtol=1e-6)               # every step an arc of one step: no turning in place
     assert (dh / arc <= 1 / rmin * (1 + 1e-6)).all()       # ... turning no tighter than the car can
     assert res.info["turns_in_place"] == 0 and res.info["car"]
-    f = res.feasibility
+    # the driven arcs (a reached run's last point is the goal itself, joined within the tolerance)
+    from hybridplan.driving import feasibility
+
+    f = feasibility(pts, s.vehicle, kind="samples", headings=h)
     assert f["violations"] == 0 and f["turns_in_place"] == 0 and f["cusps"] == 0
 
 
