@@ -6,6 +6,10 @@ size: [100, 50]
 resolution: 1.0
 robot_radius: 1.0
 dilation: 1.5
+vehicle:                 # paper 000's robot is an Ackermann car, but the paper gives no dimensions: the
+  model: ackermann       # car chosen here is a small patrol platform, wheelbase 1.2 m, steering up to 30 deg,
+  wheelbase: 1.2         # so R_min = 1.2 / tan(30 deg) = 2.078 m (README, "Paper 000's car"); the footprint
+  max_steer_deg: 30      # stays the disc of robot_radius; it does not back up
 obstacles:
   - rect: [54, 14, 3, 22]      # the U's back wall
   - rect: [40, 33, 17, 3]      # upper arm

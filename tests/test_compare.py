@@ -7,6 +7,8 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from hybridplan import data_path, load_scene
 from hybridplan import compare, plan, summarise
@@ -144,3 +146,31 @@ def test_summarise_counts_and_medians(table):
                          "turning_points": [0], "max_turn_deg": [np.nan], "min_clearance": [np.nan]})
     row = summarise(none).iloc[0]
     assert row["runs"] == 1 and row["reached"] == 0 and math.isnan(row["length_median"])
+
+
+# ------------------------------------------------------------------ success rates (analysis.statistics)
+
+@settings(max_examples=40, deadline=None)
+@given(n=st.integers(1, 500), data=st.data(), conf=st.sampled_from([0.8, 0.9, 0.95, 0.99]))
+def test_success_rate_is_the_wilson_interval(n, data, conf):
+    from scipy.stats import norm
+
+    from hybridplan.analysis import success_rate
+
+    k = data.draw(st.integers(0, n))
+    r = success_rate(k, n, confidence=conf)
+    z, p = norm.ppf(0.5 + conf / 2), k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    assert r.rate == pytest.approx(p)
+    assert r.low == pytest.approx(max(0.0, centre - half), abs=1e-9)
+    assert r.high == pytest.approx(min(1.0, centre + half), abs=1e-9)
+    assert r.low <= p <= r.high
+
+
+@pytest.mark.parametrize("args", [(3, 2), (1, 0), (-1, 4), (1.5, 4), ([1, 0],), ([],)])
+def test_success_rate_refuses_impossible_counts(args):
+    from hybridplan.analysis import success_rate
+
+    with pytest.raises(ParameterError):
+        success_rate(*args)

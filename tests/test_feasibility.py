@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hybridplan import GridMap
+from hybridplan import GridMap, data_path
 from hybridplan.driving import feasibility
 from hybridplan.exceptions import ParameterError, SceneError
 from hybridplan.smoothing import fit_curve
@@ -179,3 +179,34 @@ def test_a_scene_reads_its_vehicle_and_plan_reports_it():
     res = plan(s, "astar")
     assert res.feasibility["feasible"]                               # a straight corridor
     assert res.metrics.feasible and res.metrics.max_curvature == 0.0
+
+
+# ------------------------------------------------------------------ plan, smooth, check, track (analysis.drivability)
+
+def test_the_drivability_table_judges_each_curve_from_the_query_pose():
+    from hybridplan import scene_from_dict
+    from hybridplan.analysis.drivability import DRIVABILITY_COLUMNS, drivability
+    from hybridplan.paths import start_turn_deg
+    import yaml
+
+    data = yaml.safe_load(open(data_path("u-trap.yaml")))
+    s = scene_from_dict({**data, "vehicle": {"model": "ackermann", "min_turning_radius": 2.0}})
+    queries = [((10, 25, 0.0), (85, 25)), ((10, 20, 1.0), (85, 30)), ((10, 40, 0.0), (20, 45))]
+    t = drivability(s, {"A*": "astar", "HA": ("hybrid-astar", {"time_budget": 10.0})}, queries=queries,
+                    smoothers=("bspline",), keep_results=True)
+    assert list(t.columns[: len(DRIVABILITY_COLUMNS)]) == list(DRIVABILITY_COLUMNS)
+    for (q, name), g in t.groupby(["query", "planner"]):
+        res = g["result"].iloc[0]
+        assert list(g["curve"]) == (["raw", "bspline"] if res.reached else ["raw"])
+        raw = g.iloc[0]
+        assert raw["feasible"] == res.feasibility["feasible"]
+        assert raw["start_turn_deg"] == pytest.approx(start_turn_deg(res.points, queries[q][0][2]), nan_ok=True)
+        for _, row in g.iterrows():   # a curve judged tighter than the limit has violating points, and only then
+            assert (row["max_curvature"] > row["curvature_limit"] * (1 + 1e-9)) == (row["violations"] > 0)
+            if row["tracked"] == "reached":
+                end = row["tracking"]["trajectory"][-1, :2]
+                assert math.dist(end, queries[q][1]) <= 1.0
+    ha = t[(t["planner"] == "HA") & (t["curve"] == "raw")]
+    assert ha["feasible"].all() and (ha["tracked"] == "reached").all()    # Hybrid A* plans for the car
+    a = t[(t["planner"] == "A*") & (t["curve"] == "raw")]
+    assert not a["feasible"].any()                                       # a grid path's corners

@@ -14,7 +14,9 @@ from hybridplan.exceptions import InvalidEndpointError, ParameterError
 from hybridplan.world.grid import GridMap
 from hybridplan.world.dilation import dilate
 from hybridplan.paths import sample_polyline
-from hybridplan import plan
+from hybridplan import Problem, plan
+from hybridplan.planners.grid_search import astar
+from hybridplan.planners.hybrids import nearest_free_cell
 from hybridplan.planners.potential import apf, force_field, iapf
 from hybridplan.planners.grid_potential import apf_grid
 from hybridplan.world.scene import scene_from_dict
@@ -375,11 +377,14 @@ def test_the_improved_apf_drives_arcs_no_tighter_than_the_car_can(seed, rmin):
     assert np.allclose(arc, 0.5, rtol=1e-6)               # every step an arc of one step: no turning in place
     assert (dh / arc <= 1 / rmin * (1 + 1e-6)).all()       # ... turning no tighter than the car can
     assert res.info["turns_in_place"] == 0 and res.info["car"]
-    # the driven arcs (a reached run's last point is the goal itself, joined within the tolerance)
+    # the whole path is driven arcs: a car stops within the tolerance, it does not hop onto the goal
     from hybridplan.driving import feasibility
 
-    f = feasibility(pts, s.vehicle, kind="samples", headings=h)
+    assert len(res.points) == len(h)
+    f = feasibility(res.points, s.vehicle, kind="samples", headings=h)
     assert f["violations"] == 0 and f["turns_in_place"] == 0 and f["cusps"] == 0
+    if res.reached:
+        assert math.dist(res.points[-1], s.goal[:2]) <= res.info["step"] * (1 + 1e-9)
 
 
 def test_a_point_robot_turns_in_place_and_says_how_often():
@@ -408,3 +413,31 @@ def test_the_hybrid_says_whether_its_joint_is_drivable():
     assert point.info["joint_drivable"]                              # a point robot turns on the spot
     assert car.info["joint_drivable"] == (car.info["joint_turn_deg"] < 1e-6)
     assert not car.metrics.feasible                                  # IA*'s grid corners: no car drives them
+
+
+def test_the_hybrids_search_starts_from_the_heading_iapf_left_the_robot_with():
+    # after turns in place the robot faces away from its last step; IA*'s first move is a turn from that heading
+    s = scene("u-trap")
+    res = plan(s, "iapf-ia*")
+    apf = plan(s, "iapf", virtual_target=False)
+    step = apf.points[-1] - apf.points[-2]
+    facing = apf.arrays["heading"][-1]
+    assert res.info["switch_heading"] == pytest.approx(facing)
+    assert abs((math.atan2(step[1], step[0]) - facing + math.pi) % (2 * math.pi) - math.pi) > math.radians(30)
+    prob = Problem.from_scene(s)
+    cell = nearest_free_cell(prob.grid, res.info["switch_point"])
+    tail = astar(prob.grid, cell, prob.goal_cell, moves=6, heuristic="manhattan", start_heading=facing)
+    np.testing.assert_array_equal(res.cells, tail.cells)
+
+
+def test_motion_turn_in_place_plans_a_car_scene_as_the_paper_reads_eq_7():
+    car_scene = _car_scene(yaml_data("u-trap"))
+    as_car = plan(car_scene, "iapf", virtual_target=False)
+    as_point = plan(car_scene, "iapf", virtual_target=False, motion="turn-in-place")
+    assert as_car.info.get("car") and not as_point.info.get("car")
+    assert as_car.info["turns_in_place"] == 0 < as_point.info["turns_in_place"]
+    # judged for the scene's car either way: turning in place is what it cannot do
+    assert as_point.feasibility["turns_in_place"] == as_point.info["turns_in_place"]
+    assert not as_point.feasibility["feasible"]
+    hyb = plan(car_scene, "iapf-ia*", motion="turn-in-place")
+    np.testing.assert_array_equal(hyb.points, plan(scene("u-trap"), "iapf-ia*").points)

@@ -58,6 +58,9 @@ IAPF_EXTRA = (
     Param("virtual_target", True, "bool", doc="set a virtual target on the left when progress stops"),
     Param("max_virtual", 5, "int", low=0, doc="virtual targets a run may set", typical=(0, 20)),
     _pos("virtual_distance", None, "how far left the virtual target goes (null: 2 rho0)", "m", nullable=True),
+    Param("motion", "vehicle", "choice", choices=("vehicle", "turn-in-place"),
+          doc="move as the scene's vehicle (an Ackermann car drives arcs within its turning radius) or as a "
+              "robot that turns in place, eq. 7 alone, whatever the vehicle"),
 )
 IAPF_PARAMS = APF_PARAMS + IAPF_EXTRA
 
@@ -91,20 +94,20 @@ def _run_apf(pb, **p):
     return apf(pb.grid, pb.start.as_tuple(), pb.goal.xy, collision_grid=pb.collision_grid, moving=pb.moving, **p)
 
 
-def _car(pb) -> dict:
+def _car(pb, motion) -> dict:
     """An Ackermann vehicle's curvature limit for the improved APF; other robots turn in place."""
     v = pb.vehicle
-    return {"max_curvature": v.max_curvature} if v.model == "ackermann" else {}
+    return {"max_curvature": v.max_curvature} if v.model == "ackermann" and motion == "vehicle" else {}
 
 
-def _run_iapf(pb, **p):
+def _run_iapf(pb, motion="vehicle", **p):
     return iapf(pb.grid, pb.start.as_tuple(), pb.goal.xy, collision_grid=pb.collision_grid, moving=pb.moving,
-                **_car(pb), **p)
+                **_car(pb, motion), **p)
 
 
-def _run_iapf_ia_star(pb, **p):
+def _run_iapf_ia_star(pb, motion="vehicle", **p):
     # both parts keep out of the dilated layer: the IAPF part is held to the planning grid
-    return iapf_ia_star(pb.grid, pb.start.as_tuple(), pb.goal.xy, **_car(pb), **p)
+    return iapf_ia_star(pb.grid, pb.start.as_tuple(), pb.goal.xy, **_car(pb, motion), **p)
 
 
 def _run_astar_apf(pb, **p):

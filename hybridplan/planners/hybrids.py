@@ -92,7 +92,8 @@ def iapf_ia_star(grid: GridMap, start, goal, *, collision_grid=None, moves=6, he
                           info={**part1.info, **info})
     here = part1.points[-1]
     cell = nearest_free_cell(grid, here)
-    heading = _last_heading(part1.points, start)
+    # the heading IAPF left the robot with: after a turn in place it differs from the last step's direction
+    heading = _last_heading(part1, start)
     goal_cell = grid.world_to_cell(goal[:2])
     part2 = None
     if cell is not None:
@@ -109,7 +110,7 @@ def iapf_ia_star(grid: GridMap, start, goal, *, collision_grid=None, moves=6, he
                           expanded=part1.expanded, time_ms=(time.perf_counter() - t0) * 1e3, info=info)
     pts = np.vstack([part1.points, tail, [np.asarray(goal[:2], dtype=float)]])
     # the robot's heading when IAPF stops (it may have turned in place), the link to IA*'s first cell, its first move
-    info["switch_heading"] = float(part1.arrays["heading"][-1])
+    info["switch_heading"] = heading
     joint = np.vstack([here - [math.cos(info["switch_heading"]), math.sin(info["switch_heading"])], here, tail[:2]])
     info["joint_turn_deg"] = max_turn_deg(joint)
     info["joint_drivable"] = bool(info["joint_turn_deg"] < 1e-6 or iapf_params.get("max_curvature") is None)
@@ -118,7 +119,11 @@ def iapf_ia_star(grid: GridMap, start, goal, *, collision_grid=None, moves=6, he
                       info=info)
 
 
-def _last_heading(points, start):
+def _last_heading(part1, start):
+    heading = part1.arrays.get("heading")
+    if heading is not None and len(heading):
+        return float(heading[-1])
+    points = part1.points
     if len(points) >= 2:
         d = points[-1] - points[-2]
         if np.hypot(*d) > 0:

@@ -149,7 +149,9 @@ def _potential_run(name, grid, start, goal, *, k_att, k_rep, rho0, step, max_ste
         coll.resolution, traj, virt, mpos, mvel, mrad, float(sigma), float(speed), kappa, stats)
     pts = traj[: n + 1, :2]
     outcome = OUTCOMES[code]
-    if outcome == "reached":
+    if outcome == "reached" and kappa == 0:
+        # a point robot steps onto the goal; a car stops where it is, within the tolerance (a last
+        # straight hop to the goal could be a corner or a reversal that it cannot drive)
         pts = np.vstack([pts, [[gx, gy]]])
     info = {"k_att": k_att, "k_rep": k_rep, "rho0": rho0, "step": step, "repulsion": repulsion,
             "steps": int(n), "end": [float(pts[-1, 0]), float(pts[-1, 1])],
@@ -261,6 +263,9 @@ def iapf(grid, start, goal, *, k_att=1.0, k_rep=100.0, rho0=5.0, step=0.5, max_s
         ``theta1 = step * tan(max_steer) / wheelbase``), and the car never
         turns in place: when the force points behind it, it drives on at full
         lock towards the force's side (``info["steps_with_force_behind"]``).
+        A car's run that reaches the goal ends at its last arc, within
+        ``goal_tolerance`` of the goal (``info["goal_distance"]``), so the
+        whole path is drivable; a point robot's path ends on the goal.
         ``None`` (default): a point robot, which turns in place when the force
         points backwards (``info["turns_in_place"]`` counts them).
 

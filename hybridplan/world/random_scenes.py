@@ -13,7 +13,7 @@ from .grid import GridMap
 from .scene import Scene, scene_from_dict
 from .shapes import Circle, Rect
 
-__all__ = ["random_scene_dict", "random_scene"]
+__all__ = ["random_scene_dict", "random_scene", "random_queries"]
 
 
 def random_scene_dict(seed, *, size=(100, 50), resolution: float = 1.0, density: float = 0.15,
@@ -131,6 +131,60 @@ def random_scene_dict(seed, *, size=(100, 50), resolution: float = 1.0, density:
     raise ParameterError(f"no layout in {attempts} attempts left a free start and goal "
                          f"{min_separation:g} x diagonal apart at density {density}; lower the density, "
                          f"the radius or min_separation")
+
+
+def random_queries(scene, n: int, *, seed=0, min_separation: float = 0.5, heading_spread_deg: float = 45.0,
+                   dilation: float | None = None) -> list[tuple]:
+    """``n`` random start-goal queries on a scene, for running a claim over perturbed instances.
+
+    Both ends are cell centres of the largest 4-connected free region of the
+    dilated grid (so a grid planner can join them), at least
+    ``min_separation`` times the map's diagonal apart.  The start's heading
+    faces the goal, turned by a uniform random angle of at most
+    ``heading_spread_deg``.  The same ``seed`` gives the same queries.
+
+    Returns
+    -------
+    list of ((x, y, heading), (x, y))
+        As :func:`hybridplan.analysis.compare` takes them.
+
+    Examples
+    --------
+    >>> from hybridplan import data_path, load_scene
+    >>> from hybridplan.world.random_scenes import random_queries
+    >>> scene = load_scene(data_path("u-trap.yaml"))
+    >>> qs = random_queries(scene, 3, seed=1)
+    >>> len(qs), bool(scene.planning_grid().blocked([q[0][:2] for q in qs] + [q[1] for q in qs]).any())
+    (3, False)
+    >>> qs == random_queries(scene, 3, seed=1)
+    True
+    """
+    from scipy import ndimage
+
+    n = whole(n, "n", low=1)
+    min_separation = number(min_separation, "min_separation", low=0, high=1)
+    spread = math.radians(number(heading_spread_deg, "heading_spread_deg", low=0, high=180))
+    planning = scene.planning_grid(dilation)
+    labels, count = ndimage.label(~planning.occupancy)
+    if count == 0:
+        raise ParameterError(f"scene {scene.name!r} has no free cell once dilated")
+    sizes = np.bincount(labels.ravel())[1:]
+    cells = np.argwhere(labels == 1 + int(np.argmax(sizes)))
+    pts = planning.origin + (cells[:, ::-1] + 0.5) * planning.resolution
+    diag = math.hypot(planning.width, planning.height) * planning.resolution
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(1000 * n):
+        if len(out) == n:
+            return out
+        a, b = rng.choice(len(cells), size=2)
+        if math.dist(pts[a], pts[b]) < max(min_separation * diag, 1e-9):
+            continue
+        facing = math.atan2(pts[b][1] - pts[a][1], pts[b][0] - pts[a][0]) + rng.uniform(-spread, spread)
+        heading = round((facing + math.pi) % (2 * math.pi) - math.pi, 4)
+        out.append(((float(pts[a][0]), float(pts[a][1]), heading), (float(pts[b][0]), float(pts[b][1]))))
+    raise ParameterError(f"found only {len(out)} of {n} queries {min_separation:g} x diagonal apart in the largest "
+                         f"free region of scene {scene.name!r}; lower min_separation")
 
 
 def random_scene(seed, **options) -> Scene:
