@@ -3,11 +3,12 @@
 
     python3 dev.py reproduce   # create .venv, install, execute every notebook, write figures/
     python3 dev.py test        # create .venv, install, run the unit tests and nbval on the notebooks
-    python3 dev.py bench       # create .venv, install, run the benchmark scripts
+    python3 dev.py bench       # create .venv, install, add the benchmark peers, run the benchmark scripts
     python3 dev.py setup       # only create .venv and install
 
 The virtual environment is ``.venv`` beside this file (``$HYBRIDPLAN_VENV``
-overrides it); it is reinstalled only when ``environment.txt`` changes.
+overrides it); it is reinstalled only when ``environment.txt`` changes.  The benchmarks' peer libraries
+(``benchmarks/requirements.txt``) are added to it only by ``bench``.
 Extra arguments after the task go to the tool it runs (pytest, hybridplan).
 """
 
@@ -60,6 +61,20 @@ def setup() -> None:
     stamp.write_text(digest)
 
 
+def setup_bench() -> None:
+    """Add the benchmark peers (``benchmarks/requirements.txt``) to the environment, pinned as environment.txt."""
+    req = ROOT / "benchmarks" / "requirements.txt"
+    digest = hashlib.sha256(req.read_bytes() + (ROOT / "environment.txt").read_bytes()).hexdigest()
+    stamp = VENV / ".hybridplan-bench-installed"
+    if stamp.exists() and stamp.read_text() == digest:
+        return
+    cmd = [PY, "-m", "pip", "install", "--disable-pip-version-check", "-q", "-r", req,
+           "-c", ROOT / "environment.txt"]
+    if run(cmd) != 0:
+        sys.exit("installation of the benchmark peers failed")
+    stamp.write_text(digest)
+
+
 def main(argv) -> int:
     task, rest = (argv[0], argv[1:]) if argv else ("help", [])
     if task in ("help", "-h", "--help"):
@@ -76,6 +91,7 @@ def main(argv) -> int:
     if task == "reproduce":
         return run([BIN / "hybridplan", "reproduce", *rest], env=env)
     if task == "bench":
+        setup_bench()
         # bench_astar.py takes the extra arguments; the others run with their defaults
         code = run([PY, "benchmarks/bench_astar.py", *rest], env=env)
         for script in ("bench_apf.py", "bench_smoothing.py", "bench_ompl.py", "bench_sweep.py", "bench_car.py"):
