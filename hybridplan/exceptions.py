@@ -24,3 +24,7 @@ class SceneError(MapError, ParameterError):
 
 class InvalidEndpointError(HybridPlanError):
     """A start or goal lies off the map or inside an obstacle."""
+
+
+class HybridPlanWarning(UserWarning):
+    """Something was skipped or repaired, and the result is still sound (a corrupt journal line, ...)."""

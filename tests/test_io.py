@@ -61,11 +61,15 @@ def test_movingai_header_is_case_insensitive_and_read_map_dispatches(tmp_path):
 
 
 @pytest.mark.parametrize("lines,match", [
-    (["type octile", "height 3 4", "width 4", "map"] + SMALL_MAP[4:], "key value"),
+    (["type octile", "height 3 4", "width 4", "map"] + SMALL_MAP[4:], r"bad\.map:2: expected 'height \.\.\.'"),
     (["type octile", "width 4", "map"] + SMALL_MAP[4:], "height"),
-    (["type octile", "height three", "width 4", "map"] + SMALL_MAP[4:], "integers"),
+    (["type octile", "height three", "width 4", "map"] + SMALL_MAP[4:], "positive whole numbers"),
+    (["type octile", "height +3", "width 4", "map"] + SMALL_MAP[4:], "positive whole numbers"),
+    (["type weird", "height 3", "width 4", "map"] + SMALL_MAP[4:], "type must be 'octile'"),
+    (["type octile", "width 4", "height 3", "map"] + SMALL_MAP[4:], "expected 'height"),
+    (["type octile", "height 99999", "width 99999", "map"] + SMALL_MAP[4:], "more than the limit"),
     (["type octile", "height 0", "width 4", "map"], "positive"),
-    (["type octile", "height 3", "width 4"], "no 'map' line"),
+    (["type octile", "height 3", "width 4"], "expected the line 'map'"),
     (SMALL_MAP[:4] + ["@...", "..T", "S.WG"], r"row has 3 characters, header says width 4"),
     (SMALL_MAP[:4] + ["@...", "..T..", "S.WG"], r"row has 5 characters"),
     (SMALL_MAP[:4] + ["@...", "..X.", "S.WG"], r"unknown terrain character.*'X'"),
@@ -89,7 +93,7 @@ def test_movingai_missing_and_binary_files(tmp_path):
         read_movingai_map(tmp_path / "nope.map")
     p = tmp_path / "bin.map"
     p.write_bytes(b"type octile\nheight 1\nwidth 1\nmap\n\xff\n")
-    with pytest.raises(MapError, match="non-ASCII"):
+    with pytest.raises(MapError, match="not a text file.*0xff"):
         read_movingai_map(p)
     with pytest.raises(MapError, match="unknown map format"):
         read_map(tmp_path / "x.png")
@@ -133,8 +137,14 @@ def test_movingai_scen(tmp_path):
 
 @pytest.mark.parametrize("lines,match", [
     (["0\tsmall.map\t4\t3\t0\t2\t3\t0\t4.4"], "version"),
-    (["version 1", "0\tsmall.map\t4\t3\t0\t2\t3\t4.4"], "9 fields, got 8"),
-    (["version 1", "0\tsmall.map\t4\t3\tx\t2\t3\t0\t4.4"], "non-numeric"),
+    (["version 1", "0\tsmall.map\t4\t3\t0\t2\t3\t4.4"], "9 fields.*got 8"),
+    (["version 1", "0\tsmall.map\t4\t3\tx\t2\t3\t0\t4.4"], "must be whole numbers"),
+    (["version 1", "0\tsmall.map\t4\t3\t-1\t2\t3\t0\t4.4"], "must be whole numbers"),
+    (["version 1", "0\tsmall.map\t4\t3\t0\t2\t3\t0\tnan"], "decimal number"),
+    (["version 1", "0\tsmall.map\t4\t3\t4\t2\t3\t0\t4.4"], r"bad\.map\.scen:2: start \(4, 2\) is off the 4 x 3 map"),
+    (["version 1", "0\tsmall.map\t4\t3\t0\t2\t3\t3\t4.4"], "goal .* is off"),
+    (["version 2", "0\tsmall.map\t4\t3\t0\t2\t3\t0\t4.4"], "version 1"),
+    (["versionXYZ", "0\tsmall.map\t4\t3\t0\t2\t3\t0\t4.4"], "version 1"),
     (["version 1", "0\tsmall.map\t4\t3\t0\t2\t3\t0\t-1"], ">= 0"),
     (["version 1", "0\tsmall.map\t4\t3\t0\t2\t3\t0\tnan"], ">= 0"),
     ([], "version"),
@@ -228,17 +238,15 @@ def test_ros_map_custom_thresholds_and_defaults(tmp_path):
     # p = 1, 0.608, 0.216, 0: with occupied 0.5 and free 0.3, 100 is occupied and 200 free
     g = read_ros_map(write_ros(tmp_path, img, occupied_thresh=0.5, free_thresh=0.3))
     assert g.occupancy.tolist() == [[True, True, False, False]]
-    # defaults (0.65, 0.196) when the keys are absent: 100 and 200 are unknown
-    g = read_ros_map(write_ros(tmp_path, img, occupied_thresh=None, free_thresh=None, negate=None))
-    assert g.occupancy.tolist() == [[True, True, True, False]]
-    assert read_ros_map(tmp_path / "map.yaml", unknown_is_obstacle=False).occupancy.tolist() == [
-        [True, False, False, False]]
+    # map_server requires the thresholds and negate: no defaults
+    with pytest.raises(MapError, match=r"lacks \['occupied_thresh', 'free_thresh'\]"):
+        read_ros_map(write_ros(tmp_path, img, occupied_thresh=None, free_thresh=None))
 
 
-def test_ros_map_image_path_relative_to_yaml_and_two_number_origin(tmp_path):
+def test_ros_map_image_path_relative_to_yaml(tmp_path):
     sub = tmp_path / "maps"
     sub.mkdir()
-    p = write_ros(sub, origin=[0.5, -0.5])
+    p = write_ros(sub, origin=[0.5, -0.5, 0.0])
     g = read_ros_map(p)
     assert g.origin == (0.5, -0.5) and g.shape == IMAGE.shape
 
@@ -246,9 +254,16 @@ def test_ros_map_image_path_relative_to_yaml_and_two_number_origin(tmp_path):
 @pytest.mark.parametrize("meta,match", [
     (dict(origin=[0.0, 0.0, 0.3]), "rotated"),
     (dict(origin=[0.0]), "origin"),
-    (dict(resolution="fine"), "numbers"),
+    (dict(resolution="fine"), "resolution must be a number > 0"),
+    (dict(negate=2), "negate must be 0 or 1"),
+    (dict(negate=0.5), "negate must be 0 or 1"),
+    (dict(origin="00"), "origin must be"),
+    (dict(origin=[0.0, 0.0]), "origin must be"),
+    (dict(colour="red"), "unknown map_server key"),
+    (dict(free_thresh=float("nan")), "free_thresh must be a number"),
+    (dict(negate=None), "lacks"),
     (dict(occupied_thresh=0.1, free_thresh=0.2), "free_thresh <= occupied_thresh"),
-    (dict(occupied_thresh=1.5), "free_thresh <= occupied_thresh"),
+    (dict(occupied_thresh=1.5), "occupied_thresh must be a number in"),
     (dict(mode="colour"), "unknown mode"),
     (dict(resolution=None), "lacks"),
     (dict(image="missing.pgm"), "not found"),
@@ -269,7 +284,7 @@ def test_ros_map_bad_files(tmp_path):
     with pytest.raises(MapError, match="mapping"):
         read_ros_map(bad)
     (tmp_path / "junk.pgm").write_bytes(b"not an image at all")
-    bad.write_text("image: junk.pgm\nresolution: 1\norigin: [0, 0, 0]\n")
+    bad.write_text("image: junk.pgm\nresolution: 1\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.2\n")
     with pytest.raises(MapError, match="not a readable image"):
         read_ros_map(bad)
     p = write_ros(tmp_path, resolution=0.05)

@@ -328,7 +328,7 @@ def test_scene_with_base_map(tmp_path):
     ({"obstacles": [{"rect": [0, 0, float("nan"), 1]}]}, "finite"),
     ({"obstacles": [{"circle": [1, 1, 0]}]}, "radius"),
     ({"obstacles": [{"polygon": [[0, 0], [1, 1]]}]}, "three"),
-    ({"obstacles": [{"polygon": [[0, 0], [1, 1], [2, 2]]}]}, "zero area"),
+    ({"obstacles": [{"polygon": [[0, 0], [1, 1], [2, 2]]}]}, "folds back"),
     ({"obstacles": [{"polygon": "square"}]}, "polygon"),
     ({"obstacles": [{"triangle": [0, 0, 1]}]}, "unknown obstacle kind"),
     ({"obstacles": [{"rect": [0, 0, 1, 1], "circle": [1, 1, 1]}]}, "one of"),

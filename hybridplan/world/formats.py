@@ -1,80 +1,203 @@
-"""Reading map files: MovingAI ``.map`` / ``.map.scen`` and ROS ``map_server`` YAML + PGM.
+"""Reading input files: scene and map YAML, MovingAI ``.map`` / ``.map.scen``, ROS ``map_server`` YAML + PGM.
 
-All readers return maps in hybridplan's convention (see :mod:`hybridplan.world.grid`):
-row 0 at the bottom.  Both file formats store the top row first, so rows are
-flipped on reading; :class:`Scenario` keeps the file's own ``(x, y)`` numbers
-and gives the matching ``(row, col)`` cells.
+Every reader goes through :func:`read_text` (or checks the file the same
+way): only a regular file is read (a directory, a FIFO or a device is an
+error, so nothing blocks), at most a bounded number of bytes, decoded
+strictly.  YAML is read by :func:`load_yaml`: safe, YAML 1.2 numbers (``1e5``
+is a number, not text), no repeated keys, few aliases.
+
+All map readers return maps in hybridplan's convention (see
+:mod:`hybridplan.world.grid`): row 0 at the bottom.  Both map formats store
+the top row first, so rows are flipped on reading; :class:`Scenario` keeps the
+file's own ``(x, y)`` numbers and gives the matching ``(row, col)`` cells.
+Map sizes are checked against :func:`~hybridplan.world.grid.max_cells`
+before anything of that size is allocated.
 """
 
 from __future__ import annotations
 
 import math
 import os
+import re
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from ..checks import is_number
 from ..exceptions import MapError
-from ..world.grid import GridMap
+from ..world.grid import GridMap, check_cells, max_cells
 
-__all__ = ["read_movingai_map", "read_movingai_scen", "Scenario", "read_ros_map", "read_map"]
+__all__ = ["read_text", "load_yaml", "read_movingai_map", "read_movingai_scen", "Scenario", "read_ros_map",
+           "read_map", "MAX_TEXT_BYTES"]
 
-_MOVINGAI_PASSABLE = frozenset(".GS")
-_MOVINGAI_KNOWN = frozenset(".GS@OTW")
+#: The largest scene, scenario or map_server YAML file read (a ``.map`` may be as large as the cell limit).
+MAX_TEXT_BYTES = 16 << 20
+#: Aliases (``*name``) a YAML file may use: enough to share a few lists, too few for a "billion laughs".
+_MAX_ALIASES = 100
+
+_MOVINGAI_PASSABLE = ".GS"
+_MOVINGAI_KNOWN = ".GS@OTW"
+_WHOLE = re.compile(r"[0-9]+")
+_DECIMAL = re.compile(r"[0-9]+(\.[0-9]*)?([eE][-+]?[0-9]+)?")
+
+
+def _regular_file(path: Path, what: str, error) -> os.stat_result:
+    """The file's ``stat`` if it is a regular file; a directory, FIFO, socket or device is an ``error``."""
+    try:
+        st = path.stat()
+    except FileNotFoundError:
+        raise error(f"{what} not found: {path}") from None
+    except OSError as e:
+        raise error(f"{path}: cannot read it ({e.strerror})") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise error(f"{path}: is a directory; give the {what}")
+    if not stat.S_ISREG(st.st_mode):
+        raise error(f"{path}: not a regular file (a FIFO, socket or device); give the {what}")
+    return st
+
+
+def read_text(path, what: str = "file", *, error=MapError, encoding: str = "utf-8",
+              max_bytes: int = MAX_TEXT_BYTES) -> str:
+    """The text of a regular file of at most ``max_bytes`` bytes, strictly decoded; else ``error`` naming it.
+
+    Examples
+    --------
+    >>> from hybridplan.world.formats import read_text
+    >>> read_text("/")
+    Traceback (most recent call last):
+    ...
+    hybridplan.exceptions.MapError: /: is a directory; give the file
+    """
+    path = Path(path)
+    st = _regular_file(path, what, error)
+    if st.st_size > max_bytes:
+        raise error(f"{path}: {st.st_size} bytes is more than the {max_bytes} a {what} may have")
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read(max_bytes + 1)
+    except OSError as e:
+        raise error(f"{path}: cannot read it ({e.strerror})") from None
+    if len(data) > max_bytes:  # it grew while we looked
+        raise error(f"{path}: more than the {max_bytes} bytes a {what} may have")
+    try:
+        return data.decode(encoding)
+    except UnicodeDecodeError as e:
+        raise error(f"{path}: not a text file ({encoding}): byte {data[e.start]:#04x} at offset {e.start}") from None
+
+
+def _yaml_loader():
+    import yaml
+
+    class Loader(yaml.SafeLoader):
+        """Safe YAML with 1.2 floats, no repeated keys and few aliases."""
+
+        def compose_node(self, parent, index):
+            if self.check_event(yaml.AliasEvent):
+                self._aliases = getattr(self, "_aliases", 0) + 1
+                if self._aliases > _MAX_ALIASES:
+                    raise yaml.YAMLError(f"more than {_MAX_ALIASES} aliases")
+            return super().compose_node(parent, index)
+
+        def construct_mapping(self, node, deep=False):
+            if isinstance(node, yaml.MappingNode):
+                seen = set()
+                for key_node, _ in node.value:
+                    key = self.construct_object(key_node, deep=True)
+                    if isinstance(key, (str, int, float, bool)) or key is None:
+                        if key in seen:
+                            raise yaml.YAMLError(f"key {key!r} is given twice (line {key_node.start_mark.line + 1})")
+                        seen.add(key)
+            return super().construct_mapping(node, deep=deep)
+
+    # YAML 1.2's floats: PyYAML (YAML 1.1) reads 1e5 and 1.0e308 as text
+    Loader.add_implicit_resolver(
+        "tag:yaml.org,2002:float",
+        re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"), list("-+0123456789."))
+    return Loader
+
+
+_LOADER = None
+
+
+def load_yaml(text: str, where: str, *, error=MapError):
+    """The data of a YAML document (see the module docstring), or ``error`` naming ``where``.
+
+    Examples
+    --------
+    >>> from hybridplan.world.formats import load_yaml
+    >>> load_yaml("k_rep: 1e3\\nstart: [1, 2]", "scene")
+    {'k_rep': 1000.0, 'start': [1, 2]}
+    >>> load_yaml("a: 1\\na: 2", "scene")
+    Traceback (most recent call last):
+    ...
+    hybridplan.exceptions.MapError: scene: invalid YAML: key 'a' is given twice (line 2)
+    """
+    import yaml
+
+    global _LOADER
+    if _LOADER is None:
+        _LOADER = _yaml_loader()
+    try:
+        return yaml.load(text, Loader=_LOADER)  # noqa: S506 (a SafeLoader subclass)
+    except yaml.YAMLError as e:
+        raise error(f"{where}: invalid YAML: {' '.join(str(e).split())}") from None
+    except (ValueError, TypeError, RecursionError) as e:  # a scalar YAML's constructors cannot build
+        raise error(f"{where}: invalid YAML: {e}") from None
 
 
 def read_movingai_map(path, resolution: float = 1.0) -> GridMap:
     """Read a MovingAI benchmark ``.map`` file.
 
-    The header is ``type octile``, ``height H``, ``width W``, ``map``; then H
-    rows of W characters, ``.``, ``G`` and ``S`` passable, ``@ O T W`` not
+    The header is exactly ``type octile``, ``height H``, ``width W``, ``map``
+    (keywords in any case, in that order, H and W positive whole numbers); then
+    H rows of W characters, ``.``, ``G`` and ``S`` passable, ``@ O T W`` not
     (N. Sturtevant, "Benchmarks for Grid-Based Pathfinding", 2012).  CRLF line
-    endings are accepted.
+    endings are accepted, and empty lines at the end.
 
     Raises
     ------
     MapError
-        On a missing or bad header, a row of the wrong length, a wrong number
-        of rows, or an unknown terrain character.
+        On a missing or bad header, a map beyond the size limit, a row of the
+        wrong length, a wrong number of rows, or an unknown terrain character.
     """
     path = Path(path)
-    try:
-        lines = path.read_text(encoding="ascii", errors="strict").splitlines()
-    except FileNotFoundError:
-        raise MapError(f"map file not found: {path}") from None
-    except UnicodeDecodeError as e:
-        raise MapError(f"{path}: not a MovingAI map (non-ASCII byte at offset {e.start})") from None
-    header = {}
-    i = 0
-    while i < len(lines) and lines[i].strip().lower() != "map":
-        parts = lines[i].split()
-        if len(parts) != 2:
-            raise MapError(f"{path}:{i + 1}: expected a 'key value' header line, got {lines[i]!r}")
-        header[parts[0].lower()] = parts[1]
-        i += 1
-    if i == len(lines):
-        raise MapError(f"{path}: no 'map' line: not a MovingAI map file")
-    try:
-        h, w = int(header["height"]), int(header["width"])
-    except KeyError as e:
-        raise MapError(f"{path}: header lacks {e.args[0]!r}") from None
-    except ValueError:
-        raise MapError(f"{path}: height and width must be integers") from None
-    if h <= 0 or w <= 0:
-        raise MapError(f"{path}: height and width must be positive, got {h} x {w}")
-    rows = lines[i + 1: i + 1 + h]
-    if len(rows) != h or any(line.strip() for line in lines[i + 1 + h:]):
-        raise MapError(f"{path}: header says {h} rows, file has {len(lines) - i - 1}")
-    occ = np.empty((h, w), dtype=bool)
+    limit = 2 * max_cells() + 4096  # a character per cell, a line ending per row
+    lines = read_text(path, "map file", encoding="ascii", max_bytes=limit).splitlines()
+    keys = ("type", "height", "width")
+    for i, key in enumerate(keys):
+        parts = lines[i].split() if i < len(lines) else []
+        if len(parts) != 2 or parts[0].lower() != key:
+            raise MapError(f"{path}:{i + 1}: expected '{key} ...' (the header is type octile, height H, width W, "
+                           f"map), got {lines[i] if i < len(lines) else ''!r}: not a MovingAI map file")
+    if lines[0].split()[1] != "octile":
+        raise MapError(f"{path}:1: map type must be 'octile', got {lines[0].split()[1]!r}")
+    hw = [lines[k].split()[1] for k in (1, 2)]
+    if not all(_WHOLE.fullmatch(v) and int(v) > 0 for v in hw):
+        raise MapError(f"{path}: height and width must be positive whole numbers, got {hw[0]!r} x {hw[1]!r}")
+    h, w = int(hw[0]), int(hw[1])
+    if len(lines) < 4 or lines[3].strip().lower() != "map":
+        raise MapError(f"{path}:4: expected the line 'map' after the header, got "
+                       f"{lines[3] if len(lines) > 3 else ''!r}")
+    check_cells(w, h, str(path))
+    rows = lines[4: 4 + h]
+    if len(rows) != h or any(line.strip() for line in lines[4 + h:]):
+        raise MapError(f"{path}: header says {h} rows, file has {len(lines) - 4}")
     for k, row in enumerate(rows):
         if len(row) != w:
-            raise MapError(f"{path}:{i + 2 + k}: row has {len(row)} characters, header says width {w}")
-        bad = set(row) - _MOVINGAI_KNOWN
-        if bad:
-            raise MapError(f"{path}:{i + 2 + k}: unknown terrain character(s) {sorted(bad)}")
-        occ[k] = [ch not in _MOVINGAI_PASSABLE for ch in row]
-    return GridMap(occ[::-1], resolution=resolution, name=path.name)
+            raise MapError(f"{path}:{5 + k}: row has {len(row)} characters, header says width {w}")
+    chars = np.frombuffer("".join(rows).encode("ascii"), dtype=np.uint8).reshape(h, w)
+    known = np.zeros(256, dtype=bool)
+    known[list(_MOVINGAI_KNOWN.encode())] = True
+    bad = ~known[chars]
+    if bad.any():
+        k = int(np.argmax(bad.any(axis=1)))
+        raise MapError(f"{path}:{5 + k}: unknown terrain character(s) "
+                       f"{sorted(set(rows[k]) - set(_MOVINGAI_KNOWN))} (allowed: . G S @ O T W)")
+    blocked = np.ones(256, dtype=bool)
+    blocked[list(_MOVINGAI_PASSABLE.encode())] = False
+    return GridMap(blocked[chars][::-1], resolution=resolution, name=path.name)
 
 
 @dataclass(frozen=True)
@@ -83,7 +206,8 @@ class Scenario:
 
     ``start_xy`` and ``goal_xy`` are the file's numbers: x the column, y the
     row counted from the *top*.  ``start`` and ``goal`` are hybridplan cells
-    ``(row, col)`` on the map as read by :func:`read_movingai_map`.
+    ``(row, col)`` on the map as read by :func:`read_movingai_map`.  ``line``
+    is the row's line in the file.
     """
 
     bucket: int
@@ -94,6 +218,7 @@ class Scenario:
     goal_xy: tuple[int, int]
     optimal: float
     optimal_text: str
+    line: int = 0
 
     @property
     def start(self) -> tuple[int, int]:
@@ -118,89 +243,131 @@ class Scenario:
 
 
 def read_movingai_scen(path) -> list[Scenario]:
-    """Read a MovingAI ``.map.scen`` file (``version 1``, tab-separated rows)."""
+    """Read a MovingAI ``.map.scen`` file.
+
+    The first line is ``version 1`` (or ``version 1.0``); each further line
+    holds nine fields separated by tabs (or, in old files, spaces): bucket,
+    map name, map width, map height, start x, start y, goal x, goal y (whole
+    numbers, the points inside the map) and the optimal length (a decimal
+    number >= 0).  Empty lines are skipped.
+
+    Raises
+    ------
+    MapError
+        Naming the file and line of the first thing that does not fit.
+    """
     path = Path(path)
-    try:
-        lines = path.read_text(encoding="utf-8").splitlines()
-    except FileNotFoundError:
-        raise MapError(f"scenario file not found: {path}") from None
-    if not lines or not lines[0].lower().startswith("version"):
-        raise MapError(f"{path}: first line must be 'version 1'")
+    lines = read_text(path, "scenario file").splitlines()
+    if not lines or not re.fullmatch(r"\s*version\s+1(\.0)?\s*", lines[0], flags=re.IGNORECASE):
+        raise MapError(f"{path}:1: first line must be 'version 1', got {lines[0][:60] if lines else ''!r}")
     out = []
     for n, line in enumerate(lines[1:], start=2):
         if not line.strip():
             continue
-        parts = line.split("\t") if "\t" in line else line.split()
+        parts = [p.strip() for p in line.split("\t")] if "\t" in line else line.split()
         if len(parts) != 9:
-            raise MapError(f"{path}:{n}: expected 9 fields, got {len(parts)}")
-        try:
-            b, w, h, sx, sy, gx, gy = (int(parts[k]) for k in (0, 2, 3, 4, 5, 6, 7))
-            opt = float(parts[8])
-        except ValueError:
-            raise MapError(f"{path}:{n}: non-numeric field in {line!r}") from None
-        if not math.isfinite(opt) or opt < 0:
-            raise MapError(f"{path}:{n}: optimal length must be >= 0, got {parts[8]!r}")
-        out.append(Scenario(b, parts[1], w, h, (sx, sy), (gx, gy), opt, parts[8].strip()))
+            raise MapError(f"{path}:{n}: expected 9 fields (bucket, map, width, height, start x, start y, goal x, "
+                           f"goal y, optimal length), got {len(parts)}")
+        ints = [parts[k] for k in (0, 2, 3, 4, 5, 6, 7)]
+        if not all(_WHOLE.fullmatch(v) for v in ints) or not _DECIMAL.fullmatch(parts[8]):
+            raise MapError(f"{path}:{n}: fields 1 and 3-8 must be whole numbers >= 0 and field 9 a decimal "
+                           f"number, got {line[:120]!r}")
+        b, w, h, sx, sy, gx, gy = (int(v) for v in ints)
+        opt = float(parts[8])
+        if w < 1 or h < 1:
+            raise MapError(f"{path}:{n}: map width and height must be >= 1, got {w} x {h}")
+        for what, x, y in (("start", sx, sy), ("goal", gx, gy)):
+            if not (x < w and y < h):
+                raise MapError(f"{path}:{n}: {what} ({x}, {y}) is off the {w} x {h} map")
+        if not math.isfinite(opt):
+            raise MapError(f"{path}:{n}: optimal length must be a finite number >= 0, got {parts[8]!r}")
+        out.append(Scenario(b, parts[1], w, h, (sx, sy), (gx, gy), opt, parts[8], n))
     return out
 
 
+#: PIL's formats a map_server image may have (PGM is PIL's "PPM" plug-in).
+_IMAGE_FORMATS = ("PPM", "PNG", "BMP")
+
+
 def _read_pgm(path: Path) -> np.ndarray:
+    import warnings
+
     from PIL import Image, UnidentifiedImageError
 
+    _regular_file(path, "map image", MapError)
     try:
-        with Image.open(path) as im:
-            if im.mode not in ("L", "I", "I;16", "1", "P", "RGB", "RGBA", "LA"):
-                raise MapError(f"{path}: unsupported image mode {im.mode}")
-            arr = np.asarray(im.convert("L"), dtype=np.float64)
-    except FileNotFoundError:
-        raise MapError(f"map image not found: {path}") from None
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)  # our own cell limit applies
+            with Image.open(path, formats=_IMAGE_FORMATS) as im:
+                check_cells(im.size[0], im.size[1], str(path))
+                if im.mode not in ("L", "I", "I;16", "I;16B", "1", "P", "RGB", "RGBA", "LA"):
+                    raise MapError(f"{path}: unsupported image mode {im.mode}")
+                return np.asarray(im.convert("L"), dtype=np.float64)
+    except MapError:
+        raise
     except UnidentifiedImageError:
-        raise MapError(f"{path}: not a readable image (PGM/PNG expected)") from None
-    return arr
+        raise MapError(f"{path}: not a readable image (PGM, PNG or BMP expected)") from None
+    except Image.DecompressionBombError:
+        raise MapError(f"{path}: the image header claims more pixels than the map-size limit") from None
+    except (OSError, ValueError, SyntaxError, EOFError) as e:  # PIL's errors for bad or truncated files
+        raise MapError(f"{path}: a broken or truncated image ({e})") from None
+
+
+#: map_server's keys: the required ones and the optional ``mode``.
+_ROS_REQUIRED = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
+_ROS_KEYS = _ROS_REQUIRED + ("mode",)
+
+
+def _ros_number(meta, key, path, low=0.0, high=math.inf, low_open=False):
+    v = meta[key]
+    if not is_number(v) or not math.isfinite(v) or v < low or v > high or (low_open and v == low):
+        rng = f"in [{low:g}, {high:g}]" if math.isfinite(high) else f"{'>' if low_open else '>='} {low:g}"
+        raise MapError(f"{path}: {key} must be a number {rng}, got {v!r}")
+    return float(v)
 
 
 def read_ros_map(path, unknown_is_obstacle: bool = True) -> GridMap:
-    """Read a ROS ``map_server`` map: a YAML file naming a PGM (or PNG) image.
+    """Read a ROS ``map_server`` map: a YAML file naming a PGM (or PNG, BMP) image.
 
-    Keys used: ``image``, ``resolution``, ``origin`` ``[x, y, yaw]``,
-    ``negate``, ``occupied_thresh``, ``free_thresh`` (and ``mode``, where only
-    ``trinary``, the default, and ``scale`` are meaningful for an occupancy
-    grid).  As in map_server, a pixel value ``v`` gives occupancy probability
-    ``p = (255 - v) / 255`` (``v / 255`` when ``negate`` is set); ``p >
-    occupied_thresh`` is an obstacle, ``p < free_thresh`` free, anything between
-    unknown.  Unknown cells count as obstacles unless ``unknown_is_obstacle``
-    is False.  A non-zero yaw is rejected (grids here are axis-aligned).
+    The keys are map_server's: ``image`` (a file name, relative to the YAML
+    file), ``resolution`` (metres per pixel, > 0), ``origin`` ``[x, y, yaw]``,
+    ``negate`` (0 or 1), ``occupied_thresh`` and ``free_thresh`` (in
+    ``[0, 1]``), all required, and the optional ``mode`` (``trinary``, the
+    default, ``scale`` or ``raw``); any other key is an error.  As in
+    map_server, a pixel value ``v`` gives occupancy probability ``p = (255 -
+    v) / 255`` (``v / 255`` when ``negate`` is set); ``p > occupied_thresh``
+    is an obstacle, ``p < free_thresh`` free, anything between unknown.
+    Unknown cells count as obstacles unless ``unknown_is_obstacle`` is False.
+    A non-zero yaw is rejected (grids here are axis-aligned).
     """
-    import yaml
-
     path = Path(path)
-    try:
-        meta = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise MapError(f"map file not found: {path}") from None
-    except yaml.YAMLError as e:
-        raise MapError(f"{path}: invalid YAML: {e}") from None
+    meta = load_yaml(read_text(path, "map file"), str(path))
     if not isinstance(meta, dict):
-        raise MapError(f"{path}: expected a mapping of map_server keys")
-    missing = [k for k in ("image", "resolution", "origin") if k not in meta]
+        raise MapError(f"{path}: expected a mapping of map_server keys ({', '.join(_ROS_KEYS)})")
+    unknown = [k for k in meta if k not in _ROS_KEYS]
+    if unknown:
+        raise MapError(f"{path}: unknown map_server key(s) {unknown}; the keys are {', '.join(_ROS_KEYS)}")
+    missing = [k for k in _ROS_REQUIRED if k not in meta]
     if missing:
-        raise MapError(f"{path}: map_server YAML lacks {missing}")
-    mode = str(meta.get("mode", "trinary"))
+        raise MapError(f"{path}: map_server YAML lacks {missing} (required: {', '.join(_ROS_REQUIRED)})")
+    mode = meta.get("mode", "trinary")
     if mode not in ("trinary", "scale", "raw"):
-        raise MapError(f"{path}: unknown mode {mode!r}")
-    try:
-        res = float(meta["resolution"])
-        origin = [float(v) for v in meta["origin"]]
-        occ_t = float(meta.get("occupied_thresh", 0.65))
-        free_t = float(meta.get("free_thresh", 0.196))
-        negate = int(meta.get("negate", 0))
-    except (TypeError, ValueError):
-        raise MapError(f"{path}: resolution, origin, thresholds and negate must be numbers") from None
-    if len(origin) not in (2, 3):
-        raise MapError(f"{path}: origin must be [x, y, yaw]")
-    if len(origin) == 3 and abs(origin[2]) > 1e-9:
+        raise MapError(f"{path}: unknown mode {mode!r} (trinary, scale or raw)")
+    if not isinstance(meta["image"], str) or not meta["image"].strip():
+        raise MapError(f"{path}: image must be a file name, got {meta['image']!r}")
+    res = _ros_number(meta, "resolution", path, low_open=True)
+    origin = meta["origin"]
+    if not isinstance(origin, list) or len(origin) != 3 or not all(is_number(v) and math.isfinite(v)
+                                                                    for v in origin):
+        raise MapError(f"{path}: origin must be [x, y, yaw], three finite numbers, got {origin!r}")
+    if abs(origin[2]) > 1e-9:
         raise MapError(f"{path}: rotated maps (origin yaw {origin[2]}) are not supported")
-    if not (0 <= free_t <= occ_t <= 1):
+    occ_t = _ros_number(meta, "occupied_thresh", path, high=1.0)
+    free_t = _ros_number(meta, "free_thresh", path, high=1.0)
+    negate = meta["negate"]
+    if negate not in (0, 1) or isinstance(negate, float):
+        raise MapError(f"{path}: negate must be 0 or 1, got {negate!r}")
+    if not free_t <= occ_t:
         raise MapError(f"{path}: need 0 <= free_thresh <= occupied_thresh <= 1")
     image = Path(meta["image"])
     if not image.is_absolute():
@@ -216,7 +383,7 @@ def read_ros_map(path, unknown_is_obstacle: bool = True) -> GridMap:
         free = p < free_t
     unknown = ~occupied & ~free
     occ = occupied | (unknown & unknown_is_obstacle)
-    return GridMap(occ[::-1], resolution=res, origin=(origin[0], origin[1]), name=path.stem)
+    return GridMap(occ[::-1], resolution=res, origin=(float(origin[0]), float(origin[1])), name=path.stem)
 
 
 def read_map(path, resolution: float | None = None) -> GridMap:

@@ -27,6 +27,7 @@ square (paper 000, section 2 and eq. 1).
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,7 +35,53 @@ from scipy import ndimage
 
 from ..exceptions import InvalidEndpointError, MapError, ParameterError
 
-__all__ = ["GridMap", "random_free_pairs"]
+__all__ = ["GridMap", "random_free_pairs", "DEFAULT_MAX_CELLS", "max_cells", "check_cells"]
+
+#: The largest map, in cells, that is read or built unless the limit is raised (5000 x 5000).  A plan holds a
+#: few arrays of the map's size (float64 distance fields, costs), so this is about 1 GB of work at most.
+DEFAULT_MAX_CELLS = 25_000_000
+_LIMIT_ENV = "HYBRIDPLAN_MAX_CELLS"
+
+
+def max_cells() -> int:
+    """The map-size limit in cells: ``$HYBRIDPLAN_MAX_CELLS`` if set (the CLI's ``--max-cells`` sets it), else
+    :data:`DEFAULT_MAX_CELLS`.
+
+    Examples
+    --------
+    >>> from hybridplan.world.grid import max_cells, DEFAULT_MAX_CELLS
+    >>> max_cells() == DEFAULT_MAX_CELLS
+    True
+    """
+    text = os.environ.get(_LIMIT_ENV)
+    if text is None:
+        return DEFAULT_MAX_CELLS
+    if not text.strip().isdigit() or int(text) < 1:
+        raise ParameterError(f"${_LIMIT_ENV} must be a whole number of cells >= 1, got {text!r}")
+    return int(text)
+
+
+def check_cells(width, height, where: str = "map") -> tuple[int, int]:
+    """``(width, height)`` as ints if the map fits the size limit (:func:`max_cells`), else a :class:`MapError`.
+
+    Called before anything of that size is allocated.
+
+    Examples
+    --------
+    >>> from hybridplan.world.grid import check_cells
+    >>> check_cells(100, 50)
+    (100, 50)
+    >>> check_cells(100_000, 100_000, "size")
+    Traceback (most recent call last):
+    ...
+    hybridplan.exceptions.MapError: size: 100000 x 100000 = 10000000000 cells is more than the limit of 25000000 cells (raise it with --max-cells N or $HYBRIDPLAN_MAX_CELLS)
+    """
+    w, h = int(width), int(height)
+    limit = max_cells()
+    if w * h > limit:
+        raise MapError(f"{where}: {w} x {h} = {w * h} cells is more than the limit of {limit} cells "
+                       f"(raise it with --max-cells N or ${_LIMIT_ENV})")
+    return w, h
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,6 +124,7 @@ class GridMap:
         occ = np.asarray(self.occupancy)
         if occ.ndim != 2 or occ.shape[0] < 1 or occ.shape[1] < 1:
             raise MapError(f"occupancy must be a non-empty 2-D array, got shape {occ.shape}")
+        check_cells(occ.shape[1], occ.shape[0], "occupancy")
         if occ.dtype != bool:
             if not np.issubdtype(occ.dtype, np.number) or not np.isin(occ, (0, 1)).all():
                 raise MapError("occupancy must be boolean (or 0/1): True marks an obstacle")
@@ -91,6 +139,9 @@ class GridMap:
             ox, oy = (float(v) for v in self.origin)
         except (TypeError, ValueError):
             raise MapError(f"origin must be two numbers (x, y), got {self.origin!r}") from None
+        if not all(np.isfinite([ox, oy, ox + occ.shape[1] * res, oy + occ.shape[0] * res])):
+            raise MapError(f"origin {self.origin!r} and resolution {res!r} put the map's extent beyond "
+                           f"floating point")
         object.__setattr__(self, "origin", (ox, oy))
 
     # -- shape ---------------------------------------------------------------

@@ -37,10 +37,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..checks import numbers
-from ..exceptions import InvalidEndpointError, ParameterError, SceneError
+from ..checks import is_number, number, numbers
+from ..exceptions import InvalidEndpointError, MapError, ParameterError, SceneError
 from .dilation import dilate, point_clearance
-from .grid import GridMap
+from .formats import load_yaml, read_map, read_text
+from .grid import GridMap, check_cells
 from .shapes import moving_from_dict, shape_from_dict
 from .vehicle import Vehicle
 
@@ -166,56 +167,83 @@ def endpoint_cell(grid: GridMap, real: GridMap, point, what: str, radius: float)
     return cell
 
 
-def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
-    """Build a :class:`Scene` from the mapping a scene YAML file holds."""
-    from ..world.formats import read_map
+def _scene_size(value) -> tuple[int, int]:
+    if isinstance(value, (str, bytes, dict)) or not isinstance(value, (list, tuple)) or len(value) != 2 \
+            or not all(is_number(v) and math.isfinite(v) and v >= 1 and float(v).is_integer() for v in value):
+        raise SceneError(f"size must be [width, height], two whole numbers of cells >= 1, got {value!r}")
+    return check_cells(value[0], value[1], "size")
 
+
+def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
+    """Build a :class:`Scene` from the mapping a scene YAML file holds.
+
+    Every value is checked (a number is a number: ``"25"`` and ``true`` are
+    not; sizes are whole numbers; lists have their length); the first bad one
+    is a :class:`~hybridplan.exceptions.SceneError` naming its key.
+
+    Examples
+    --------
+    >>> from hybridplan.world.scene import scene_from_dict
+    >>> scene_from_dict({"size": [10, 5], "start": "25", "goal": [8, 2]})
+    Traceback (most recent call last):
+    ...
+    hybridplan.exceptions.SceneError: start must be a list of 2 to 3 finite numbers, got '25'
+    """
     if not isinstance(data, dict):
         raise SceneError("a scene must be a mapping of keys (name, size, resolution, ...)")
     known = {"name", "size", "resolution", "origin", "robot_radius", "dilation", "map", "obstacles",
              "start", "goal", "description", "paper", "moving_obstacles", "planner", "vehicle"}
-    unknown = set(data) - known
+    unknown = set(map(str, data)) - known
     if unknown:
         raise SceneError(f"unknown scene key(s) {sorted(unknown)}; known keys: {sorted(known)}")
     for key in ("start", "goal"):
         if key not in data:
             raise SceneError(f"scene lacks {key!r}")
-    res = float(numbers([data.get("resolution", 1.0)], 1, "resolution", error=SceneError)[0])
-    if res <= 0:
-        raise ParameterError(f"resolution must be positive, got {res}")
+    for key in ("name", "description", "paper"):
+        if isinstance(data.get(key), (dict, list)):
+            raise SceneError(f"{key} must be text, got {data[key]!r}")
+    res = number(data.get("resolution", 1.0), "resolution", low=0, low_open=True, unit=" of metres per cell",
+                 error=SceneError)
     origin = tuple(numbers(data.get("origin", [0.0, 0.0]), 2, "origin", error=SceneError))
     base = None
     if "map" in data:
-        mp = Path(str(data["map"]))
+        if not isinstance(data["map"], str) or not data["map"].strip():
+            raise SceneError(f"map must be a file name, got {data['map']!r}")
+        size = _scene_size(data["size"]) if "size" in data else None
+        mp = Path(data["map"])
         if not mp.is_absolute() and base_dir is not None:
             mp = base_dir / mp
         base = read_map(mp, resolution=res if mp.suffix == ".map" else None)
         if mp.suffix == ".map":
             base = GridMap(base.occupancy, res, origin, base.name)
+        elif "origin" in data or "resolution" in data:
+            raise SceneError("a map_server map brings its own resolution and origin; drop them from the scene")
         res, origin = base.resolution, base.origin
-        if "size" in data and list(data["size"]) != [base.width, base.height]:
-            raise SceneError(f"size {data['size']} disagrees with the map file ({base.width} x {base.height})")
+        if size is not None and size != (base.width, base.height):
+            raise SceneError(f"size {list(size)} disagrees with the map file ({base.width} x {base.height})")
         occ = base.occupancy.copy()
     else:
         if "size" not in data:
             raise SceneError("scene needs 'size: [width, height]' (cells) or a 'map:' file")
-        size = numbers(data["size"], 2, "size", error=SceneError)
-        if not all(s >= 1 and float(s).is_integer() for s in size):
-            raise SceneError(f"size must be two positive whole numbers of cells, got {data['size']!r}")
-        occ = np.zeros((int(size[1]), int(size[0])), dtype=bool)
+        w, h = _scene_size(data["size"])
+        occ = np.zeros((h, w), dtype=bool)
     grid = GridMap(occ, res, origin)
-    obstacles = data.get("obstacles") or []
+    obstacles = data.get("obstacles")
+    obstacles = [] if obstacles is None else obstacles
     if not isinstance(obstacles, list):
         raise SceneError("obstacles must be a list")
     shapes = [shape_from_dict(o) for o in obstacles]
     for s in shapes:
         occ |= s.rasterise(grid)
     name = str(data.get("name", "scene"))
-    radius = float(numbers([data.get("robot_radius", 0.0)], 1, "robot_radius", error=SceneError)[0])
-    dilation = float(numbers([data.get("dilation", radius)], 1, "dilation", error=SceneError)[0])
+    radius = number(data.get("robot_radius", 0.0), "robot_radius", low=0, unit=" of metres", error=SceneError)
+    dilation = number(data.get("dilation", radius), "dilation", low=0, unit=" of metres", error=SceneError)
     extra = {k: data[k] for k in ("description", "paper", "planner") if k in data}
+    if "planner" in data:
+        _check_planner_table(data["planner"])
     vehicle = Vehicle.from_dict(data["vehicle"], radius=radius) if "vehicle" in data else Vehicle(radius=radius)
-    moving = data.get("moving_obstacles") or []
+    moving = data.get("moving_obstacles")
+    moving = [] if moving is None else moving
     if not isinstance(moving, list):
         raise SceneError("moving_obstacles must be a list")
     return Scene(
@@ -233,6 +261,17 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
     )
 
 
+def _check_planner_table(table):
+    """``planner:`` maps planner names to mappings of parameter names (the values are checked when planning)."""
+    if table is None:
+        return
+    if not isinstance(table, dict):
+        raise SceneError(f"'planner:' must map planner names to parameter mappings, got {table!r}")
+    for name, entry in table.items():
+        if entry is not None and (not isinstance(entry, dict) or not all(isinstance(k, str) for k in entry)):
+            raise SceneError(f"'planner: {name}:' must be a mapping of parameter names to values, got {entry!r}")
+
+
 def load_scene(path) -> Scene:
     """Read a scene YAML file (see the module docstring for its keys).
 
@@ -243,21 +282,12 @@ def load_scene(path) -> Scene:
     >>> scene.grid.shape
     (50, 100)
     """
-    import yaml
-
     path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise SceneError(f"scene file not found: {path}") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        raise SceneError(f"{path}: invalid YAML: {e}") from None
+    data = load_yaml(read_text(path, "scene file", error=SceneError), str(path), error=SceneError)
     try:
         scene = scene_from_dict(data, base_dir=path.parent)
-    except SceneError as e:
-        raise SceneError(f"{path}: {e}") from None
+    except (SceneError, MapError, ParameterError) as e:  # every error says which file it is about
+        raise type(e)(f"{path}: {e}") from None
     scene.source = path
     return scene
 

@@ -16,7 +16,7 @@ from ..checks import numbers
 from ..exceptions import SceneError
 from .grid import GridMap
 
-__all__ = ["Rect", "Circle", "Polygon", "MovingDisc", "shape_from_dict", "moving_from_dict"]
+__all__ = ["Rect", "Circle", "Polygon", "MovingDisc", "shape_from_dict", "moving_from_dict", "MAX_POLYGON_VERTICES"]
 
 _EPS = 1e-9
 
@@ -84,16 +84,42 @@ class Circle:
         return {"circle": [self.cx, self.cy, self.radius]}
 
 
+#: The most vertices a polygon may have (the simplicity check compares every pair of edges).
+MAX_POLYGON_VERTICES = 1000
+
+
 @dataclass(frozen=True)
 class Polygon:
-    """Simple polygon given by its vertices ``[(x, y), ...]`` (m), either winding."""
+    """Simple polygon given by its vertices ``[(x, y), ...]`` (m), either winding.
+
+    Simple means no vertex repeated and no two edges meeting except
+    neighbours at their shared vertex; anything else is a :class:`SceneError`.
+
+    Examples
+    --------
+    >>> from hybridplan.world.shapes import Polygon
+    >>> Polygon(((0, 0), (2, 0), (2, 2), (0, 2))).vertices[2]
+    (2.0, 2.0)
+    >>> Polygon(((0, 0), (2, 2), (2, 0), (0, 2)))
+    Traceback (most recent call last):
+    ...
+    hybridplan.exceptions.SceneError: polygon is not simple: edges 0 and 2 cross or touch
+    """
 
     vertices: tuple
 
     def __post_init__(self):
-        v = np.asarray(self.vertices, dtype=float)
+        try:
+            v = np.asarray(self.vertices, dtype=float)
+        except (TypeError, ValueError):
+            raise SceneError("polygon needs a list of [x, y] vertices") from None
         if v.ndim != 2 or v.shape[1] != 2 or len(v) < 3:
             raise SceneError("polygon needs at least three [x, y] vertices")
+        if len(v) > MAX_POLYGON_VERTICES:
+            raise SceneError(f"polygon has {len(v)} vertices, more than the {MAX_POLYGON_VERTICES} allowed")
+        if not np.isfinite(v).all():
+            raise SceneError("polygon vertices must be finite numbers")
+        _check_simple(v)
         if abs(_signed_area(v)) < _EPS:
             raise SceneError("polygon has zero area")
         object.__setattr__(self, "vertices", tuple(map(tuple, v.tolist())))
@@ -213,6 +239,39 @@ def moving_from_dict(item) -> MovingDisc:
         speed = numbers([item.get("speed", 0.0)], 1, "speed", error=SceneError)[0]
         return MovingDisc(r, pts[0], None, pts, speed)
     return MovingDisc(r, (x, y), tuple(numbers(item.get("velocity"), 2, "velocity", error=SceneError)), None)
+
+
+def _orient(p, q, r) -> np.ndarray:
+    """Sign of the turn p -> q -> r: +1 left, -1 right, 0 collinear (rows of (N, 2) arrays)."""
+    return np.sign((q[:, 0] - p[:, 0]) * (r[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (r[:, 0] - p[:, 0]))
+
+
+def _check_simple(v: np.ndarray) -> None:
+    """A :class:`SceneError` unless the closed polygon ``v`` is simple (see :class:`Polygon`)."""
+    n = len(v)
+    uniq, first = np.unique(v, axis=0, return_index=True)
+    if len(uniq) != n:
+        dup = sorted(set(range(n)) - set(first.tolist()))[0]
+        raise SceneError(f"polygon is not simple: vertex {dup} {tuple(v[dup].tolist())} is repeated")
+    a, b = v, np.roll(v, -1, axis=0)
+    e, f = b - a, np.roll(b - a, -1, axis=0)  # each edge and the next one
+    folds = (np.abs(e[:, 0] * f[:, 1] - e[:, 1] * f[:, 0]) == 0) & ((e * f).sum(axis=1) < 0)
+    if folds.any():
+        k = (int(np.argmax(folds)) + 1) % n
+        raise SceneError(f"polygon is not simple: it folds back on itself at vertex {k}")
+    i, j = np.triu_indices(n, k=2)
+    keep = ~((i == 0) & (j == n - 1))  # the last edge and the first are neighbours
+    i, j = i[keep], j[keep]
+    p1, q1, p2, q2 = a[i], b[i], a[j], b[j]
+    o1, o2, o3, o4 = _orient(p1, q1, p2), _orient(p1, q1, q2), _orient(p2, q2, p1), _orient(p2, q2, q1)
+    meet = (o1 * o2 <= 0) & (o3 * o4 <= 0)
+    collinear = (o1 == 0) & (o2 == 0)
+    overlap = np.all(np.maximum(np.minimum(p1, q1), np.minimum(p2, q2))
+                     <= np.minimum(np.maximum(p1, q1), np.maximum(p2, q2)), axis=1)
+    meet = np.where(collinear, overlap, meet)
+    if meet.any():
+        k = int(np.argmax(meet))
+        raise SceneError(f"polygon is not simple: edges {int(i[k])} and {int(j[k])} cross or touch")
 
 
 def _signed_area(v: np.ndarray) -> float:
