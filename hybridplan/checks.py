@@ -36,14 +36,19 @@ def is_number(value) -> bool:
     return isinstance(value, _abc.Real) and not isinstance(value, bool) and not hasattr(value, "__len__")
 
 
+def _num_text(v) -> str:
+    """A bound as people write it: ``10000000`` for a whole number (not ``1e+07``), else ``%g``."""
+    return str(int(v)) if float(v).is_integer() and abs(v) < 1e16 else f"{v:g}"
+
+
 def range_text(low=None, high=None, low_open=False, high_open=False) -> str:
     """``"> 0"``, ``"in [0, 1]"``, ... : the allowed range in words, for messages and specs."""
     if low is not None and high is not None:
-        return f"in {'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
+        return f"in {'(' if low_open else '['}{_num_text(low)}, {_num_text(high)}{')' if high_open else ']'}"
     if low is not None:
-        return f"{'>' if low_open else '>='} {low:g}"
+        return f"{'>' if low_open else '>='} {_num_text(low)}"
     if high is not None:
-        return f"{'<' if high_open else '<='} {high:g}"
+        return f"{'<' if high_open else '<='} {_num_text(high)}"
     return ""
 
 

@@ -1,22 +1,26 @@
 """The ``hybridplan`` command: ``scen``, ``plan``, ``sweep`` and ``reproduce``.
 
 Exit status: 0 success; 1 a planner did not reach the goal, a tracked run did not, a smoothed curve
-collides with the dilated map, or ``scen`` found a length off the optimum;
-2 bad input (the message names the problem).
+collides with the dilated map, ``scen`` found a length off the optimum, or every run of a sweep failed
+(any run with ``--strict``); 2 bad input: one line ``hybridplan: error: <file or flag>: <what>`` on stderr,
+never a traceback; 130 interrupted.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
+import os
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
 
-from .exceptions import HybridPlanError, MapError
+from .checks import number
+from .cli_args import build_parser, cell_limit, flag_name, os_message, scalar, show_warning, spec_flags
+from .exceptions import HybridPlanError, InvalidEndpointError, MapError, ParameterError
 
 __all__ = ["main"]
 
@@ -35,15 +39,16 @@ def _scen(args) -> int:
         beside = scen_path.with_suffix("") if scen_path.suffix == ".scen" else None
         map_path = beside if beside and beside.exists() else scen_path.parent / Path(rows[0].map_name).name
     grid = read_movingai_map(map_path)
-    if args.every < 1:
-        raise HybridPlanError(f"--every must be a positive whole number, got {args.every}")
     out = []
     for s in rows[:: args.every]:
         if (s.width, s.height) != (grid.width, grid.height):
-            raise MapError(f"{scen_path}: row names a {s.width}x{s.height} map, {map_path} is "
+            raise MapError(f"{scen_path}:{s.line}: row names a {s.width}x{s.height} map, {map_path} is "
                            f"{grid.width}x{grid.height}")
         t0 = time.perf_counter()
-        res = jps(grid, s.start, s.goal) if args.method == "jps" else astar(grid, s.start, s.goal)
+        try:
+            res = jps(grid, s.start, s.goal) if args.method == "jps" else astar(grid, s.start, s.goal)
+        except InvalidEndpointError as e:  # the row's start or goal on a blocked cell of the map
+            raise MapError(f"{scen_path}:{s.line}: {e} of {map_path}") from None
         ms = (time.perf_counter() - t0) * 1e3
         length = res.length if res.reached else math.inf
         err = abs(length - s.optimal)
@@ -65,21 +70,6 @@ def _scen(args) -> int:
     return 1 if bad else 0
 
 
-def _flag(name: str) -> str:
-    return "--" + name.rstrip("_").replace("_", "-")
-
-
-def _spec_flags() -> dict:
-    """Every planner parameter as a command-line flag: name -> (the Param, the planners that take it)."""
-    from .planners import PLANNERS
-
-    flags = {}
-    for spec in PLANNERS.values():
-        for prm in spec.params:
-            flags.setdefault(prm.name, (prm, []))[1].append(spec.name)
-    return flags
-
-
 def _planner_params(args) -> dict:
     """The chosen planner's parameters from its flags and ``--param``, each checked against its spec.
 
@@ -91,17 +81,17 @@ def _planner_params(args) -> dict:
 
     spec = get_spec(args.planner)
     given, where = {}, {}
-    for name in _spec_flags():
+    for name in spec_flags():
         value = getattr(args, "param_" + name, None)
         if value is None:
             continue
         if name not in spec.param_names:
-            raise HybridPlanError(f"{_flag(name)}: does not apply to planner {spec.name!r} "
+            raise HybridPlanError(f"{flag_name(name)}: does not apply to planner {spec.name!r} "
                                   f"(its parameters: {', '.join(spec.param_names) or 'none'})")
-        given[name], where[name] = value, _flag(name)
+        given[name], where[name] = value, flag_name(name)
     for name, value in _parse_params(args.param).items():
         if name in given:
-            raise HybridPlanError(f"--param {name}: also given as {_flag(name)}")
+            raise HybridPlanError(f"--param {name}: also given as {flag_name(name)}")
         given[name], where[name] = value, f"--param {name}"
     for name, value in given.items():
         try:
@@ -115,29 +105,41 @@ def _plan(args) -> int:
     from .planners import plan
     from .world.scene import load_scene
 
+    from .planners import get_spec
+
+    plot = _plot_target(args.plot) if args.plot else None
+    if args.degree is not None and args.smooth not in ("poly", "bspline"):
+        raise HybridPlanError("--degree: applies to --smooth poly (the degree) and bspline (the order) only")
     scene = load_scene(args.scene)
-    res = plan(scene, args.planner, dilation=args.dilation, **_planner_params(args))
+    params = _planner_params(args)
+    try:  # the scene file's suggestions are checked as the file's, before anything runs
+        get_spec(args.planner).bind(scene.suggested_params(args.planner))
+    except ParameterError as e:
+        raise HybridPlanError(f"{args.scene}: planner: {args.planner}: {e}") from None
+    try:
+        res = plan(scene, args.planner, dilation=args.dilation, **params)
+    except InvalidEndpointError as e:
+        raise InvalidEndpointError(f"{args.scene}: {e}") from None
     smoothed = None
     if args.smooth:
         from .smoothing import smooth
 
         if not res.reached:
-            raise HybridPlanError(f"nothing to smooth: the planner's outcome is {res.outcome!r}")
+            raise HybridPlanError(f"--smooth: nothing to smooth: the planner's outcome is {res.outcome!r}")
         sp = {}
         if args.degree is not None:
             sp = {"degree": args.degree} if args.smooth == "poly" else {"order": args.degree}
-        if args.smooth == "polyline" and sp:
-            raise HybridPlanError("--degree does not apply to the polyline smoother")
-        smoothed = smooth(res.points, args.smooth, collision_grid=scene.planning_grid(args.dilation),
-                          clearance_fn=scene.clearance, **sp)
+        try:
+            smoothed = smooth(res.points, args.smooth, collision_grid=scene.planning_grid(args.dilation),
+                              clearance_fn=scene.clearance, **sp)
+        except ParameterError as e:
+            raise HybridPlanError(f"{'--degree' if sp else '--smooth'}: {e}") from None
     tracked = None
     if args.track:
         from .driving import track
 
         if not res.reached:
             raise HybridPlanError(f"--track: nothing to follow: the planner's outcome is {res.outcome!r}")
-        from .exceptions import ParameterError
-
         try:
             tracked = track(smoothed.curve if smoothed is not None else res.points, scene.vehicle,
                             controller=args.track, speed=args.track_speed, clearance_fn=scene.clearance,
@@ -161,9 +163,12 @@ def _plan(args) -> int:
         if tracked is not None:
             plot_path(tracked["trajectory"][:, :2], ax, label=f"driven ({args.track})", color="#1a9850")
         ax.legend(loc="best", fontsize=8)
-        p = Path(args.plot)
-        save_figure(fig, p.name, p.parent)
-        plt.close(fig)
+        try:
+            save_figure(fig, plot.name, plot.parent)
+        except OSError as e:
+            raise HybridPlanError(f"--plot: cannot write {plot}: {e.strerror or e}") from None
+        finally:
+            plt.close(fig)
     if args.json:
         d = res.to_dict()
         d.pop("cells", None)
@@ -201,6 +206,26 @@ def _plan(args) -> int:
     return 0 if res.reached else 1
 
 
+def _plot_target(text: str) -> Path:
+    """The ``--plot`` file, checked before any work: a known image format, not a directory or a FIFO."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    p = Path(text)
+    formats = FigureCanvasBase.get_supported_filetypes()
+    suffix = p.suffix.lower().lstrip(".")
+    if suffix not in formats:
+        raise HybridPlanError(f"--plot: {text}: give a file name ending in one of "
+                              f"{', '.join('.' + f for f in sorted(formats))}")
+    if p.exists() and not p.is_file():
+        raise HybridPlanError(f"--plot: {text}: exists and is not a regular file")
+    folder = p.absolute().parent
+    while not folder.exists():  # the folders save_figure would create: the nearest existing one must take them
+        folder = folder.parent
+    if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
+        raise HybridPlanError(f"--plot: cannot write {text}: {folder} is not a folder we may write in")
+    return p
+
+
 def _curve_feasibility(smoothed, scene) -> dict:
     """The drivability of a smoothed curve under the scene's vehicle (exact on the fitted curve)."""
     from .driving import feasibility
@@ -222,34 +247,31 @@ def _strict(obj):
 
 def _parse_params(items) -> dict:
     """``NAME=VALUE`` pairs; values are read as YAML scalars (numbers, true/false, null, text)."""
-    import yaml
-
     out = {}
     for item in items or []:
         name, sep, value = item.partition("=")
         if not sep or not name.strip():
             raise HybridPlanError(f"--param {item}: give NAME=VALUE")
-        try:
-            out[name.strip()] = yaml.safe_load(value)
-        except yaml.YAMLError:
-            raise HybridPlanError(f"--param {item}: the value is not a YAML scalar") from None
+        if name.strip() in out:
+            raise HybridPlanError(f"--param {name.strip()}: given twice")
+        out[name.strip()] = scalar(value, f"--param {name.strip()}")
     return out
 
 
 def _sweep(args) -> int:
-    import yaml
-
     from .analysis.sweeps import notebook_sweep, sweep
 
     params = {}
     for name, *values in args.p or []:
         if not values:
-            raise HybridPlanError(f"-p {name} needs at least one value")
+            raise HybridPlanError(f"-p {name}: needs at least one value")
         if name in params:
-            raise HybridPlanError(f"-p {name} given twice")
-        params[name] = [yaml.safe_load(v) for v in values]
+            raise HybridPlanError(f"-p {name}: given twice")
+        params[name] = [scalar(v, f"-p {name}") for v in values]
     if args.workers is not None and args.scheduler:
-        raise HybridPlanError("give --workers or --scheduler, not both")
+        raise HybridPlanError("--workers: give --workers or --scheduler, not both")
+    if args.out and Path(args.out).exists() and not Path(args.out).is_dir():
+        raise HybridPlanError(f"--out: {args.out} exists and is not a folder")
     common = {"workers": args.workers, "scheduler": args.scheduler, "table": args.format,
               "progress": not args.no_progress}
     if args.notebook:
@@ -270,6 +292,7 @@ def _sweep(args) -> int:
                 options[key] = getattr(args, key)
         if options and args.random is None:
             raise HybridPlanError("--size, --density, --resolution and --robot-radius shape --random scenes")
+        _check_swept(args.planner, params)
         df = sweep(args.planner, args.scenes, params, random=args.random, seed=args.seed,
                    scene_options=options or None, out=args.out, **common)
         failed = int((df["outcome"] == "error").sum())
@@ -278,7 +301,26 @@ def _sweep(args) -> int:
           f"{failed} failed{where}")
     if not args.out:
         print(df.to_string(index=False))
+    if failed and (failed == len(df) or args.strict):
+        print(f"hybridplan: {failed} of {len(df)} runs failed; the table's error column says why", file=sys.stderr)
+        return 1
     return 0
+
+
+def _check_swept(planner: str, params: dict) -> None:
+    """Each ``-p`` value checked against the planner's spec (``dilation`` as a radius), naming its ``-p``."""
+    from .planners import get_spec
+
+    spec = get_spec(planner)
+    for name, values in params.items():
+        for v in values:
+            try:
+                if name == "dilation":
+                    number(v, "dilation", low=0, unit=" of metres")
+                elif not (name == "seed" and spec.seeded) or v is not None:
+                    spec.bind({name: v})
+            except ParameterError as e:
+                raise HybridPlanError(f"-p {name}: {e}") from None
 
 
 def _reproduce(args) -> int:
@@ -290,93 +332,26 @@ def _reproduce(args) -> int:
     return 0
 
 
-def _yaml_value(text: str):
-    """A flag's value read as a YAML scalar (numbers, true/false, null, text)."""
-    import yaml
-
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError:
-        raise argparse.ArgumentTypeError(f"not a YAML scalar: {text!r}") from None
-
-
-def build_parser() -> argparse.ArgumentParser:
-    from .planners import planner_names
-
-    p = argparse.ArgumentParser(prog="hybridplan", description=__doc__.splitlines()[0])
-    sub = p.add_subparsers(dest="command", required=True)
-
-    s = sub.add_parser("scen", help="solve a MovingAI .map.scen file and check the optimal lengths")
-    s.add_argument("file", help="the .map.scen file")
-    s.add_argument("--map", help="the .map file (default: beside the .scen file)")
-    s.add_argument("--every", type=int, default=1, metavar="K", help="solve every K-th row")
-    s.add_argument("--method", choices=("astar", "jps"), default="astar",
-                   help="A* (default) or jump point search; both are exact")
-    s.add_argument("--json", action="store_true", help="print one JSON object")
-    s.set_defaults(func=_scen)
-
-    s = sub.add_parser("plan", help="plan on a scene YAML file")
-    s.add_argument("scene", help="the scene .yaml file")
-    s.add_argument("--planner", default="astar", choices=planner_names(), metavar="PLANNER",
-                   help="one of: " + ", ".join(planner_names()) + " (default astar)")
-    s.add_argument("--param", action="append", metavar="NAME=VALUE",
-                   help="a planner parameter, e.g. --param k_rep=50 (repeatable); overrides the scene's planner: key")
-    g = s.add_argument_group("planner parameters", "each applies only to the planners named; another planner "
-                                                    "refuses it")
-    for name, (prm, users) in _spec_flags().items():
-        kw = {"nargs": "?", "const": True} if prm.kind == "bool" else {}
-        g.add_argument(_flag(name), dest="param_" + name, type=_yaml_value, metavar="V", default=None,
-                       help=f"{prm.describe()} ({', '.join(users)})", **kw)
-    s.add_argument("--dilation", type=float, help="dilation radius in metres (default: the scene's)")
-    s.add_argument("--smooth", choices=("polyline", "bezier", "bspline", "poly"),
-                   help="smooth the path and report what the curve does")
-    s.add_argument("--degree", type=int, metavar="K", help="polynomial degree (poly) or B-spline order (bspline)")
-    s.add_argument("--track", choices=("pure-pursuit", "stanley"),
-                   help="follow the path (the smoothed curve with --smooth) with the scene's vehicle and report the run")
-    s.add_argument("--track-speed", type=float, default=1.0, metavar="V", help="tracking speed, m/s (default 1)")
-    s.add_argument("--json", action="store_true", help="print one JSON object")
-    s.add_argument("--plot", metavar="FILE.png", help="save a figure of the scene and path")
-    s.set_defaults(func=_plan)
-
-    s = sub.add_parser("sweep", help="run a notebook (papermill) or a planner over a product of parameter values",
-                       description="Sweep a notebook through papermill (NOTEBOOK), or a planner over scenes "
-                                   "(--planner with --scenes and/or --random).  Resumable: run it again with "
-                                   "the same --out and only the missing runs are computed.")
-    s.add_argument("notebook", nargs="?", help="the notebook to sweep")
-    s.add_argument("-p", nargs="+", action="append", metavar=("NAME", "VALUE"),
-                   help="a parameter and its values (YAML scalars), repeatable: -p k_rep 50 100 -p rho0 5")
-    s.add_argument("--planner", choices=planner_names(), metavar="PLANNER",
-                   help="sweep this planner: " + ", ".join(planner_names()))
-    s.add_argument("--scenes", nargs="+", metavar="FILE", help="scene .yaml files")
-    s.add_argument("--random", type=int, metavar="N", help="add N random scenes of rectangles and circles")
-    s.add_argument("--seed", type=int, default=0, help="seed of the random scenes (default 0)")
-    s.add_argument("--size", type=int, nargs=2, metavar=("W", "H"), help="random scenes' size in cells (100 50)")
-    s.add_argument("--density", type=float, help="random scenes' obstacle fraction (0.15)")
-    s.add_argument("--resolution", type=float, help="random scenes' metres per cell (1.0)")
-    s.add_argument("--robot-radius", type=float, help="random scenes' robot radius (1.0)")
-    s.add_argument("--out", metavar="DIR", help="folder for runs.jsonl, results.csv and executed notebooks "
-                                                "(a notebook sweep's default: sweeps/<notebook name>)")
-    s.add_argument("--format", choices=("csv", "parquet"), default="csv", help="results table format")
-    s.add_argument("--workers", type=int, metavar="N", help="run on a local Dask cluster of N processes")
-    s.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on this Dask scheduler")
-    s.add_argument("--no-progress", action="store_true", help="no progress bar")
-    s.set_defaults(func=_sweep)
-
-    s = sub.add_parser("reproduce", help="execute every notebook and write figures/REPRODUCTION.md")
-    s.add_argument("notebooks", nargs="*", help="notebooks to run (default: all in notebooks/)")
-    s.add_argument("--figures", help="figures folder (default: <repo>/figures)")
-    s.add_argument("--output-dir", help="write executed notebooks here instead of in place")
-    s.set_defaults(func=_reproduce)
-    return p
+COMMANDS = {"scen": _scen, "plan": _plan, "sweep": _sweep, "reproduce": _reproduce}
 
 
 def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
+    """Run the command line; bad input is one line on stderr and exit status 2."""
     try:
-        return args.func(args)
-    except (HybridPlanError, FileNotFoundError) as e:
-        print(f"hybridplan: error: {e}", file=sys.stderr)
+        with warnings.catch_warnings():
+            warnings.showwarning = show_warning
+            args = build_parser().parse_args(argv)
+            with cell_limit(getattr(args, "max_cells", None)):
+                return COMMANDS[args.command](args)
+    except HybridPlanError as e:
+        print(f"hybridplan: error: {' '.join(str(e).split())}", file=sys.stderr)
         return 2
+    except OSError as e:
+        print(f"hybridplan: error: {os_message(e)}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("hybridplan: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":  # pragma: no cover

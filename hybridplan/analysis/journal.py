@@ -15,11 +15,12 @@ import fcntl
 import hashlib
 import json
 import os
+import warnings
 from pathlib import Path
 
 import pandas as pd
 
-from ..exceptions import HybridPlanError, ParameterError
+from ..exceptions import HybridPlanError, HybridPlanWarning, ParameterError
 
 __all__ = ["canonical", "run_key", "ResultStore", "MemoryStore", "frame"]
 
@@ -100,19 +101,33 @@ class ResultStore:
                 fh.truncate(data.rfind(b"\n") + 1)
 
     def rows(self) -> dict:
-        """Finished runs by key (the first row of a key wins; later copies are ignored)."""
+        """Finished runs by key (the first row of a key wins; later copies are ignored).
+
+        A line that is not a run record (not JSON, not an object with a text
+        ``key``: a disk error, a hand edit) is skipped with a
+        :class:`~hybridplan.exceptions.HybridPlanWarning` naming its line
+        number; its run counts as missing and is computed again.
+        """
         out = {}
         if not self.journal.exists():
             return out
-        with open(self.journal, encoding="utf-8") as fh:
-            for line in fh:
-                if not line.endswith("\n"):
+        bad = []
+        with open(self.journal, "rb") as fh:
+            for n, raw in enumerate(fh, start=1):
+                if not raw.endswith(b"\n"):
                     break  # torn tail of a writer that is not us; never read half a row
                 try:
-                    row = json.loads(line)
-                except json.JSONDecodeError:
+                    row = json.loads(raw.decode("utf-8"))
+                except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
+                    row = None
+                if not isinstance(row, dict) or not isinstance(row.get("key"), str):
+                    bad.append(n)
                     continue
-                out.setdefault(row.get("key"), row)
+                out.setdefault(row["key"], row)
+        if bad:
+            lines = ", ".join(map(str, bad[:10])) + (f" and {len(bad) - 10} more" if len(bad) > 10 else "")
+            warnings.warn(f"{self.journal}: line(s) {lines} are not run records; skipped (those runs are computed "
+                          f"again)", HybridPlanWarning, stacklevel=2)
         return out
 
     def append(self, row: dict):

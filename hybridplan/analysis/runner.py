@@ -32,7 +32,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from ..checks import choice, whole
+from ..checks import choice, number, whole
 from ..exceptions import ParameterError
 from ..planners.problem import Problem
 from ..planners.registry import as_problem, get_spec, plan
@@ -42,12 +42,15 @@ from .backends import run_tasks
 from .journal import canonical, run_key
 
 __all__ = ["run_experiment", "experiment_tasks", "parameter_grid", "scene_specs", "planner_entries",
-           "ROW_COLUMNS", "IDENTITY_COLUMNS"]
+           "ROW_COLUMNS", "IDENTITY_COLUMNS", "MAX_RUNS"]
 
 #: The columns that say which run a row is.
 IDENTITY_COLUMNS = ("key", "scene", "query", "planner", "algorithm", "run", "seed")
 #: Every row's columns: identity, (swept parameters), metrics, (info columns), then these.
 ROW_COLUMNS = IDENTITY_COLUMNS + METRIC_COLUMNS + ("run_ms", "error")
+
+#: The most runs one experiment (or sweep) may make: its task list is built before the first run.
+MAX_RUNS = 1_000_000
 
 _ERROR_METRICS = {"reached": False, "outcome": "error", "length": math.nan, "turning_points": 0, "sharp_turns": 0,
                   "max_turn_deg": math.nan, "heading_reversals": 0, "start_turn_deg": math.nan,
@@ -67,6 +70,7 @@ def parameter_grid(params) -> list[dict]:
     [{}]
     """
     params = dict(params or {})
+    size = 1
     for name, values in params.items():
         if not isinstance(name, str) or not name.isidentifier():
             raise ParameterError(f"parameter names must be Python identifiers, got {name!r}")
@@ -74,6 +78,10 @@ def parameter_grid(params) -> list[dict]:
             raise ParameterError(f"parameter {name!r} needs a list of values, got {values!r}")
         if len(list(values)) == 0:
             raise ParameterError(f"parameter {name!r} has no values")
+        size *= len(list(values))
+    if size > MAX_RUNS:
+        raise ParameterError(f"the parameter values make {size} combinations, more than the {MAX_RUNS} runs an "
+                             f"experiment may have")
     names = list(params)
     return [dict(zip(names, combo)) for combo in itertools.product(*(list(params[n]) for n in names))]
 
@@ -129,7 +137,8 @@ def scene_specs(scenes=None, random: int | None = None, seed: int = 0, scene_opt
             digest = hashlib.sha1(p.read_bytes()).hexdigest()[:12]
             specs.append((p.stem, ["file", p.name, digest], ("file", str(p.resolve()))))
     if random is not None:
-        random = whole(random, "random (a number of scenes)", low=0)
+        random = whole(random, "random (a number of scenes)", low=0, high=MAX_RUNS)
+        seed = whole(seed, "seed (of the random scenes)", low=0)
         opts = dict(scene_options or {})
         if random:
             from ..world.random_scenes import random_scene_dict
@@ -153,22 +162,38 @@ def experiment_tasks(planners, scenes=None, *, params=None, queries=None, runs: 
     """
     entries = planner_entries(planners)
     grid = parameter_grid(params)
-    runs = whole(runs, "runs", low=1)
+    runs = whole(runs, "runs", low=1, high=MAX_RUNS)
+    swept_seed = bool(grid) and "seed" in grid[0]
+    if swept_seed and seeds is not None:
+        raise ParameterError("give the seeds as seeds= or as a swept parameter 'seed', not both")
     seeds = list(range(1, runs + 1)) if seeds is None else [whole(s, "seed", low=0) for s in seeds]
     if not seeds:
         raise ParameterError("seeds is empty")
+    if dilation is not None:
+        dilation = number(dilation, "dilation", low=0, unit=" of metres")
+    for p in grid:  # a swept dilation is checked like a planner's parameter: before any run
+        if "dilation" in p:
+            number(p["dilation"], "dilation", low=0, unit=" of metres")
     qs = [None] if queries is None else [(q[0], q[1]) for q in queries]
     if not qs:
         raise ParameterError("queries is empty; pass None for each scene's own start and goal")
     specs = scene_specs(scenes, random, seed, scene_options)
+    count = len(entries) * len(specs) * len(grid) * len(qs) * max(runs, len(seeds))
+    if count > MAX_RUNS:
+        raise ParameterError(f"the experiment would make {count} runs, more than the {MAX_RUNS} allowed")
     tasks = []
     for label, name, fixed in entries:
         spec = get_spec(name)
-        plan_runs = list(enumerate(seeds)) if spec.seeded else [(r, None) for r in range(runs)]
+        if swept_seed and not spec.seeded:
+            raise ParameterError(f"planner {label!r} ({name}) is not seeded; it takes no 'seed'")
+        # a seeded planner runs once per seed, from seeds= or, when it is swept, from the parameter
+        plan_runs = [(0, None)] if swept_seed else list(enumerate(seeds)) if spec.seeded else \
+            [(r, None) for r in range(runs)]
         units = []
         for p in grid:  # bind every combination now: a bad name or value fails before any run
             swept = {k: v for k, v in p.items() if k != "dilation"}
-            units.append(spec.effort_unit(spec.bind({**fixed, **swept, **({"seed": seeds[0]} if spec.seeded else {})})))
+            seed0 = {"seed": seeds[0]} if spec.seeded and not swept_seed else {}
+            units.append(spec.effort_unit(spec.bind({**fixed, **swept, **seed0})))
         for scene_label, identity, scene_spec in specs:
             for p, unit in zip(grid, units):
                 swept = {k: v for k, v in p.items() if k != "dilation"}
@@ -178,7 +203,8 @@ def experiment_tasks(planners, scenes=None, *, params=None, queries=None, runs: 
                         call = {**fixed, **swept, **({} if s is None else {"seed": s})}
                         key = run_key("plan", name, identity, call, r, query, run)
                         tasks.append({"key": key, "scene": scene_label, "query": q, "planner": label,
-                                      "algorithm": name, "run": run, "seed": s, "swept": p, "params": call,
+                                      "algorithm": name, "run": run, "seed": call.get("seed") if spec.seeded
+                                      else None, "swept": p, "params": call,
                                       "dilation": r, "endpoints": query, "spec": scene_spec, "effort_unit": unit})
     if len({t["key"] for t in tasks}) != len(tasks):
         raise ParameterError("the experiment names the same run twice (a scene, planner or value repeated)")

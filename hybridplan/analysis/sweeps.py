@@ -123,12 +123,18 @@ def _notebook_task(task) -> dict:
             row["error"] += " | " + traceback.format_exc(limit=1).replace("\n", " ")[:300]
     row["time_s"] = round(time.perf_counter() - t0, 3)
     if results.exists():
-        for line in results.read_text().splitlines():
-            rec = json.loads(line)
-            if rec.get("verdict") is not None:
-                row[f"{rec['target']} verdict"] = rec["verdict"]
-            for name, value in rec["measured"]:
-                row[f"{rec['target']}: {name}"] = _number(value)
+        for n, line in enumerate(results.read_text(encoding="utf-8", errors="replace").splitlines(), start=1):
+            try:
+                rec = json.loads(line)
+                measured = [(str(name), value) for name, value in rec["measured"]]
+                target, verdict = str(rec["target"]), rec.get("verdict")
+            except (ValueError, TypeError, KeyError, AttributeError, RecursionError):
+                row.update(status="error", error=f"{results.name}:{n}: not a record of report_target")
+                continue
+            if verdict is not None:
+                row[f"{target} verdict"] = verdict
+            for name, value in measured:
+                row[f"{target}: {name}"] = _number(value)
     return row
 
 
@@ -152,7 +158,7 @@ def notebook_sweep(notebook, params, out, *, workers: int | None = None, schedul
     """
     nb = Path(notebook)
     if not nb.is_file() or nb.suffix != ".ipynb":
-        raise HybridPlanError(f"not a notebook file: {nb}")
+        raise HybridPlanError(f"{nb}: not a notebook file (.ipynb)")
     grid = parameter_grid(params)
     out = Path(out).resolve()
     tasks = []

@@ -21,30 +21,48 @@ from .sampling import OMPL_PLANNERS, ompl_plan
 __all__ = ["APF_PARAMS", "IAPF_PARAMS", "GRID_SEARCH_PARAMS"]
 
 
-def _pos(name, default, doc="", unit="", **kw):
-    """A number > 0."""
-    return Param(name, default, "float", low=0, low_open=True, doc=doc, unit=unit, **kw)
+# Upper ends of the valid ranges: far beyond any use, and low enough that nothing overflows or allocates
+# without bound (the README lists them).
+MAX_GAIN = 1e6          # k_att, k_rep, sigma, weight
+MAX_LENGTH = 1e4        # metres: rho0, step, d0, tolerances, distances
+MIN_CHECK_STEP = 1e-3   # metres: motion-checking and sampling steps (smaller makes millions of checks per motion)
+MAX_SPEED = 100.0       # m/s
+MAX_APF_STEPS = 200_000  # the continuous potential fields keep a trajectory of max_steps + 1 poses
+MAX_GRID_STEPS = 10_000_000
+MAX_ITERATIONS = 10_000_000
+MAX_SEED = 2**32 - 1    # OMPL's seeds: 1 .. 2^32 - 1 (OMPL turns 0 into 1)
+MAX_TIME = 3600.0       # seconds
 
 
-def _nonneg(name, default, doc="", unit="", **kw):
-    """A number >= 0."""
-    return Param(name, default, "float", low=0, doc=doc, unit=unit, **kw)
+def _pos(name, default, doc="", unit="", high=MAX_LENGTH, **kw):
+    """A number > 0 (and at most ``high``)."""
+    return Param(name, default, "float", low=0, low_open=True, high=high, doc=doc, unit=unit, **kw)
+
+
+def _nonneg(name, default, doc="", unit="", high=MAX_GAIN, **kw):
+    """A number >= 0 (and at most ``high``)."""
+    return Param(name, default, "float", low=0, high=high, doc=doc, unit=unit, **kw)
+
+
+def _step(name, default, doc, unit="m", **kw):
+    """A step in metres, in [MIN_CHECK_STEP, MAX_LENGTH]."""
+    return Param(name, default, "float", low=MIN_CHECK_STEP, high=MAX_LENGTH, doc=doc, unit=unit, **kw)
 
 
 #: Paper 000's classic APF (eqs. 2-6) and what every APF variant shares.
 APF_PARAMS = (
-    _pos("k_att", 1.0, "attraction gain (eq. 2)", typical=(0.1, 20.0)),
+    _pos("k_att", 1.0, "attraction gain (eq. 2)", high=MAX_GAIN, typical=(0.1, 20.0)),
     _nonneg("k_rep", 100.0, "repulsion gain (eq. 3)", typical=(0.0, 500.0)),
     _pos("rho0", 5.0, "influence radius of an obstacle point (eq. 3)", "m", typical=(0.5, 15.0)),
     _pos("step", 0.5, "distance moved per step", "m", typical=(0.05, 2.0)),
-    Param("max_steps", 2000, "int", low=1, doc="steps before giving up", typical=(10, 10000)),
+    Param("max_steps", 2000, "int", low=1, high=MAX_APF_STEPS, doc="steps before giving up", typical=(10, 10000)),
     _pos("goal_tolerance", None, "reached within this distance (null: one step)", "m", nullable=True),
     Param("repulsion", "boundary", "choice", choices=("boundary", "nearest"),
           doc="sum over the boundary points in range (eq. 4) or the nearest one only"),
-    Param("window", 40, "int", low=2, doc="steps without progress before stalled or oscillating",
+    Param("window", 40, "int", low=2, high=MAX_APF_STEPS, doc="steps without progress before stalled or oscillating",
           typical=(2, 200)),
     _nonneg("sigma", 0.0, "relative-velocity repulsion of moving obstacles (paper 001, eq. 9)", typical=(0.0, 50.0)),
-    _pos("speed", 1.0, "robot speed, for the moving obstacles' clock", "m/s", typical=(0.1, 5.0)),
+    _pos("speed", 1.0, "robot speed, for the moving obstacles' clock", "m/s", high=MAX_SPEED, typical=(0.1, 5.0)),
 )
 
 #: The improved APF's additions (paper 000, eqs. 7-10, Figs. 4-6).
@@ -52,11 +70,11 @@ IAPF_EXTRA = (
     Param("theta1", math.radians(30), "float", low=0, high=math.pi, nullable=True, unit="rad",
           doc="steering limit per step (eq. 7); null or 0 for none"),
     _nonneg("m_d", 0.6, "distance factor constant (eq. 9); null for the classic repulsion", nullable=True,
-            typical=(0.0, 2.0)),
+            high=1e3, typical=(0.0, 2.0)),
     Param("theta", math.pi / 2, "float", low=0, high=math.pi, low_open=True, unit="rad",
           doc="upper end of the angle range of the distance factor"),
     Param("virtual_target", True, "bool", doc="set a virtual target on the left when progress stops"),
-    Param("max_virtual", 5, "int", low=0, doc="virtual targets a run may set", typical=(0, 20)),
+    Param("max_virtual", 5, "int", low=0, high=1000, doc="virtual targets a run may set", typical=(0, 20)),
     _pos("virtual_distance", None, "how far left the virtual target goes (null: 2 rho0)", "m", nullable=True),
 )
 IAPF_PARAMS = APF_PARAMS + IAPF_EXTRA
@@ -141,10 +159,10 @@ register(PlannerSpec(
     summary="paper 000's hybrid: IAPF until it stops making progress, then IA*"))
 register(PlannerSpec(
     "astar-apf", "hybrid", _run_astar_apf,
-    (_pos("k_att", 15.0, "attraction gain (paper 001, Table 1)"), _nonneg("k_rep", 50.0, "repulsion gain"),
+    (_pos("k_att", 15.0, "attraction gain (paper 001, Table 1)", high=MAX_GAIN), _nonneg("k_rep", 50.0, "repulsion gain"),
      _pos("rho0", 2.5, "influence distance", "m"), _pos("step", 0.2, "distance per step", "m"),
      _pos("waypoint_tolerance", None, "a waypoint counts as reached within this (null: rho0)", "m", nullable=True),
-     Param("max_steps", 5000, "int", low=1, doc="steps per leg"),
+     Param("max_steps", 5000, "int", low=1, high=MAX_APF_STEPS, doc="steps per leg"),
      Param("moves", 8, "choice", choices=(4, 6, 8), doc="the global A*'s neighbourhood"),
      APF_PARAMS[6], APF_PARAMS[7],
      _nonneg("sigma", 15.0, "relative-velocity repulsion (paper 001, Table 1)"), APF_PARAMS[9]),
@@ -160,18 +178,21 @@ register(PlannerSpec(
     effort="nodes", summary="paper 001's A*_APF search, f = g + H_new + P (eqs. 12-13)"))
 register(PlannerSpec(
     "apf-grid", "potential field", _run_apf_grid,
-    (_pos("k_att", 1.0, "attraction gain (paper 003, eq. 3)"), _nonneg("k_rep", 1.0, "repulsion gain (eq. 4)"),
+    (_pos("k_att", 1.0, "attraction gain (paper 003, eq. 3)", high=MAX_GAIN), _nonneg("k_rep", 1.0, "repulsion gain (eq. 4)"),
      _pos("d0", 0.5, "influence distance (eq. 4)", "m"),
-     Param("max_steps", 100000, "int", low=1, doc="steps before giving up")),
+     Param("max_steps", 100000, "int", low=1, high=MAX_GRID_STEPS, doc="steps before giving up")),
     effort="steps", summary="paper 003's grid potentials with steepest descent"))
 
 _OMPL_PARAMS = (
-    Param("seed", 1, "int", low=0, doc="OMPL's random seed"),
-    Param("iterations", 20000, "int", low=1, doc="termination checks (RRT*, BIT*: the budget; others: a cap)"),
-    _pos("time_limit", 1.0, "seconds, for PRM only", "s"),
+    Param("seed", 1, "int", low=1, high=MAX_SEED, doc="OMPL's random seed"),
+    Param("iterations", 20000, "int", low=1, high=MAX_ITERATIONS,
+          doc="termination checks (RRT*, BIT*: the budget; others: a cap)"),
+    _pos("time_limit", 1.0, "seconds, for PRM only", "s", high=MAX_TIME),
     _pos("range_", None, "the planner's step (OMPL's range)", "m", nullable=True),
     Param("simplify", True, "bool", doc="also report OMPL's simplified path"),
-    _pos("check_step", None, "motion-checking step (null: a quarter cell)", "m", nullable=True),
+    _step("check_step", None, "motion-checking step (null: a quarter cell)", nullable=True),
+    _pos("time_budget", 60.0, "seconds RRT, RRTConnect, RRT* and BIT* may take, whatever the iterations; "
+         "then they stop (outcome 'timeout' without a path)", "s", high=MAX_TIME),
 )
 
 
@@ -191,14 +212,16 @@ for _name in OMPL_PLANNERS:
 from .car_sampling import car_plan_problem  # noqa: E402  (an appended block)
 
 _CAR_PARAMS = (
-    Param("seed", 1, "int", low=0, doc="OMPL's random seed"),
-    Param("iterations", 500, "int", low=1,
+    Param("seed", 1, "int", low=1, high=MAX_SEED, doc="OMPL's random seed"),
+    Param("iterations", 500, "int", low=1, high=MAX_ITERATIONS,
           doc="termination checks (RRT*: the budget, its time grows with its square; RRTConnect: a cap)"),
-    _pos("check_step", None, "motion-checking step along the curve (null: a quarter cell)", "m", nullable=True),
-    _pos("samples_step", None, "spacing of the returned samples (null: a quarter of min(cell, turning radius))",
-         "m", nullable=True),
+    _step("check_step", None, "motion-checking step along the curve (null: a quarter cell)", nullable=True),
+    _step("samples_step", None, "spacing of the returned samples (null: a quarter of min(cell, turning radius))",
+          nullable=True),
     _pos("turning_radius", None, "smallest turning radius (null: the vehicle's; a robot that turns in place "
          "has none and is refused)", "m", nullable=True),
+    _pos("time_budget", 60.0, "seconds the planner may take, whatever the iterations; then it stops "
+         "(outcome 'timeout' without a path)", "s", high=MAX_TIME),
 )
 
 
@@ -224,18 +247,18 @@ register(PlannerSpec(
     "hybrid-astar", "car search", run_hybrid_astar,
     (Param("heading_bins", _HA["heading_bins"], "int", low=8, high=720, typical=(16, 144),
            doc="heading bins of the (x, y, heading) lattice"),
-     Param("reverse_penalty", _HA["reverse_penalty"], "float", low=1, typical=(1.0, 5.0),
+     Param("reverse_penalty", _HA["reverse_penalty"], "float", low=1, high=MAX_GAIN, typical=(1.0, 5.0),
            doc="multiplies the length of every primitive (and analytic segment) driven in reverse"),
-     Param("change_penalty", _HA["change_penalty"], "float", low=1, typical=(1.0, 10.0),
+     Param("change_penalty", _HA["change_penalty"], "float", low=1, high=MAX_GAIN, typical=(1.0, 10.0),
            doc="multiplies the primitive on which forward and reverse change: each cusp adds "
                "(change_penalty - 1) primitive lengths"),
-     Param("non_straight_penalty", _HA["non_straight_penalty"], "float", low=1, typical=(1.0, 2.0),
+     Param("non_straight_penalty", _HA["non_straight_penalty"], "float", low=1, high=MAX_GAIN, typical=(1.0, 2.0),
            doc="multiplies the length of arcs (Nav2: 1.2)"),
-     Param("analytic_every", _HA["analytic_every"], "int", low=0, typical=(0, 50),
+     Param("analytic_every", _HA["analytic_every"], "int", low=0, high=10**6, typical=(0, 50),
            doc="expansions between Reeds-Shepp / Dubins shots at the goal (0: never; more often near it)"),
      _pos("time_budget", _HA["time_budget"], "seconds for the whole search; then outcome 'timeout'", "s",
-          typical=(0.1, 30.0)),
-     _pos("step", _HA["step"], "spacing of the returned samples (null: a quarter cell)", "m", nullable=True)),
+          high=MAX_TIME, typical=(0.1, 30.0)),
+     _step("step", _HA["step"], "spacing of the returned samples (null: a quarter cell)", nullable=True)),
     effort="states", path_kind="samples",
     summary="Hybrid A* (Nav2 Smac style): arcs of the turning radius over (cell, heading), "
             "Reeds-Shepp / Dubins heuristic and analytic expansion"))

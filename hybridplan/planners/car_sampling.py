@@ -149,7 +149,7 @@ def _sample_path(space, states, step: float, reverses: bool):
 
 def car_plan(grid: GridMap, start, goal, planner: str = "rrtstar", *, turning_radius: float | None = None,
              space: str = "dubins", seed: int = 1, iterations: int = 500, check_step: float | None = None,
-             samples_step: float | None = None) -> PlanResult:
+             samples_step: float | None = None, time_budget: float = 60.0) -> PlanResult:
     """Plan a car's path of bounded curvature with OMPL on ``grid``.
 
     Parameters
@@ -176,6 +176,10 @@ def car_plan(grid: GridMap, start, goal, planner: str = "rrtstar", *, turning_ra
     samples_step : float, optional
         Largest spacing of the returned samples along the curve, metres
         (default a quarter of the smaller of a cell and ``turning_radius``).
+    time_budget : float
+        Seconds the solve may take, whatever ``iterations`` says; a run
+        stopped by it without a path has outcome ``"timeout"``
+        (``info["stopped_by"]`` says which limit ended the solve).
 
     Returns
     -------
@@ -227,8 +231,9 @@ def car_plan(grid: GridMap, start, goal, planner: str = "rrtstar", *, turning_ra
     name = choice(str(planner).lower(), tuple(CAR_PLANNERS), "planner")
     kind = choice(space, tuple(CAR_SPACES), "space")
     radius = number(turning_radius, "turning_radius", low=0, low_open=True, unit=" of metres")
-    seed = whole(seed, "seed", low=0)
+    seed = whole(seed, "seed", low=1, high=2**32 - 1)  # OMPL turns a seed of 0 into 1
     iterations = whole(iterations, "iterations", low=1)
+    time_budget = number(time_budget, "time_budget", low=0, low_open=True, unit=" of seconds")
     res = grid.resolution
     step = res / 4 if check_step is None else number(check_step, "check_step", low=0, low_open=True,
                                                      unit=" of metres")
@@ -280,10 +285,15 @@ def car_plan(grid: GridMap, start, goal, planner: str = "rrtstar", *, turning_ra
     si.setStateValidityCheckingResolution(step / sp.getMaximumExtent())
     ss.setPlanner(getattr(og, CAR_PLANNERS[name])(si))
     count = [0]
+    timed_out = [False]
+    deadline = time.perf_counter() + time_budget
 
     def stop():
         count[0] += 1
-        return count[0] > iterations
+        if count[0] > iterations:
+            return True
+        timed_out[0] = time.perf_counter() > deadline  # the budget holds whatever the iterations
+        return timed_out[0]
 
     quiet = kind == "dubins" and name == "rrtstar"  # OMPL's known symmetric-distance warning (see Notes)
     if quiet:
@@ -295,11 +305,12 @@ def car_plan(grid: GridMap, start, goal, planner: str = "rrtstar", *, turning_ra
     info = {"seed": seed, "solve_ms": ss.getLastPlanComputationTime() * 1e3, "turning_radius": radius,
             "space": kind, "ompl_planner": CAR_PLANNERS[name], "validity_checks": checks[0],
             "start_heading": start_heading, "goal_heading_given": goal_given,
-            "termination_checks": min(count[0], iterations)}
+            "termination_checks": min(count[0], iterations),
+            "stopped_by": "time_budget" if timed_out[0] else "iterations"}
     label = f"{kind}-{name}"
     if not (bool(solved) and ss.haveExactSolutionPath()):
         info.update(cusps=0, has_cusps=False)
-        return PlanResult(label, False, "no_path", expanded=checks[0], time_ms=(time.perf_counter() - t0) * 1e3,
+        return PlanResult(label, False, "timeout" if timed_out[0] else "no_path", expanded=checks[0], time_ms=(time.perf_counter() - t0) * 1e3,
                           info=info)
     path = ss.getSolutionPath()
     states = [path.getState(i) for i in range(path.getStateCount())]

@@ -49,7 +49,8 @@ def repulsive_potential(grid: GridMap, k_rep: float, d0: float) -> np.ndarray:
 def _descend(u, start, goal, max_steps):
     h, w = u.shape
     r, c = start
-    path = np.empty((max_steps + 1, 2), dtype=np.int64)
+    # the path grows as it is walked (doubling), never allocated by max_steps
+    path = np.empty((min(max_steps, 1023) + 1, 2), dtype=np.int64)
     path[0, 0] = r
     path[0, 1] = c
     for it in range(1, max_steps + 1):
@@ -72,11 +73,15 @@ def _descend(u, start, goal, max_steps):
             return path[:it], STALLED
         r = br
         c = bc
+        if it == len(path):
+            bigger = np.empty((min(2 * len(path), max_steps + 1), 2), dtype=np.int64)
+            bigger[:it] = path
+            path = bigger
         path[it, 0] = r
         path[it, 1] = c
     if r == goal[0] and c == goal[1]:
-        return path, REACHED
-    return path, MAX_STEPS
+        return path[:max_steps + 1], REACHED
+    return path[:max_steps + 1], MAX_STEPS
 
 
 @register_warmup("grid descent")

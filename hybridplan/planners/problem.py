@@ -127,7 +127,7 @@ class Problem:
                   name: str = "") -> "Problem":
         """A problem on a bare grid; with ``cells=True`` the endpoints are ``(row, col)`` cells (their centres)."""
         if cells:
-            start, goal = (grid.cell_to_world(tuple(int(v) for v in c[:2])) for c in (start, goal))
+            start, goal = (grid.cell_to_world(grid.check_free(tuple(c[:2]), what)) for c, what in ((start, "start"), (goal, "goal")))
         return cls(grid=grid, collision_grid=grid if collision_grid is None else collision_grid,
                    start=start, goal=goal, name=name or grid.name)
 

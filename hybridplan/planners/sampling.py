@@ -22,6 +22,7 @@ import time
 
 import numpy as np
 
+from ..checks import number, whole
 from ..exceptions import InvalidEndpointError, ParameterError
 from ..world.grid import GridMap
 from ..paths import sample_polyline
@@ -97,7 +98,7 @@ def _path_valid(grid: GridMap, pts: np.ndarray) -> bool:
 
 def ompl_plan(grid: GridMap, start, goal, planner: str = "rrt", *, seed: int = 1, iterations: int = 20000,
               time_limit: float = 1.0, range_: float | None = None, simplify: bool = True,
-              check_step: float | None = None) -> PlanResult:
+              check_step: float | None = None, time_budget: float = 60.0) -> PlanResult:
     """Plan with an OMPL planner between world points ``start`` and ``goal`` on ``grid``.
 
     Parameters
@@ -117,6 +118,10 @@ def ompl_plan(grid: GridMap, start, goal, planner: str = "rrt", *, seed: int = 1
         ``points`` stay the raw path.
     check_step : float, optional
         Motion-checking step in metres (default a quarter cell).
+    time_budget : float
+        Seconds RRT, RRTConnect, RRT* and BIT* may solve for, whatever
+        ``iterations`` says; a run stopped by it without a path has outcome
+        ``"timeout"`` (and ``info["stopped_by"]`` says which limit ended the solve).
 
     Returns
     -------
@@ -136,13 +141,14 @@ def ompl_plan(grid: GridMap, start, goal, planner: str = "rrt", *, seed: int = 1
     name = str(planner).lower()
     if name not in OMPL_PLANNERS:
         raise ParameterError(f"unknown OMPL planner {planner!r}; choose from {sorted(OMPL_PLANNERS)}")
-    if int(iterations) != iterations or iterations < 1:
-        raise ParameterError(f"iterations must be a positive whole number, got {iterations!r}")
+    seed = whole(seed, "seed", low=1, high=2**32 - 1)
+    iterations = whole(iterations, "iterations", low=1)
+    time_limit = number(time_limit, "time_limit", low=0, low_open=True, unit=" of seconds")
+    time_budget = number(time_budget, "time_budget", low=0, low_open=True, unit=" of seconds")
     t0 = time.perf_counter()
     occ = grid.occupancy
-    step = grid.resolution / 4 if check_step is None else float(check_step)
-    if not step > 0:
-        raise ParameterError(f"check_step must be positive, got {check_step!r}")
+    step = grid.resolution / 4 if check_step is None else number(check_step, "check_step", low=0, low_open=True,
+                                                                 unit=" of metres")
     half = step / 2
     for what, p in (("start", start), ("goal", goal)):
         if not square_free(occ, grid, float(p[0]), float(p[1]), 0.0):
@@ -173,21 +179,27 @@ def ompl_plan(grid: GridMap, start, goal, planner: str = "rrt", *, seed: int = 1
     if range_ is not None and hasattr(p, "setRange"):
         p.setRange(float(range_))
     ss.setPlanner(p)
+    timed_out = [False]
     if name == "prm":
         solved = ss.solve(float(time_limit))
     else:
         count = [0]
+        deadline = time.perf_counter() + time_budget
 
         def stop():
             count[0] += 1
-            return count[0] > iterations
+            if count[0] > iterations:
+                return True
+            timed_out[0] = time.perf_counter() > deadline  # the budget holds whatever the iterations
+            return timed_out[0]
 
         solved = ss.solve(ob.PlannerTerminationCondition(stop))
     info = {"seed": int(seed), "solve_ms": ss.getLastPlanComputationTime() * 1e3, "ompl_planner": OMPL_PLANNERS[name],
-            "validity_checks": checks[0]}
+            "validity_checks": checks[0],
+            "stopped_by": "time_limit" if name == "prm" else "time_budget" if timed_out[0] else "iterations"}
     if not (bool(solved) and ss.haveExactSolutionPath()):
-        return PlanResult(name, False, "no_path", expanded=checks[0], time_ms=(time.perf_counter() - t0) * 1e3,
-                          info=info)
+        return PlanResult(name, False, "timeout" if timed_out[0] else "no_path", expanded=checks[0],
+                          time_ms=(time.perf_counter() - t0) * 1e3, info=info)
     path = ss.getSolutionPath()
     pts = np.array([[s[0], s[1]] for s in path.getStates()])
     info["raw_length"] = polyline_length(pts)

@@ -141,6 +141,10 @@ def load_yaml(text: str, where: str, *, error=MapError):
         _LOADER = _yaml_loader()
     try:
         return yaml.load(text, Loader=_LOADER)  # noqa: S506 (a SafeLoader subclass)
+    except yaml.MarkedYAMLError as e:  # the problem and where, without PyYAML's quoted context
+        mark = e.problem_mark or e.context_mark
+        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        raise error(f"{where}: invalid YAML: {e.problem or e.context}{at}") from None
     except yaml.YAMLError as e:
         raise error(f"{where}: invalid YAML: {' '.join(str(e).split())}") from None
     except (ValueError, TypeError, RecursionError) as e:  # a scalar YAML's constructors cannot build

@@ -33,14 +33,15 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
+from ..checks import is_number
 from ..exceptions import InvalidEndpointError, MapError, ParameterError
 
-__all__ = ["GridMap", "random_free_pairs", "DEFAULT_MAX_CELLS", "max_cells", "check_cells"]
+__all__ = ["GridMap", "random_free_pairs", "DEFAULT_MAX_CELLS", "MAX_CELLS_ENV", "max_cells", "check_cells"]
 
 #: The largest map, in cells, that is read or built unless the limit is raised (5000 x 5000).  A plan holds a
 #: few arrays of the map's size (float64 distance fields, costs), so this is about 1 GB of work at most.
 DEFAULT_MAX_CELLS = 25_000_000
-_LIMIT_ENV = "HYBRIDPLAN_MAX_CELLS"
+MAX_CELLS_ENV = "HYBRIDPLAN_MAX_CELLS"
 
 
 def max_cells() -> int:
@@ -53,11 +54,11 @@ def max_cells() -> int:
     >>> max_cells() == DEFAULT_MAX_CELLS
     True
     """
-    text = os.environ.get(_LIMIT_ENV)
+    text = os.environ.get(MAX_CELLS_ENV)
     if text is None:
         return DEFAULT_MAX_CELLS
     if not text.strip().isdigit() or int(text) < 1:
-        raise ParameterError(f"${_LIMIT_ENV} must be a whole number of cells >= 1, got {text!r}")
+        raise ParameterError(f"${MAX_CELLS_ENV} must be a whole number of cells >= 1, got {text!r}")
     return int(text)
 
 
@@ -80,7 +81,7 @@ def check_cells(width, height, where: str = "map") -> tuple[int, int]:
     limit = max_cells()
     if w * h > limit:
         raise MapError(f"{where}: {w} x {h} = {w * h} cells is more than the limit of {limit} cells "
-                       f"(raise it with --max-cells N or ${_LIMIT_ENV})")
+                       f"(raise it with --max-cells N or ${MAX_CELLS_ENV})")
     return w, h
 
 
@@ -217,7 +218,23 @@ class GridMap:
         return self.in_bounds(cell) and not self.occupancy[cell[0], cell[1]]
 
     def check_free(self, cell, what: str = "point") -> tuple[int, int]:
-        """Return ``cell`` as ints, or raise :class:`InvalidEndpointError` naming the problem."""
+        """Return ``cell`` as ints, or raise :class:`InvalidEndpointError` naming the problem.
+
+        A cell is two whole numbers (``(2, 3)`` or ``(2.0, 3.0)``, never ``(0.9, 3)``, ``"23"`` or a NaN: those
+        are a :class:`ParameterError`).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from hybridplan.world.grid import GridMap
+        >>> GridMap(np.zeros((2, 2), dtype=bool)).check_free((0.9, 1), "start")
+        Traceback (most recent call last):
+        ...
+        hybridplan.exceptions.ParameterError: start cell must be (row, col), two whole numbers, got (0.9, 1)
+        """
+        if isinstance(cell, (str, bytes, dict)) or not hasattr(cell, "__len__") or len(cell) != 2 \
+                or not all(is_number(v) and np.isfinite(v) and float(v).is_integer() for v in cell):
+            raise ParameterError(f"{what} cell must be (row, col), two whole numbers, got {cell!r}")
         r, c = (int(v) for v in cell)
         if not self.in_bounds((r, c)):
             raise InvalidEndpointError(

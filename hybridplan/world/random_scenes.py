@@ -9,7 +9,7 @@ import numpy as np
 from ..checks import number, numbers, whole
 from ..exceptions import ParameterError
 from .dilation import dilate
-from .grid import GridMap
+from .grid import GridMap, check_cells
 from .scene import Scene, scene_from_dict
 from .shapes import Circle, Rect
 
@@ -79,7 +79,7 @@ def random_scene_dict(seed, *, size=(100, 50), resolution: float = 1.0, density:
     w, h = numbers(size, 2, "size")
     if not (w >= 2 and h >= 2 and float(w).is_integer() and float(h).is_integer()):
         raise ParameterError(f"size must be two whole numbers of cells >= 2, got {size!r}")
-    w, h = int(w), int(h)
+    w, h = check_cells(w, h, "size")
     resolution = number(resolution, "resolution", low=0, low_open=True, unit=" of metres per cell")
     density = number(density, "density", low=0, high=0.7)
     robot_radius = number(robot_radius, "robot_radius", low=0, unit=" of metres")

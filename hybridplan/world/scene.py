@@ -42,7 +42,7 @@ from ..exceptions import InvalidEndpointError, MapError, ParameterError, SceneEr
 from .dilation import dilate, point_clearance
 from .formats import load_yaml, read_map, read_text
 from .grid import GridMap, check_cells
-from .shapes import moving_from_dict, shape_from_dict
+from .shapes import MAX_MOVING, moving_from_dict, shape_from_dict
 from .vehicle import Vehicle
 
 __all__ = ["Scene", "load_scene", "scene_from_dict", "endpoint_cell"]
@@ -246,6 +246,8 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
     moving = [] if moving is None else moving
     if not isinstance(moving, list):
         raise SceneError("moving_obstacles must be a list")
+    if len(moving) > MAX_MOVING:
+        raise SceneError(f"moving_obstacles: {len(moving)} is more than the {MAX_MOVING} a scene may have")
     return Scene(
         name=name,
         grid=GridMap(occ, res, origin, name),

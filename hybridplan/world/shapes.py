@@ -12,11 +12,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..checks import numbers
+from ..checks import number, numbers
 from ..exceptions import SceneError
 from .grid import GridMap
 
-__all__ = ["Rect", "Circle", "Polygon", "MovingDisc", "shape_from_dict", "moving_from_dict", "MAX_POLYGON_VERTICES"]
+__all__ = ["Rect", "Circle", "Polygon", "MovingDisc", "shape_from_dict", "moving_from_dict", "MAX_POLYGON_VERTICES",
+           "MAX_MOVING", "MAX_SPEED"]
 
 _EPS = 1e-9
 
@@ -222,7 +223,14 @@ class MovingDisc:
         return out
 
 
+#: The most moving obstacles a scene may have (potential-field planners keep each one's track per step).
+MAX_MOVING = 32
+#: The fastest a moving obstacle may go, m/s.
+MAX_SPEED = 100.0
+
+
 def moving_from_dict(item) -> MovingDisc:
+    """A :class:`MovingDisc` from a scene's ``moving_obstacles:`` entry; speeds are at most :data:`MAX_SPEED` m/s."""
     if not isinstance(item, dict) or "circle" not in item:
         raise SceneError(f"a moving obstacle needs circle: [x, y, r] and a velocity or track, got {item!r}")
     unknown = set(item) - {"circle", "velocity", "track", "speed"}
@@ -236,9 +244,15 @@ def moving_from_dict(item) -> MovingDisc:
         if not isinstance(track, list) or len(track) != 2:
             raise SceneError("track must be two points [[x0, y0], [x1, y1]]")
         pts = tuple(tuple(numbers(p, 2, "track point", error=SceneError)) for p in track)
-        speed = numbers([item.get("speed", 0.0)], 1, "speed", error=SceneError)[0]
+        speed = number(item.get("speed"), "speed", low=0, high=MAX_SPEED, low_open=True, unit=" of m/s",
+                       error=SceneError)
         return MovingDisc(r, pts[0], None, pts, speed)
-    return MovingDisc(r, (x, y), tuple(numbers(item.get("velocity"), 2, "velocity", error=SceneError)), None)
+    if "speed" in item:
+        raise SceneError("speed goes with track:; a velocity: [vx, vy] carries its own speed")
+    v = tuple(numbers(item.get("velocity"), 2, "velocity", error=SceneError))
+    if math.hypot(*v) > MAX_SPEED:
+        raise SceneError(f"velocity {list(v)} is faster than {MAX_SPEED:g} m/s")
+    return MovingDisc(r, (x, y), v, None)
 
 
 def _orient(p, q, r) -> np.ndarray:
