@@ -196,7 +196,7 @@ def test_cluttered_maps_never_reach_the_independent_check_with_a_collision():
     occ[2:6, 2:6] = occ[24:28, 24:28] = False
     grid = GridMap(occ)
     outcomes = [run("dubins-rrtconnect", (4.0, 4.0, 0.0), (26.0, 26.0), grid, seed=s, iterations=2000).outcome
-                for s in range(6)]
+                for s in range(1, 7)]  # OMPL seeds start at 1 (it turns 0 into 1)
     assert set(outcomes) <= {"reached", "no_path"} and "reached" in outcomes
 
 
@@ -263,5 +263,5 @@ def test_the_specs():
         assert {"seed", "iterations", "check_step", "turning_radius"} <= set(spec.param_names)
         for prm in spec.params:
             assert prm.default == sig[prm.name].default, (name, prm.name)
-        assert spec.param("seed").low == 0 and spec.param("iterations").low == 1
+        assert spec.param("seed").low == 1 and spec.param("iterations").low == 1  # OMPL turns seed 0 into 1
         assert spec.param("turning_radius").nullable and spec.param("check_step").nullable

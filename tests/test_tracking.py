@@ -268,4 +268,4 @@ def test_plan_track_on_the_command_line(capsys):
     assert t["reached"] and not t["collided"] and t["controller"] == "stanley"
     assert len(t["trajectory"]) > 10 and t["max_lateral_error"] >= t["mean_lateral_error"] >= 0
     assert main(["plan", str(data_path("u-trap.yaml")), "--track", "stanley", "--track-speed", "0"]) == 2
-    assert capsys.readouterr().err.startswith("hybridplan: error: --track-speed: speed must be")
+    assert capsys.readouterr().err.startswith("hybridplan: error: --track-speed: must be a finite number in (0, 100]")

@@ -33,11 +33,13 @@ reported as such, never as safe.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 from numpy.polynomial import Polynomial
 from scipy.interpolate import BPoly, BSpline, make_lsq_spline
 
+from ..checks import whole
 from ..exceptions import ParameterError
 from ..paths import menger_curvature, polyline_length, signed_turn_angles
 
@@ -45,6 +47,8 @@ __all__ = ["Curve", "polyline", "bezier_curve", "bspline_curve", "polynomial_cur
            "least_squares_fit", "chord_parameter", "curvature", "waypoint_influence", "waypoints", "SMOOTHERS"]
 
 _KINK_TOL = 1e-7
+#: The most points a curve is sampled at (or its curvature checked at).
+MAX_SAMPLES = 1_000_000
 #: Heading changes (radians) per sample below this count as straight.
 _STRAIGHT_TOL = 1e-9
 
@@ -89,9 +93,8 @@ class Curve:
 
     def parameters(self, samples: int) -> np.ndarray:
         """At least ``samples`` evenly spaced ``u``, and at least 16 on every polynomial piece."""
-        if int(samples) != samples or samples < 2:
-            raise ParameterError(f"samples must be a whole number >= 2, got {samples!r}")
-        return np.linspace(0.0, 1.0, max(int(samples), 16 * self.pieces + 1))
+        samples = whole(samples, "samples", low=2, high=MAX_SAMPLES)
+        return np.linspace(0.0, 1.0, max(samples, 16 * self.pieces + 1))
 
     @classmethod
     def polyline(cls, vertices) -> "Curve":
@@ -104,9 +107,8 @@ class Curve:
         """``samples`` points at evenly spaced ``u`` (a polyline: its vertices, which are the curve exactly)."""
         if self.fn is None:
             return self.vertices.copy()
-        if int(samples) != samples or samples < 2:
-            raise ParameterError(f"samples must be a whole number >= 2, got {samples!r}")
-        pts = np.asarray(self.fn(np.linspace(0.0, 1.0, int(samples))), dtype=float)
+        samples = whole(samples, "samples", low=2, high=MAX_SAMPLES)
+        pts = np.asarray(self.fn(np.linspace(0.0, 1.0, samples)), dtype=float)
         if not np.isfinite(pts).all():
             raise ParameterError("the curve cannot be evaluated in floating point (a Bezier of too high a degree?"
                                  " use segment=)")
@@ -301,9 +303,19 @@ def least_squares_fit(t, y, degree: int, solver: str = "numpy") -> Polynomial:
     if solver not in ("numpy", "normal"):
         raise ParameterError(f"solver must be 'numpy' or 'normal', got {solver!r}")
     if solver == "numpy":
-        return Polynomial.fit(t, y, degree)
+        with warnings.catch_warnings():  # a rank-deficient fit is an error below, not a warning
+            warnings.simplefilter("ignore", np.exceptions.RankWarning)
+            f, (_, rank, _, _) = Polynomial.fit(t, y, degree, full=True)
+        if rank < degree + 1:
+            raise ParameterError(f"degree {degree} is too high for these {len(t)} points: the least-squares "
+                                 f"fit is rank-deficient (rank {rank}); lower the degree")
+        return f
     m, rhs = normal_equations(t, y, degree)
-    return Polynomial(np.linalg.solve(m, rhs))
+    try:  # eq. 6 as written: ill-conditioned at high degrees (what paper 004's notebook shows), singular at worst
+        return Polynomial(np.linalg.solve(m, rhs))
+    except np.linalg.LinAlgError:
+        raise ParameterError(f"degree {degree}: the normal equations are singular; lower the degree or use "
+                             f"solver='numpy'") from None
 
 
 def _poly(points, degree: int = 5, refits: int = 0, solver: str = "numpy", parameter: str = "chord") -> Curve:

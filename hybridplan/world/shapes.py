@@ -22,13 +22,36 @@ __all__ = ["Rect", "Circle", "Polygon", "MovingDisc", "shape_from_dict", "moving
 _EPS = 1e-9
 
 
-def _cell_bounds(grid: GridMap):
-    """Lower-left corners (x0, y0) of all cells as (H, W) arrays."""
+def _block(grid: GridMap, xmin, xmax, ymin, ymax):
+    """The rows and columns (as slices) of the cells that may meet the box, one cell of margin each side."""
     ox, oy = grid.origin
     res = grid.resolution
-    x0 = ox + np.arange(grid.width) * res
-    y0 = oy + np.arange(grid.height) * res
+
+    def span(lo, hi, o, n):
+        a = max(int(math.floor((lo - o) / res)) - 1, 0) if lo - o > -res * (n + 2) else 0
+        b = min(int(math.floor((hi - o) / res)) + 2, n) if hi - o < res * (n + 2) else n
+        return slice(a, max(a, b))
+
+    return span(ymin, ymax, oy, grid.height), span(xmin, xmax, ox, grid.width)
+
+
+def _cell_bounds(grid: GridMap, rows=slice(None), cols=slice(None)):
+    """Lower-left corners (x0, y0) of the cells of a block (default all) as 2-D arrays."""
+    ox, oy = grid.origin
+    res = grid.resolution
+    x0 = ox + np.arange(grid.width)[cols] * res
+    y0 = oy + np.arange(grid.height)[rows] * res
     return np.meshgrid(x0, y0)
+
+
+def _on_block(grid: GridMap, box, test) -> np.ndarray:
+    """The whole-map mask of ``test(x0, y0)`` evaluated only on the cells near ``box`` (others are False):
+    rasterising costs the shape's area, not the map's."""
+    rows, cols = _block(grid, *box)
+    out = np.zeros(grid.shape, dtype=bool)
+    if rows.stop > rows.start and cols.stop > cols.start:
+        out[rows, cols] = test(*_cell_bounds(grid, rows, cols))
+    return out
 
 
 @dataclass(frozen=True)
@@ -41,14 +64,16 @@ class Rect:
     height: float
 
     def __post_init__(self):
+        if not all(math.isfinite(v) for v in (self.x, self.y, self.width, self.height)):
+            raise SceneError(f"rect must be four finite numbers, got {[self.x, self.y, self.width, self.height]}")
         if not (self.width > 0 and self.height > 0):
             raise SceneError(f"rect width and height must be positive, got {self.width} x {self.height}")
 
     def rasterise(self, grid: GridMap) -> np.ndarray:
-        x0, y0 = _cell_bounds(grid)
         res = grid.resolution
-        return ((x0 < self.x + self.width - _EPS) & (x0 + res > self.x + _EPS)
-                & (y0 < self.y + self.height - _EPS) & (y0 + res > self.y + _EPS))
+        return _on_block(grid, (self.x, self.x + self.width, self.y, self.y + self.height), lambda x0, y0: (
+            (x0 < self.x + self.width - _EPS) & (x0 + res > self.x + _EPS)
+            & (y0 < self.y + self.height - _EPS) & (y0 + res > self.y + _EPS)))
 
     def distance(self, pts: np.ndarray) -> np.ndarray:
         cx, cy = self.x + self.width / 2, self.y + self.height / 2
@@ -68,15 +93,20 @@ class Circle:
     radius: float
 
     def __post_init__(self):
+        if not all(math.isfinite(v) for v in (self.cx, self.cy, self.radius)):
+            raise SceneError(f"circle must be three finite numbers, got {[self.cx, self.cy, self.radius]}")
         if not self.radius > 0:
             raise SceneError(f"circle radius must be positive, got {self.radius}")
 
     def rasterise(self, grid: GridMap) -> np.ndarray:
-        x0, y0 = _cell_bounds(grid)
-        res = grid.resolution
-        dx = np.maximum(np.maximum(x0 - self.cx, self.cx - (x0 + res)), 0.0)
-        dy = np.maximum(np.maximum(y0 - self.cy, self.cy - (y0 + res)), 0.0)
-        return np.hypot(dx, dy) < self.radius - _EPS
+        res, r = grid.resolution, self.radius
+
+        def test(x0, y0):
+            dx = np.maximum(np.maximum(x0 - self.cx, self.cx - (x0 + res)), 0.0)
+            dy = np.maximum(np.maximum(y0 - self.cy, self.cy - (y0 + res)), 0.0)
+            return np.hypot(dx, dy) < r - _EPS
+
+        return _on_block(grid, (self.cx - r, self.cx + r, self.cy - r, self.cy + r), test)
 
     def distance(self, pts: np.ndarray) -> np.ndarray:
         return np.maximum(np.hypot(pts[:, 0] - self.cx, pts[:, 1] - self.cy) - self.radius, 0.0)
@@ -136,9 +166,13 @@ class Polygon:
 
     def rasterise(self, grid: GridMap) -> np.ndarray:
         res = grid.resolution
-        centres = grid.cell_to_world(np.argwhere(np.ones(grid.shape, dtype=bool)))
-        out = self.contains(centres).reshape(grid.shape)
         v = self._v
+        rows, cols = _block(grid, v[:, 0].min(), v[:, 0].max(), v[:, 1].min(), v[:, 1].max())
+        out = np.zeros(grid.shape, dtype=bool)
+        if rows.stop > rows.start and cols.stop > cols.start:  # cell centres inside (only near the polygon)
+            block = np.ones((rows.stop - rows.start, cols.stop - cols.start), dtype=bool)
+            centres = grid.cell_to_world(np.argwhere(block) + [rows.start, cols.start])
+            out[rows, cols] = self.contains(centres).reshape(block.shape)
         ox, oy = grid.origin
         # Cells whose open square an edge crosses (separating-axis test).
         for p, q in zip(v, np.roll(v, -1, axis=0)):
