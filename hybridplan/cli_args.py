@@ -134,7 +134,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.add_argument("--plot", metavar="FILE.png", help="save a figure of the scene and path")
 
-    s = sub.add_parser("sweep", parents=[common], help="run a notebook (papermill) or a planner over a product of parameter values",
+    s = sub.add_parser("sweep", parents=[common],
+                       help="run a notebook (papermill) or a planner over a product of parameter values",
                        description="Sweep a notebook through papermill (NOTEBOOK), or a planner over scenes "
                                    "(--planner with --scenes and/or --random).  Resumable: run it again with "
                                    "the same --out and only the missing runs are computed.")

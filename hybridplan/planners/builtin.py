@@ -159,7 +159,8 @@ register(PlannerSpec(
     summary="paper 000's hybrid: IAPF until it stops making progress, then IA*"))
 register(PlannerSpec(
     "astar-apf", "hybrid", _run_astar_apf,
-    (_pos("k_att", 15.0, "attraction gain (paper 001, Table 1)", high=MAX_GAIN), _nonneg("k_rep", 50.0, "repulsion gain"),
+    (_pos("k_att", 15.0, "attraction gain (paper 001, Table 1)", high=MAX_GAIN),
+     _nonneg("k_rep", 50.0, "repulsion gain"),
      _pos("rho0", 2.5, "influence distance", "m"), _pos("step", 0.2, "distance per step", "m"),
      _pos("waypoint_tolerance", None, "a waypoint counts as reached within this (null: rho0)", "m", nullable=True),
      Param("max_steps", 5000, "int", low=1, high=MAX_APF_STEPS, doc="steps per leg"),
@@ -178,7 +179,8 @@ register(PlannerSpec(
     effort="nodes", summary="paper 001's A*_APF search, f = g + H_new + P (eqs. 12-13)"))
 register(PlannerSpec(
     "apf-grid", "potential field", _run_apf_grid,
-    (_pos("k_att", 1.0, "attraction gain (paper 003, eq. 3)", high=MAX_GAIN), _nonneg("k_rep", 1.0, "repulsion gain (eq. 4)"),
+    (_pos("k_att", 1.0, "attraction gain (paper 003, eq. 3)", high=MAX_GAIN),
+     _nonneg("k_rep", 1.0, "repulsion gain (eq. 4)"),
      _pos("d0", 0.5, "influence distance (eq. 4)", "m"),
      Param("max_steps", 100000, "int", low=1, high=MAX_GRID_STEPS, doc="steps before giving up")),
     effort="steps", summary="paper 003's grid potentials with steepest descent"))

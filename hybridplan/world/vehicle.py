@@ -42,6 +42,9 @@ __all__ = ["Vehicle", "MODELS"]
 #: The vehicle models.
 MODELS = ("point", "diff-drive", "ackermann")
 
+#: The largest wheelbase, turning radius or body length, metres.
+MAX_LENGTH = 1e4
+
 _KEYS = {"model", "wheelbase", "max_steer_deg", "min_turning_radius", "reverse", "length", "width", "rear_overhang"}
 
 
@@ -92,14 +95,14 @@ class Vehicle:
             if has_steer:
                 if not ("wheelbase" in data and "max_steer_deg" in data):
                     raise SceneError(f"{where}: an Ackermann car needs both wheelbase and max_steer_deg")
-                L = number(data["wheelbase"], f"{where}.wheelbase", low=0, low_open=True, unit=" of metres",
-                           error=SceneError)
+                L = number(data["wheelbase"], f"{where}.wheelbase", low=0, low_open=True, high=MAX_LENGTH,
+                           unit=" of metres", error=SceneError)
                 steer = number(data["max_steer_deg"], f"{where}.max_steer_deg", low=0, high=90, low_open=True,
                                high_open=True, unit=" of degrees", error=SceneError)
                 kw.update(wheelbase=L, max_steer_deg=steer, min_turning_radius=L / math.tan(math.radians(steer)))
             elif "min_turning_radius" in data:
                 kw["min_turning_radius"] = number(data["min_turning_radius"], f"{where}.min_turning_radius", low=0,
-                                                  low_open=True, unit=" of metres", error=SceneError)
+                                                  low_open=True, high=MAX_LENGTH, unit=" of metres", error=SceneError)
             else:
                 raise SceneError(f"{where}: an Ackermann car needs wheelbase and max_steer_deg, "
                                  f"or min_turning_radius")
@@ -114,9 +117,9 @@ class Vehicle:
         if ("length" in data) != ("width" in data):
             raise SceneError(f"{where}: a rectangular footprint needs both length and width")
         if "length" in data:
-            length = number(data["length"], f"{where}.length", low=0, low_open=True, unit=" of metres",
+            length = number(data["length"], f"{where}.length", low=0, low_open=True, high=MAX_LENGTH, unit=" of metres",
                             error=SceneError)
-            width = number(data["width"], f"{where}.width", low=0, low_open=True, unit=" of metres",
+            width = number(data["width"], f"{where}.width", low=0, low_open=True, high=MAX_LENGTH, unit=" of metres",
                            error=SceneError)
             overhang = number(data.get("rear_overhang", length / 2), f"{where}.rear_overhang", low=0, high=length,
                               unit=" of metres", error=SceneError)
