@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
-from ..checks import is_number
+from ..checks import is_number, whole
 from ..exceptions import InvalidEndpointError, MapError, ParameterError
 
 __all__ = ["GridMap", "random_free_pairs", "DEFAULT_MAX_CELLS", "MAX_CELLS_ENV", "max_cells", "check_cells"]
@@ -175,8 +175,9 @@ class GridMap:
         """
         p = np.asarray(point, dtype=float)
         ox, oy = self.origin
-        col = np.floor((p[..., 0] - ox) / self.resolution).astype(np.int64)
-        row = np.floor((p[..., 1] - oy) / self.resolution).astype(np.int64)
+        # clipped before the cast: a far point (1e308) is off the map, not an int64 overflow
+        col = np.clip(np.floor((p[..., 0] - ox) / self.resolution), -2**62, 2**62).astype(np.int64)
+        row = np.clip(np.floor((p[..., 1] - oy) / self.resolution), -2**62, 2**62).astype(np.int64)
         if p.ndim == 1:
             return (int(row), int(col))
         return np.stack([row, col], axis=-1)
@@ -306,8 +307,7 @@ def random_free_pairs(grid: GridMap, n: int, seed=None, connected: bool = True) 
     >>> pairs.shape
     (3, 2, 2)
     """
-    if int(n) != n or n < 0:
-        raise ParameterError(f"n must be a whole number >= 0, got {n!r}")
+    n = whole(n, "n", low=0, high=10**7)
     rng = np.random.default_rng(seed)
     free = ~grid.occupancy
     if connected:
