@@ -208,6 +208,13 @@ def test_library_errors_are_the_projects_own():
     assert len(Polygon(((0, 0), (4, 0), (4, 4), (2, 1), (0, 4))).vertices) == 5  # concave but simple
     with pytest.raises(HybridPlanError, match="beyond floating point"):
         GridMap(np.zeros((2, 2), dtype=bool), resolution=1e308, origin=(1e308, 0))
+    from hybridplan.analysis.runner import parameter_grid
+    from hybridplan.smoothing import fit_curve
+
+    with pytest.raises(ParameterError, match="1002001 combinations, more than the 1000000"):
+        parameter_grid({"a": range(1001), "b": range(1001)})  # refused before the product is built
+    with pytest.raises(ParameterError, match="samples must be a whole number in \\[2, 1000000\\]"):
+        fit_curve([[0, 0], [1, 1], [2, 0]], "bezier").sample(10**9)
     with pytest.raises(HybridPlanError, match="more than 100 aliases"):
         load_yaml("a: &a [1]\nb: [" + ", ".join(["*a"] * 101) + "]", "x")
 
