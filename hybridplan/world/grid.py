@@ -27,14 +27,62 @@ square (paper 000, section 2 and eq. 1).
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import ndimage
 
+from ..checks import is_number, whole
 from ..exceptions import InvalidEndpointError, MapError, ParameterError
 
-__all__ = ["GridMap", "random_free_pairs"]
+__all__ = ["GridMap", "random_free_pairs", "DEFAULT_MAX_CELLS", "MAX_CELLS_ENV", "max_cells", "check_cells"]
+
+#: The largest map, in cells, that is read or built unless the limit is raised (5000 x 5000).  A plan holds a
+#: few arrays of the map's size (float64 distance fields, costs), so this is about 1 GB of work at most.
+DEFAULT_MAX_CELLS = 25_000_000
+MAX_CELLS_ENV = "HYBRIDPLAN_MAX_CELLS"
+
+
+def max_cells() -> int:
+    """The map-size limit in cells: ``$HYBRIDPLAN_MAX_CELLS`` if set (the CLI's ``--max-cells`` sets it), else
+    :data:`DEFAULT_MAX_CELLS`.
+
+    Examples
+    --------
+    >>> from hybridplan.world.grid import max_cells, DEFAULT_MAX_CELLS
+    >>> max_cells() == DEFAULT_MAX_CELLS
+    True
+    """
+    text = os.environ.get(MAX_CELLS_ENV)
+    if text is None:
+        return DEFAULT_MAX_CELLS
+    if not text.strip().isdigit() or int(text) < 1:
+        raise ParameterError(f"${MAX_CELLS_ENV} must be a whole number of cells >= 1, got {text!r}")
+    return int(text)
+
+
+def check_cells(width, height, where: str = "map") -> tuple[int, int]:
+    """``(width, height)`` as ints if the map fits the size limit (:func:`max_cells`), else a :class:`MapError`.
+
+    Called before anything of that size is allocated.
+
+    Examples
+    --------
+    >>> from hybridplan.world.grid import check_cells
+    >>> check_cells(100, 50)
+    (100, 50)
+    >>> check_cells(100_000, 100_000, "size")
+    Traceback (most recent call last):
+    ...
+    hybridplan.exceptions.MapError: size: 100000 x 100000 = 10000000000 cells is more than the limit of 25000000 cells (raise it with --max-cells N or $HYBRIDPLAN_MAX_CELLS)
+    """
+    w, h = int(width), int(height)
+    limit = max_cells()
+    if w * h > limit:
+        raise MapError(f"{where}: {w} x {h} = {w * h} cells is more than the limit of {limit} cells "
+                       f"(raise it with --max-cells N or ${MAX_CELLS_ENV})")
+    return w, h
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,6 +125,7 @@ class GridMap:
         occ = np.asarray(self.occupancy)
         if occ.ndim != 2 or occ.shape[0] < 1 or occ.shape[1] < 1:
             raise MapError(f"occupancy must be a non-empty 2-D array, got shape {occ.shape}")
+        check_cells(occ.shape[1], occ.shape[0], "occupancy")
         if occ.dtype != bool:
             if not np.issubdtype(occ.dtype, np.number) or not np.isin(occ, (0, 1)).all():
                 raise MapError("occupancy must be boolean (or 0/1): True marks an obstacle")
@@ -91,6 +140,9 @@ class GridMap:
             ox, oy = (float(v) for v in self.origin)
         except (TypeError, ValueError):
             raise MapError(f"origin must be two numbers (x, y), got {self.origin!r}") from None
+        if not all(np.isfinite([ox, oy, ox + occ.shape[1] * res, oy + occ.shape[0] * res])):
+            raise MapError(f"origin {self.origin!r} and resolution {res!r} put the map's extent beyond "
+                           f"floating point")
         object.__setattr__(self, "origin", (ox, oy))
 
     # -- shape ---------------------------------------------------------------
@@ -123,8 +175,9 @@ class GridMap:
         """
         p = np.asarray(point, dtype=float)
         ox, oy = self.origin
-        col = np.floor((p[..., 0] - ox) / self.resolution).astype(np.int64)
-        row = np.floor((p[..., 1] - oy) / self.resolution).astype(np.int64)
+        # clipped before the cast: a far point (1e308) is off the map, not an int64 overflow
+        col = np.clip(np.floor((p[..., 0] - ox) / self.resolution), -2**62, 2**62).astype(np.int64)
+        row = np.clip(np.floor((p[..., 1] - oy) / self.resolution), -2**62, 2**62).astype(np.int64)
         if p.ndim == 1:
             return (int(row), int(col))
         return np.stack([row, col], axis=-1)
@@ -166,7 +219,23 @@ class GridMap:
         return self.in_bounds(cell) and not self.occupancy[cell[0], cell[1]]
 
     def check_free(self, cell, what: str = "point") -> tuple[int, int]:
-        """Return ``cell`` as ints, or raise :class:`InvalidEndpointError` naming the problem."""
+        """Return ``cell`` as ints, or raise :class:`InvalidEndpointError` naming the problem.
+
+        A cell is two whole numbers (``(2, 3)`` or ``(2.0, 3.0)``, never ``(0.9, 3)``, ``"23"`` or a NaN: those
+        are a :class:`ParameterError`).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from hybridplan.world.grid import GridMap
+        >>> GridMap(np.zeros((2, 2), dtype=bool)).check_free((0.9, 1), "start")
+        Traceback (most recent call last):
+        ...
+        hybridplan.exceptions.ParameterError: start cell must be (row, col), two whole numbers, got (0.9, 1)
+        """
+        if isinstance(cell, (str, bytes, dict)) or not hasattr(cell, "__len__") or len(cell) != 2 \
+                or not all(is_number(v) and np.isfinite(v) and float(v).is_integer() for v in cell):
+            raise ParameterError(f"{what} cell must be (row, col), two whole numbers, got {cell!r}")
         r, c = (int(v) for v in cell)
         if not self.in_bounds((r, c)):
             raise InvalidEndpointError(
@@ -238,8 +307,7 @@ def random_free_pairs(grid: GridMap, n: int, seed=None, connected: bool = True) 
     >>> pairs.shape
     (3, 2, 2)
     """
-    if int(n) != n or n < 0:
-        raise ParameterError(f"n must be a whole number >= 0, got {n!r}")
+    n = whole(n, "n", low=0, high=10**7)
     rng = np.random.default_rng(seed)
     free = ~grid.occupancy
     if connected:

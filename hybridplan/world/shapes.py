@@ -12,22 +12,46 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..checks import numbers
+from ..checks import number, numbers
 from ..exceptions import SceneError
 from .grid import GridMap
 
-__all__ = ["Rect", "Circle", "Polygon", "MovingDisc", "shape_from_dict", "moving_from_dict"]
+__all__ = ["Rect", "Circle", "Polygon", "MovingDisc", "shape_from_dict", "moving_from_dict", "MAX_POLYGON_VERTICES",
+           "MAX_MOVING", "MAX_SPEED"]
 
 _EPS = 1e-9
 
 
-def _cell_bounds(grid: GridMap):
-    """Lower-left corners (x0, y0) of all cells as (H, W) arrays."""
+def _block(grid: GridMap, xmin, xmax, ymin, ymax):
+    """The rows and columns (as slices) of the cells that may meet the box, one cell of margin each side."""
     ox, oy = grid.origin
     res = grid.resolution
-    x0 = ox + np.arange(grid.width) * res
-    y0 = oy + np.arange(grid.height) * res
+
+    def span(lo, hi, o, n):
+        a = max(int(math.floor((lo - o) / res)) - 1, 0) if lo - o > -res * (n + 2) else 0
+        b = min(int(math.floor((hi - o) / res)) + 2, n) if hi - o < res * (n + 2) else n
+        return slice(a, max(a, b))
+
+    return span(ymin, ymax, oy, grid.height), span(xmin, xmax, ox, grid.width)
+
+
+def _cell_bounds(grid: GridMap, rows=slice(None), cols=slice(None)):
+    """Lower-left corners (x0, y0) of the cells of a block (default all) as 2-D arrays."""
+    ox, oy = grid.origin
+    res = grid.resolution
+    x0 = ox + np.arange(grid.width)[cols] * res
+    y0 = oy + np.arange(grid.height)[rows] * res
     return np.meshgrid(x0, y0)
+
+
+def _on_block(grid: GridMap, box, test) -> np.ndarray:
+    """The whole-map mask of ``test(x0, y0)`` evaluated only on the cells near ``box`` (others are False):
+    rasterising costs the shape's area, not the map's."""
+    rows, cols = _block(grid, *box)
+    out = np.zeros(grid.shape, dtype=bool)
+    if rows.stop > rows.start and cols.stop > cols.start:
+        out[rows, cols] = test(*_cell_bounds(grid, rows, cols))
+    return out
 
 
 @dataclass(frozen=True)
@@ -40,14 +64,16 @@ class Rect:
     height: float
 
     def __post_init__(self):
+        if not all(math.isfinite(v) for v in (self.x, self.y, self.width, self.height)):
+            raise SceneError(f"rect must be four finite numbers, got {[self.x, self.y, self.width, self.height]}")
         if not (self.width > 0 and self.height > 0):
             raise SceneError(f"rect width and height must be positive, got {self.width} x {self.height}")
 
     def rasterise(self, grid: GridMap) -> np.ndarray:
-        x0, y0 = _cell_bounds(grid)
         res = grid.resolution
-        return ((x0 < self.x + self.width - _EPS) & (x0 + res > self.x + _EPS)
-                & (y0 < self.y + self.height - _EPS) & (y0 + res > self.y + _EPS))
+        return _on_block(grid, (self.x, self.x + self.width, self.y, self.y + self.height), lambda x0, y0: (
+            (x0 < self.x + self.width - _EPS) & (x0 + res > self.x + _EPS)
+            & (y0 < self.y + self.height - _EPS) & (y0 + res > self.y + _EPS)))
 
     def distance(self, pts: np.ndarray) -> np.ndarray:
         cx, cy = self.x + self.width / 2, self.y + self.height / 2
@@ -67,15 +93,20 @@ class Circle:
     radius: float
 
     def __post_init__(self):
+        if not all(math.isfinite(v) for v in (self.cx, self.cy, self.radius)):
+            raise SceneError(f"circle must be three finite numbers, got {[self.cx, self.cy, self.radius]}")
         if not self.radius > 0:
             raise SceneError(f"circle radius must be positive, got {self.radius}")
 
     def rasterise(self, grid: GridMap) -> np.ndarray:
-        x0, y0 = _cell_bounds(grid)
-        res = grid.resolution
-        dx = np.maximum(np.maximum(x0 - self.cx, self.cx - (x0 + res)), 0.0)
-        dy = np.maximum(np.maximum(y0 - self.cy, self.cy - (y0 + res)), 0.0)
-        return np.hypot(dx, dy) < self.radius - _EPS
+        res, r = grid.resolution, self.radius
+
+        def test(x0, y0):
+            dx = np.maximum(np.maximum(x0 - self.cx, self.cx - (x0 + res)), 0.0)
+            dy = np.maximum(np.maximum(y0 - self.cy, self.cy - (y0 + res)), 0.0)
+            return np.hypot(dx, dy) < r - _EPS
+
+        return _on_block(grid, (self.cx - r, self.cx + r, self.cy - r, self.cy + r), test)
 
     def distance(self, pts: np.ndarray) -> np.ndarray:
         return np.maximum(np.hypot(pts[:, 0] - self.cx, pts[:, 1] - self.cy) - self.radius, 0.0)
@@ -84,16 +115,42 @@ class Circle:
         return {"circle": [self.cx, self.cy, self.radius]}
 
 
+#: The most vertices a polygon may have (the simplicity check compares every pair of edges).
+MAX_POLYGON_VERTICES = 1000
+
+
 @dataclass(frozen=True)
 class Polygon:
-    """Simple polygon given by its vertices ``[(x, y), ...]`` (m), either winding."""
+    """Simple polygon given by its vertices ``[(x, y), ...]`` (m), either winding.
+
+    Simple means no vertex repeated and no two edges meeting except
+    neighbours at their shared vertex; anything else is a :class:`SceneError`.
+
+    Examples
+    --------
+    >>> from hybridplan.world.shapes import Polygon
+    >>> Polygon(((0, 0), (2, 0), (2, 2), (0, 2))).vertices[2]
+    (2.0, 2.0)
+    >>> Polygon(((0, 0), (2, 2), (2, 0), (0, 2)))
+    Traceback (most recent call last):
+    ...
+    hybridplan.exceptions.SceneError: polygon is not simple: edges 0 and 2 cross or touch
+    """
 
     vertices: tuple
 
     def __post_init__(self):
-        v = np.asarray(self.vertices, dtype=float)
+        try:
+            v = np.asarray(self.vertices, dtype=float)
+        except (TypeError, ValueError):
+            raise SceneError("polygon needs a list of [x, y] vertices") from None
         if v.ndim != 2 or v.shape[1] != 2 or len(v) < 3:
             raise SceneError("polygon needs at least three [x, y] vertices")
+        if len(v) > MAX_POLYGON_VERTICES:
+            raise SceneError(f"polygon has {len(v)} vertices, more than the {MAX_POLYGON_VERTICES} allowed")
+        if not np.isfinite(v).all():
+            raise SceneError("polygon vertices must be finite numbers")
+        _check_simple(v)
         if abs(_signed_area(v)) < _EPS:
             raise SceneError("polygon has zero area")
         object.__setattr__(self, "vertices", tuple(map(tuple, v.tolist())))
@@ -109,9 +166,13 @@ class Polygon:
 
     def rasterise(self, grid: GridMap) -> np.ndarray:
         res = grid.resolution
-        centres = grid.cell_to_world(np.argwhere(np.ones(grid.shape, dtype=bool)))
-        out = self.contains(centres).reshape(grid.shape)
         v = self._v
+        rows, cols = _block(grid, v[:, 0].min(), v[:, 0].max(), v[:, 1].min(), v[:, 1].max())
+        out = np.zeros(grid.shape, dtype=bool)
+        if rows.stop > rows.start and cols.stop > cols.start:  # cell centres inside (only near the polygon)
+            block = np.ones((rows.stop - rows.start, cols.stop - cols.start), dtype=bool)
+            centres = grid.cell_to_world(np.argwhere(block) + [rows.start, cols.start])
+            out[rows, cols] = self.contains(centres).reshape(block.shape)
         ox, oy = grid.origin
         # Cells whose open square an edge crosses (separating-axis test).
         for p, q in zip(v, np.roll(v, -1, axis=0)):
@@ -196,7 +257,14 @@ class MovingDisc:
         return out
 
 
+#: The most moving obstacles a scene may have (potential-field planners keep each one's track per step).
+MAX_MOVING = 32
+#: The fastest a moving obstacle may go, m/s.
+MAX_SPEED = 100.0
+
+
 def moving_from_dict(item) -> MovingDisc:
+    """A :class:`MovingDisc` from a scene's ``moving_obstacles:`` entry; speeds are at most :data:`MAX_SPEED` m/s."""
     if not isinstance(item, dict) or "circle" not in item:
         raise SceneError(f"a moving obstacle needs circle: [x, y, r] and a velocity or track, got {item!r}")
     unknown = set(item) - {"circle", "velocity", "track", "speed"}
@@ -210,9 +278,48 @@ def moving_from_dict(item) -> MovingDisc:
         if not isinstance(track, list) or len(track) != 2:
             raise SceneError("track must be two points [[x0, y0], [x1, y1]]")
         pts = tuple(tuple(numbers(p, 2, "track point", error=SceneError)) for p in track)
-        speed = numbers([item.get("speed", 0.0)], 1, "speed", error=SceneError)[0]
+        speed = number(item.get("speed"), "speed", low=0, high=MAX_SPEED, low_open=True, unit=" of m/s",
+                       error=SceneError)
         return MovingDisc(r, pts[0], None, pts, speed)
-    return MovingDisc(r, (x, y), tuple(numbers(item.get("velocity"), 2, "velocity", error=SceneError)), None)
+    if "speed" in item:
+        raise SceneError("speed goes with track:; a velocity: [vx, vy] carries its own speed")
+    v = tuple(numbers(item.get("velocity"), 2, "velocity", error=SceneError))
+    if math.hypot(*v) > MAX_SPEED:
+        raise SceneError(f"velocity {list(v)} is faster than {MAX_SPEED:g} m/s")
+    return MovingDisc(r, (x, y), v, None)
+
+
+def _orient(p, q, r) -> np.ndarray:
+    """Sign of the turn p -> q -> r: +1 left, -1 right, 0 collinear (rows of (N, 2) arrays)."""
+    return np.sign((q[:, 0] - p[:, 0]) * (r[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (r[:, 0] - p[:, 0]))
+
+
+def _check_simple(v: np.ndarray) -> None:
+    """A :class:`SceneError` unless the closed polygon ``v`` is simple (see :class:`Polygon`)."""
+    n = len(v)
+    uniq, first = np.unique(v, axis=0, return_index=True)
+    if len(uniq) != n:
+        dup = sorted(set(range(n)) - set(first.tolist()))[0]
+        raise SceneError(f"polygon is not simple: vertex {dup} {tuple(v[dup].tolist())} is repeated")
+    a, b = v, np.roll(v, -1, axis=0)
+    e, f = b - a, np.roll(b - a, -1, axis=0)  # each edge and the next one
+    folds = (np.abs(e[:, 0] * f[:, 1] - e[:, 1] * f[:, 0]) == 0) & ((e * f).sum(axis=1) < 0)
+    if folds.any():
+        k = (int(np.argmax(folds)) + 1) % n
+        raise SceneError(f"polygon is not simple: it folds back on itself at vertex {k}")
+    i, j = np.triu_indices(n, k=2)
+    keep = ~((i == 0) & (j == n - 1))  # the last edge and the first are neighbours
+    i, j = i[keep], j[keep]
+    p1, q1, p2, q2 = a[i], b[i], a[j], b[j]
+    o1, o2, o3, o4 = _orient(p1, q1, p2), _orient(p1, q1, q2), _orient(p2, q2, p1), _orient(p2, q2, q1)
+    meet = (o1 * o2 <= 0) & (o3 * o4 <= 0)
+    collinear = (o1 == 0) & (o2 == 0)
+    overlap = np.all(np.maximum(np.minimum(p1, q1), np.minimum(p2, q2))
+                     <= np.minimum(np.maximum(p1, q1), np.maximum(p2, q2)), axis=1)
+    meet = np.where(collinear, overlap, meet)
+    if meet.any():
+        k = int(np.argmax(meet))
+        raise SceneError(f"polygon is not simple: edges {int(i[k])} and {int(j[k])} cross or touch")
 
 
 def _signed_area(v: np.ndarray) -> float:
