@@ -31,13 +31,22 @@ __version__ = "0.1.0"
 _ROOT = Path(__file__).resolve().parent.parent
 
 
+def __getattr__(name):
+    # the explorer pulls in ipywidgets and ipympl: only when asked for
+    if name == "explore":
+        from .viz.explorer import explore
+
+        return explore
+    raise AttributeError(f"module 'hybridplan' has no attribute {name!r}")
+
+
 def data_path(name: str = "") -> Path:
     """Path of a file in the project's ``data/`` folder."""
     return _ROOT / "data" / name
 
 
 __all__ = [
-    "load_scene", "scene_from_dict", "plan", "smooth", "compare", "summarise", "sweep", "run_experiment",
+    "load_scene", "scene_from_dict", "plan", "explore", "smooth", "compare", "summarise", "sweep", "run_experiment",
     "Problem", "Pose", "PlanResult", "PathMetrics", "PLANNERS", "PlannerSpec", "Param", "register", "get_spec",
     "GridMap", "Scene", "astar", "dilate", "clearance_field", "point_clearance", "read_map", "read_movingai_map",
     "read_movingai_scen", "read_ros_map", "data_path", "HybridPlanError", "MapError", "SceneError",
