@@ -367,7 +367,26 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--figures", help="figures folder (default: <repo>/figures)")
     s.add_argument("--output-dir", help="write executed notebooks here instead of in place")
     s.set_defaults(func=_reproduce)
+    _add_explore(sub)
     return p
+
+
+def _add_explore(sub) -> None:
+    """``hybridplan explore SCENE.yaml``: JupyterLab on a notebook with the explorer (hybridplan.viz.launch)."""
+    from .planners import planner_names
+
+    s = sub.add_parser("explore", help="start JupyterLab on the interactive explorer of a scene and print its URL")
+    s.add_argument("scene", help="the scene .yaml file")
+    s.add_argument("--planner", choices=planner_names(), metavar="PLANNER", help="the planner shown first")
+    s.add_argument("--dir", default=".", help="folder of the notebook explore-<scene>.ipynb, and JupyterLab's "
+                                              "root (default: here)")
+    s.add_argument("--port", type=int, help="local port (default: a free one)")
+
+    def run(args):
+        from .viz.launch import launch
+
+        return launch(args.scene, directory=args.dir, port=args.port, planner=args.planner)
+    s.set_defaults(func=run)
 
 
 def main(argv=None) -> int:

@@ -44,9 +44,11 @@ from .mapview import OVERLAYS, MapView
 from .session import (SMOOTHER_CHOICES, Query, Throttle, compare_runs, compare_summary, controls_for, metrics_lines,
                       replan, summary)
 
-__all__ = ["Explorer", "explore"]
+__all__ = ["Explorer", "explore", "FIGSIZE"]
 
 _DEFAULT_OVERLAYS = ("dilated", "path", "searched", "smoothed")
+#: The map's size in inches (at 100 dpi: 760 x 420 pixels).
+FIGSIZE = (7.6, 4.2)
 
 
 def _make_canvas(figsize):
@@ -73,9 +75,11 @@ def _control_widget(c, w, layouts):
     """
     value = c.value
     kw = {"description": c.name, "tooltip": c.doc, "style": {"description_width": "110px"},
-          "layout": layouts["wide"]}
+          "layout": layouts["narrow" if c.nullable else "wide"]}
     if c.widget == "float-slider":
-        inner = w.FloatSlider(value=c.low if value is None else value, min=c.low, max=c.high, step=c.step,
+        # step=None: a slider with a step snaps its value to the step's lattice when the browser draws it,
+        # which would change the parameter (30 degrees in radians is on no lattice) without the user's doing
+        inner = w.FloatSlider(value=c.low if value is None else value, min=c.low, max=c.high, step=None,
                               continuous_update=True, readout_format=".3g", **kw)
     elif c.widget == "int-slider":
         inner = w.IntSlider(value=c.low if value is None else value, min=c.low, max=c.high, step=1,
@@ -107,7 +111,7 @@ class Explorer:
     :class:`~hybridplan.viz.session.Run`.
     """
 
-    def __init__(self, scene: Scene, planner: str | None = None, *, interval: float = 0.1, figsize=(7.6, 4.2),
+    def __init__(self, scene: Scene, planner: str | None = None, *, interval: float = 0.1, figsize=FIGSIZE,
                  save_as: str | None = None):
         import ipywidgets as w
 
@@ -129,7 +133,8 @@ class Explorer:
         self.canvas.mpl_connect("button_release_event", self._on_release)
         self.canvas.mpl_connect("motion_notify_event", self._on_motion)
 
-        self._layouts = {"wide": w.Layout(width="320px"), "auto": w.Layout(width="70px")}
+        self._layouts = {"wide": w.Layout(width="320px"), "narrow": w.Layout(width="270px"),
+                         "auto": w.Layout(width="60px")}
         wide = {"style": {"description_width": "110px"}, "layout": self._layouts["wide"]}
         self.planner = w.Dropdown(options=planner_names(), value=self.query.planner, description="planner", **wide)
         self.planner.observe(lambda ch: None if self._quiet else self.choose_planner(ch["new"]), "value")
@@ -138,7 +143,7 @@ class Explorer:
         self.param_widgets = {}
         r0 = scene.dilation
         self.dilation = w.FloatSlider(value=r0, min=0.0, max=max(4 * r0, 4 * scene.grid.resolution),
-                                      step=scene.grid.resolution / 10, description="dilation (m)",
+                                      step=None, description="dilation (m)",
                                       readout_format=".3g", **wide)
         self.smoother = w.Dropdown(options=SMOOTHER_CHOICES, value="none", description="smoother", **wide)
         self.degree = w.IntSlider(value=4, min=2, max=9, description="degree / order", **wide)
@@ -153,7 +158,7 @@ class Explorer:
                                               "drag: add obstacle cells", "drag: remove obstacle cells"],
                                     style={"button_width": "62px"}, description="click sets")
         self.brush = w.FloatSlider(value=scene.grid.resolution, min=0.0, max=10 * scene.grid.resolution,
-                                   step=scene.grid.resolution / 2, description="brush (m)", **wide)
+                                   step=None, description="brush (m)", readout_format=".3g", **wide)
         self.reset_button = w.Button(description="reset", tooltip="the scene, endpoints and parameters as loaded")
         self.reset_button.on_click(lambda _: self.reset())
         self.save_path = w.Text(value=save_as or f"{scene.name}-edited.yaml", description="save as", **wide)
@@ -173,8 +178,7 @@ class Explorer:
         self.status.add_class("hp-status")
 
         self._build_params()
-        controls = w.VBox([self.planner, self.params_box, self.dilation, self.smoother, self.degree],
-                          layout=w.Layout(overflow="auto", max_height="440px"))
+        controls = w.VBox([self.planner, self.params_box, self.dilation, self.smoother, self.degree])
         tabs = w.Tab(children=[controls, w.VBox([w.GridBox(list(self.overlay_boxes.values()),
                                                            layout=w.Layout(grid_template_columns="repeat(2, 160px)")),
                                                  self.brush]),
@@ -182,7 +186,11 @@ class Explorer:
                                w.VBox([self.save_path, w.HBox([self.save_button, self.reset_button])])])
         for i, t in enumerate(("planner", "view", "compare", "scene")):
             tabs.set_title(i, t)
-        self.widget = w.VBox([w.HBox([self.mode]), w.HBox([self.canvas, tabs]), self.panel, self.table, self.status])
+        tabs.layout = w.Layout(width="370px", min_width="370px")
+        # the map on top, controls and panel side by side below: fits a notebook's column
+        self.widget = w.VBox([w.HBox([self.mode]), self.canvas,
+                              w.HBox([tabs, w.VBox([self.panel, self.table, self.status],
+                                                   layout=w.Layout(padding="0 0 0 12px"))])])
         self.widget.add_class("hp-explorer")
         self.replan()
 
@@ -368,15 +376,28 @@ class Explorer:
         """The metrics panel as label -> text."""
         return dict(metrics_lines(self.run)) if self.run is not None else {}
 
+    def where_lines(self) -> list[tuple[str, str]]:
+        """The panel's first rows: start, goal and the map's obstacle cells (and how many were painted or erased)."""
+        q = self.query
+        start = q.start if q.start is not None else self.scene.start
+        goal = q.goal if q.goal is not None else self.scene.goal
+        now, was = self.scene.grid.occupancy, self.original.grid.occupancy
+        added, removed = int((now & ~was).sum()), int((was & ~now).sum())
+        return [("start", _point_text(start)), ("goal", _point_text(goal)),
+                ("map", f"{int(now.sum())} obstacle cells ({added} painted, {removed} erased)")]
+
     def _show_metrics(self):
         lines = metrics_lines(self.run)
+        where = "".join(f"<tr><td style='padding-right:1em'>{k}</td><td>{html.escape(v)}</td></tr>"
+                        for k, v in self.where_lines())
         if lines[0][0] == "message":
-            body = f'<div class="hp-message" style="color:#b2182b"><b>{html.escape(self.run.query.planner)}:</b> ' \
+            body = f"<table>{where}</table>" \
+                   f'<div class="hp-message" style="color:#b2182b"><b>{html.escape(self.run.query.planner)}:</b> ' \
                    f"{html.escape(lines[0][1])}</div>"
         else:
             cells = "".join(f"<tr><td style='padding-right:1em'>{html.escape(k)}</td><td>{html.escape(v)}</td></tr>"
                             for k, v in lines)
-            body = f"<table>{cells}</table>"
+            body = f"<table>{where}{cells}</table>"
         self.panel.value = f"<div><b>{html.escape(self.run.query.planner)}</b> — {self.summary_line.value}</div>{body}"
 
     # -- mouse ------------------------------------------------------------------
@@ -412,6 +433,11 @@ class Explorer:
             self.set_start(x, y, heading)
         else:
             self.set_goal(x, y, heading)
+
+
+def _point_text(p) -> str:
+    xy = f"({float(p[0]):.1f}, {float(p[1]):.1f})"
+    return xy + (f", heading {math.degrees(float(p[2])):.0f}°" if len(p) > 2 and p[2] is not None else "")
 
 
 def explore(scene, planner: str | None = None, **kwargs) -> Explorer:

@@ -62,7 +62,9 @@ class Control:
     ``widget`` is ``"float-slider"`` / ``"int-slider"`` (over ``low``..``high``,
     the parameter's typical range, widened to hold ``value``), ``"float"`` /
     ``"int"`` (a number box: no finite range to slide over), ``"bool"``,
-    ``"choice"`` (``options``) or ``"text"``.  ``nullable`` controls carry an
+    ``"choice"`` (``options``) or ``"text"``.  Float sliders have no ``step``
+    (any value in the range: a default such as 30 degrees in radians lies on
+    no lattice), int sliders a step of 1.  ``nullable`` controls carry an
     "auto" switch meaning ``None``.
     """
 
@@ -84,6 +86,11 @@ def _slider_range(p: Param, value):
         return None
     if value is not None:
         lo, hi = min(lo, value), max(hi, value)
+    # an open end is not a value: stop a thousandth of the range short of it
+    if p.low_open and p.low is not None and lo <= p.low:
+        lo = p.low + (hi - lo) / 1000
+    if p.high_open and p.high is not None and hi >= p.high:
+        hi = p.high - (hi - lo) / 1000
     return float(lo), float(hi)
 
 
@@ -103,8 +110,7 @@ def control_for(p: Param, value=None) -> Control:
     if p.kind == "int":
         return Control(p.name, "int-slider", value, low=int(math.floor(lo)), high=int(math.ceil(hi)), step=1,
                        **common)
-    step = 10 ** math.floor(math.log10((hi - lo) / 100))   # about a hundred positions, on round numbers
-    return Control(p.name, "float-slider", value, low=lo, high=hi, step=step, **common)
+    return Control(p.name, "float-slider", value, low=lo, high=hi, **common)   # no step: any value in the range
 
 
 def initial_values(spec: PlannerSpec, scene: Scene | None = None) -> dict:
@@ -248,7 +254,7 @@ def metrics_lines(run: Run) -> list[tuple[str, str]]:
         ("time", f"{m.time_ms:.3g} ms"),
         ("clearance", _fmt(m.min_clearance, 3, " m")),
         ("turning points", str(m.turning_points)),
-        ("largest turn", _fmt(m.max_turn_deg, 3, "°")),
+        ("largest turn", _fmt(round(m.max_turn_deg, 1), 4, "°")),
         ("drivable", _drivable(run.result.feasibility, m.feasible)),
     ]
     sm = run.smoothed
