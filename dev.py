@@ -78,7 +78,8 @@ def main(argv) -> int:
     if task == "bench":
         # bench_astar.py takes the extra arguments; the others run with their defaults
         code = run([PY, "benchmarks/bench_astar.py", *rest], env=env)
-        for script in ("bench_apf.py", "bench_smoothing.py", "bench_ompl.py", "bench_sweep.py", "bench_car.py"):
+        for script in ("bench_apf.py", "bench_smoothing.py", "bench_ompl.py", "bench_sweep.py", "bench_car.py",
+                       "bench_explorer.py"):
             if not code and (ROOT / "benchmarks" / script).exists():
                 code = run([PY, f"benchmarks/{script}"], env=env)
         return code

@@ -95,7 +95,7 @@ def test_hybridplan_explore_serves_its_notebook_behind_a_token(lab):
     with urllib.request.urlopen(f"{base}/api/contents/explore-u-trap.ipynb?token={token}", timeout=10) as r:
         nb = json.load(r)["content"]
     code = "".join(c["source"] for c in nb["cells"])
-    assert "%matplotlib widget" in code and "explore('data/u-trap.yaml', planner='apf')" in code
+    assert "from hybridplan import explore" in code and "explore('data/u-trap.yaml', planner='apf')" in code
     assert (root / "explore-u-trap.ipynb").exists()
     with pytest.raises(urllib.error.HTTPError) as e:        # no token, no notebook
         urllib.request.urlopen(f"{base}/api/contents/explore-u-trap.ipynb", timeout=10)

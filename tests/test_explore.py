@@ -223,6 +223,28 @@ def test_the_text_form_is_plain_and_stable(utrap):
     assert "application/vnd.jupyter.widget-view+json" in bundle
 
 
+def test_the_explorer_leaves_pyplots_backend_alone(monkeypatch):
+    import sys
+
+    import matplotlib
+    import matplotlib.pyplot as plt
+
+    from hybridplan.viz.explorer import ipympl_backend
+
+    # as in a fresh kernel: ipympl not imported yet (importing it selects its backend for pyplot)
+    for name in [m for m in sys.modules if m == "ipympl" or m.startswith("ipympl.")]:
+        monkeypatch.delitem(sys.modules, name)
+    before = matplotlib.get_backend()
+    assert "ipympl" not in before
+    assert ipympl_backend().__name__ == "ipympl.backend_nbagg"
+    assert matplotlib.get_backend() == before
+    fig = plt.figure()
+    try:
+        assert "ipympl" not in type(fig.canvas).__module__
+    finally:
+        plt.close(fig)
+
+
 def test_the_throttle_collapses_a_drag_into_one_trailing_call():
     calls = []
 

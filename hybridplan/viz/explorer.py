@@ -32,6 +32,7 @@ from __future__ import annotations
 import html
 import logging
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -44,17 +45,37 @@ from .mapview import OVERLAYS, MapView
 from .session import (SMOOTHER_CHOICES, Query, Throttle, compare_runs, compare_summary, controls_for, metrics_lines,
                       replan, summary)
 
-__all__ = ["Explorer", "explore", "FIGSIZE"]
+__all__ = ["Explorer", "explore", "FIGSIZE", "ipympl_backend"]
 
 _DEFAULT_OVERLAYS = ("dilated", "path", "searched", "smoothed")
 #: The map's size in inches (at 100 dpi: 760 x 420 pixels).
 FIGSIZE = (7.6, 4.2)
 
 
+def ipympl_backend():
+    """ipympl's backend module, imported without changing pyplot's backend.
+
+    Importing ipympl selects its backend for pyplot (``matplotlib.use``); an
+    explorer in a ``%matplotlib inline`` notebook must leave the notebook's
+    other figures inline, so the backend in force before is restored.
+    """
+    import matplotlib
+
+    if "ipympl.backend_nbagg" not in sys.modules:
+        before = matplotlib.get_backend()
+        import ipympl.backend_nbagg  # noqa: F401
+
+        if matplotlib.get_backend() != before:
+            matplotlib.use(before)
+    return sys.modules["ipympl.backend_nbagg"]
+
+
 def _make_canvas(figsize):
     """A figure on an ipympl canvas (a widget that takes mouse events)."""
-    from ipympl.backend_nbagg import Canvas, FigureManager
     from matplotlib.figure import Figure
+
+    backend = ipympl_backend()
+    Canvas, FigureManager = backend.Canvas, backend.FigureManager
 
     fig = Figure(figsize=figsize, dpi=100)
     canvas = Canvas(fig)
@@ -443,7 +464,8 @@ def _point_text(p) -> str:
 def explore(scene, planner: str | None = None, **kwargs) -> Explorer:
     """An :class:`Explorer` of ``scene`` (a :class:`Scene` or a scene file); show it as a cell's last line.
 
-    Use it in a notebook with ``%matplotlib widget`` (ipympl); ``planner``
+    Any notebook will do, whatever its ``%matplotlib`` backend: the map is an
+    ipympl canvas of its own, and pyplot's figures stay as they were; ``planner``
     is the first planner shown (default the first registered), ``kwargs``
     go to :class:`Explorer` (``interval``: the fewest seconds between two
     replans while a slider moves; ``figsize``; ``save_as``).

@@ -1,7 +1,7 @@
 """``hybridplan explore SCENE.yaml``: JupyterLab on a notebook that opens the explorer on a scene.
 
-:func:`explorer_notebook` is the notebook (three cells: ``%matplotlib widget``,
-the import, ``explore(scene)``); :func:`launch` writes it, starts JupyterLab
+:func:`explorer_notebook` is the notebook (a title, the import,
+``explore(scene)``); :func:`launch` writes it, starts JupyterLab
 on its folder on a local port with a fresh token, waits until the server
 answers, prints the URL and serves until interrupted.
 
@@ -49,7 +49,7 @@ def explorer_notebook(scene_ref: str, planner: str | None = None) -> dict:
                      "language_info": {"name": "python"}},
         "cells": [cell("markdown", f"# Exploring `{scene_ref}`\n\nRun the cells (Run > Run All Cells); then click "
                                    "the map to move the goal, move the sliders, switch planner, paint obstacles."),
-                  cell("code", "%matplotlib widget\nfrom hybridplan import explore"),
+                  cell("code", "from hybridplan import explore"),
                   cell("code", call)],
     }
 
