@@ -39,23 +39,30 @@ def test_every_planner_gets_a_control_per_parameter_that_holds_its_default():
 
 
 def test_a_newly_registered_planner_appears_with_its_controls(utrap):
-    def straight(problem, step=0.5, hops=3):
+    def straight(problem, step=0.5, hops=3, record_searched=False):
         pts = np.array([problem.start.xy, problem.goal.xy])
-        return PlanResult("toy-straight", True, "reached", points=pts, length=float(np.hypot(*np.diff(pts, axis=0)[0])),
-                          expanded=hops)
+        res = PlanResult("toy-straight", True, "reached", points=pts,
+                         length=float(np.hypot(*np.diff(pts, axis=0)[0])), expanded=hops)
+        if record_searched:
+            res.arrays["searched"] = np.array([problem.start_cell, problem.goal_cell])
+        return res
 
     register(PlannerSpec("toy-straight", "toy", straight, effort="hops",
                          params=(Param("step", 0.5, "float", low=0, low_open=True, typical=(0.1, 2.0)),
-                                 Param("hops", 3, "int", low=1))))
+                                 Param("hops", 3, "int", low=1), Param("record_searched", False, "bool"))))
     try:
         ex = explore(utrap)
         assert "toy-straight" in ex.planner.options
         ex.choose_planner("toy-straight")
-        assert set(ex.param_widgets) == {"step", "hops"}
+        assert set(ex.param_widgets) == {"step", "hops"}      # record_searched is the overlay's
         assert type(ex.param_widgets["step"][0]).__name__ == "FloatSlider"
         assert type(ex.param_widgets["hops"][0]).__name__ == "IntText"      # no finite range to slide over
         ex.set_param("hops", 7)
         assert ex.metrics["effort"] == "7 hops"
+        # a planner that can record its searched cells does so while the overlay is on
+        assert "record_searched" not in ex.param_widgets and len(ex.view.searched.get_offsets()) == 2
+        ex.set_view(searched=False)
+        assert "searched" not in ex.run.result.arrays and len(ex.view.searched.get_offsets()) == 0
     finally:
         unregister("toy-straight")
 

@@ -42,7 +42,7 @@ from ..planners.registry import PLANNERS, get_spec, planner_names
 from ..world.scene import Scene, load_scene
 from .editing import edit_scene, paint, save_scene
 from .mapview import OVERLAYS, MapView
-from .session import (SMOOTHER_CHOICES, Query, Throttle, compare_runs, compare_summary, controls_for, metrics_lines,
+from .session import (RECORD_PARAM, SMOOTHER_CHOICES, Query, Throttle, compare_runs, compare_summary, controls_for, metrics_lines,
                       replan, summary)
 
 __all__ = ["Explorer", "explore", "FIGSIZE", "ipympl_backend"]
@@ -159,7 +159,7 @@ class Explorer:
         wide = {"style": {"description_width": "110px"}, "layout": self._layouts["wide"]}
         self.planner = w.Dropdown(options=planner_names(), value=self.query.planner, description="planner", **wide)
         self.planner.observe(lambda ch: None if self._quiet else self.choose_planner(ch["new"]), "value")
-        self.summary_line = w.HTML()
+        self._summary = ""
         self.params_box = w.VBox()
         self.param_widgets = {}
         r0 = scene.dilation
@@ -239,6 +239,8 @@ class Explorer:
         self.param_widgets = {}
         rows = []
         for c in controls_for(spec, self.scene):
+            if c.name == RECORD_PARAM:     # the "cells searched" overlay drives it
+                continue
             inner, auto = _control_widget(c, w, self._layouts)
             inner.observe(lambda ch: self._changed(), "value")
             if auto is not None:
@@ -249,7 +251,7 @@ class Explorer:
             self.param_widgets[c.name] = (inner, auto)
             rows.append(w.HBox([inner, auto]) if auto is not None else inner)
         self.params_box.children = rows
-        self.summary_line.value = html.escape(spec.summary)
+        self._summary = html.escape(spec.summary)
 
     def _param_values(self) -> dict:
         out = {}
@@ -337,8 +339,9 @@ class Explorer:
         """Add (or with ``erase`` remove) the obstacle cells within the brush radius of ``(x, y)``."""
         occ = paint(self.scene.grid.occupancy, self.scene.grid, (x, y), radius=float(self.brush.value),
                     value=not erase)
-        if not np.array_equal(occ, self.scene.grid.occupancy):
-            self.scene = edit_scene(self.scene, occ)
+        if np.array_equal(occ, self.scene.grid.occupancy):
+            return                              # a drag within painted cells changes nothing
+        self.scene = edit_scene(self.scene, occ)
         if replan:
             self.request()
 
@@ -419,7 +422,7 @@ class Explorer:
             cells = "".join(f"<tr><td style='padding-right:1em'>{html.escape(k)}</td><td>{html.escape(v)}</td></tr>"
                             for k, v in lines)
             body = f"<table>{where}{cells}</table>"
-        self.panel.value = f"<div><b>{html.escape(self.run.query.planner)}</b> — {self.summary_line.value}</div>{body}"
+        self.panel.value = f"<div><b>{html.escape(self.run.query.planner)}</b> — {self._summary}</div>{body}"
 
     # -- mouse ------------------------------------------------------------------
     def _toolbar_busy(self) -> bool:

@@ -46,13 +46,17 @@ from ..smoothing import SMOOTHERS, smooth
 from ..world.scene import Scene
 
 __all__ = ["Control", "controls_for", "initial_values", "Query", "Run", "replan", "metrics_lines", "summary",
-           "compare_runs", "compare_summary", "Throttle", "SMOOTHER_CHOICES", "FIELD_PARAMS"]
+           "compare_runs", "compare_summary", "Throttle", "SMOOTHER_CHOICES", "FIELD_PARAMS",
+           "RECORD_PARAM"]
 
 #: The smoother drop-down: "none" and every registered smoother.
 SMOOTHER_CHOICES = ("none", *SMOOTHERS)
 #: A planner whose parameters include these has a potential field the explorer can draw as arrows.
 FIELD_PARAMS = ("k_att", "k_rep", "rho0")
 _FIELD_EXTRA = ("repulsion", "m_d", "theta")
+#: A planner with this boolean parameter keeps the cells it searched (``arrays["searched"]``) when asked; the
+#: explorer asks while the "cells searched" overlay is on and the user has not set it.
+RECORD_PARAM = "record_searched"
 
 
 @dataclass(frozen=True)
@@ -200,7 +204,10 @@ def replan(scene: Scene, query: Query) -> Run:
     try:
         spec = get_spec(query.planner)
         problem = Problem.from_scene(scene, dilation=query.dilation, start=query.start, goal=query.goal)
-        run.result = plan(problem, spec.name, **query.params)
+        params = dict(query.params)
+        if "searched" in query.overlays and RECORD_PARAM in spec.param_names and params.get(RECORD_PARAM) is None:
+            params[RECORD_PARAM] = True
+        run.result = plan(problem, spec.name, **params)
     except HybridPlanError as e:
         run.error = _message(e)
         run.ms = (time.perf_counter() - t0) * 1e3
