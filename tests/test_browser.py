@@ -134,6 +134,7 @@ def test_the_explorer_in_a_browser(lab):
     chromium = _chromium()
     base, token = lab[:2]
     SHOTS.mkdir(parents=True, exist_ok=True)
+    (SHOTS / "failure.png").unlink(missing_ok=True)     # from an earlier run
     errors = []
     goal_px, paint_px = _map_pixels([(45.0, 45.0), (27.5, 35.0)])
 
