@@ -332,7 +332,13 @@ def _reproduce(args) -> int:
     return 0
 
 
-COMMANDS = {"scen": _scen, "plan": _plan, "sweep": _sweep, "reproduce": _reproduce}
+def _explore(args) -> int:
+    from .viz.launch import launch
+
+    return launch(args.scene, directory=args.dir, port=args.port, planner=args.planner)
+
+
+COMMANDS = {"scen": _scen, "plan": _plan, "sweep": _sweep, "reproduce": _reproduce, "explore": _explore}
 
 
 def main(argv=None) -> int:

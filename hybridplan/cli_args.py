@@ -89,7 +89,7 @@ class Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``hybridplan`` parser: ``scen``, ``plan``, ``sweep`` and ``reproduce``, each with ``--max-cells``."""
+    """The ``hybridplan`` parser: ``scen``, ``plan``, ``sweep``, ``reproduce`` and ``explore``, each with ``--max-cells``."""
     from .planners import planner_names
     from .world.grid import DEFAULT_MAX_CELLS
 
@@ -97,7 +97,7 @@ def build_parser() -> argparse.ArgumentParser:
     common.add_argument("--max-cells", type=checked(whole, low=1), metavar="N",
                         help=f"the largest map read or built, in cells (default {DEFAULT_MAX_CELLS}, or "
                              f"$HYBRIDPLAN_MAX_CELLS)")
-    p = Parser(prog="hybridplan", description="Grid path planning for mobile robots: scen, plan, sweep, reproduce.")
+    p = Parser(prog="hybridplan", description="Grid path planning for mobile robots: scen, plan, sweep, reproduce, explore.")
     sub = p.add_subparsers(dest="command", required=True)
 
     s = sub.add_parser("scen", parents=[common], help="solve a MovingAI .map.scen file and check the optimal lengths")
@@ -169,6 +169,14 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("notebooks", nargs="*", help="notebooks to run (default: all in notebooks/)")
     s.add_argument("--figures", help="figures folder (default: <repo>/figures)")
     s.add_argument("--output-dir", help="write executed notebooks here instead of in place")
+
+    s = sub.add_parser("explore", parents=[common],
+                       help="start JupyterLab on the interactive explorer of a scene and print its URL")
+    s.add_argument("scene", help="the scene .yaml file")
+    s.add_argument("--planner", choices=planner_names(), metavar="PLANNER", help="the planner shown first")
+    s.add_argument("--dir", default=".", help="folder of the notebook explore-<scene>.ipynb, and JupyterLab's "
+                                              "root (default: here)")
+    s.add_argument("--port", type=checked(whole, low=1, high=65535), help="local port (default: a free one)")
     return p
 
 
