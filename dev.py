@@ -27,8 +27,9 @@ BIN = VENV / ("Scripts" if os.name == "nt" else "bin")
 PY = BIN / ("python.exe" if os.name == "nt" else "python")
 
 # The test command: unit tests and doctests, then the committed notebooks re-executed by nbval.
+# Two or more workers (pytest-xdist); each test file and each notebook stays on one worker, in order.
 PYTEST_ARGS = [
-    "-m", "pytest", "-p", "no:cacheprovider", "tests", "hybridplan",
+    "-m", "pytest", "-p", "no:cacheprovider", "-n", "auto", "--dist", "loadscope", "tests", "hybridplan",
     "--nbval", "notebooks", "--nbval-current-env",
     "--nbval-sanitize-with", "tests/nbval_sanitize.cfg",
 ]

@@ -56,6 +56,7 @@ def reproduce(notebooks=None, notebooks_dir=None, figures_dir=None, output_dir=N
         pm.execute_notebook(
             str(nb), str(out), cwd=str(nb.parent), progress_bar=progress,
             parameters={"figures_dir": os.path.relpath(fig_dir, nb.parent)},
+            store_widget_state=False,  # an explorer's widget state is large and changes every run
         )
         records += collect_verdicts(out)
     shared = shared_dir()
