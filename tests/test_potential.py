@@ -441,3 +441,13 @@ def test_motion_turn_in_place_plans_a_car_scene_as_the_paper_reads_eq_7():
     assert not as_point.feasibility["feasible"]
     hyb = plan(car_scene, "iapf-ia*", motion="turn-in-place")
     np.testing.assert_array_equal(hyb.points, plan(scene("u-trap"), "iapf-ia*").points)
+
+
+@pytest.mark.parametrize("fn", [apf, iapf])
+def test_a_step_bound_beyond_the_memory_bound_is_refused_before_anything_is_allocated(fn):
+    from hybridplan.planners.potential import MAX_APF_STEPS
+
+    g = GridMap(np.zeros((20, 40), dtype=bool))
+    with pytest.raises(ParameterError, match="max_steps"):
+        fn(g, (2.0, 10.0), (35.0, 10.0), max_steps=10**9)
+    assert fn(g, (2.0, 10.0), (35.0, 10.0), max_steps=MAX_APF_STEPS).reached

@@ -14,7 +14,7 @@ from .dstar import dstar
 from .grid_potential import apf_grid
 from .grid_search import HEURISTICS, SIX_MODES, astar, jps
 from .hybrids import astar_apf, astar_apf_search, iapf_ia_star
-from .potential import apf, iapf
+from .potential import MAX_APF_STEPS, apf, iapf
 from .registry import Param, PlannerSpec, register
 from .sampling import OMPL_PLANNERS, ompl_plan
 
@@ -27,7 +27,6 @@ MAX_GAIN = 1e6          # k_att, k_rep, sigma, weight
 MAX_LENGTH = 1e4        # metres: rho0, step, d0, tolerances, distances
 MIN_CHECK_STEP = 1e-3   # metres: motion-checking and sampling steps (smaller makes millions of checks per motion)
 MAX_SPEED = 100.0       # m/s
-MAX_APF_STEPS = 200_000  # the continuous potential fields keep a trajectory of max_steps + 1 poses
 MAX_GRID_STEPS = 10_000_000
 MAX_ITERATIONS = 10_000_000
 MAX_SEED = 2**32 - 1    # OMPL's seeds: 1 .. 2^32 - 1 (OMPL turns 0 into 1)
@@ -89,6 +88,7 @@ GRID_SEARCH_PARAMS = (
     _nonneg("weight", 1.0, "heuristic weight gamma (paper 001, eq. 2)", typical=(0.0, 5.0)),
     Param("corner_cutting", False, "bool", doc="allow diagonal moves past obstacle corners"),
     Param("six", "steer", "choice", choices=SIX_MODES, doc="reading of six directions (moves=6)"),
+    Param("record_searched", False, "bool", doc="keep the expanded cells (arrays['searched']) for plots"),
 )
 
 
@@ -100,8 +100,8 @@ def _run_astar(pb, **p):
     return astar(pb.grid, pb.start_cell, pb.goal_cell, start_heading=pb.start.heading, **p)
 
 
-def _run_jps(pb):
-    return jps(pb.grid, pb.start_cell, pb.goal_cell)
+def _run_jps(pb, **p):
+    return jps(pb.grid, pb.start_cell, pb.goal_cell, **p)
 
 
 def _run_dstar(pb):
@@ -143,7 +143,8 @@ def _run_apf_grid(pb, **p):
 
 register(PlannerSpec("astar", "grid search", _run_astar, GRID_SEARCH_PARAMS, effort=_search_unit,
                      summary="A* with 4, 6 or 8 moves (paper 000's IA* with moves=6, heuristic=manhattan)"))
-register(PlannerSpec("jps", "grid search", _run_jps, (), effort="jump points",
+register(PlannerSpec("jps", "grid search", _run_jps,
+                     (Param("record_searched", False, "bool", doc="keep the expanded cells for plots"),), effort="jump points",
                      summary="jump point search: 8-move A*'s optimal length, fewer expansions"))
 register(PlannerSpec("dstar", "incremental search", _run_dstar, (), effort="nodes",
                      summary="D* Lite (paper 000's D*), planned once"))

@@ -68,7 +68,7 @@ from .result import PlanResult
 from .warmup import register_warmup, warm_up
 from ._potential_kernel import OUTCOMES, boundary_points, repulsion_force, run_field
 
-__all__ = ["apf", "iapf", "force_field", "OUTCOMES"]
+__all__ = ["apf", "iapf", "force_field", "OUTCOMES", "MAX_APF_STEPS"]
 
 
 # ---------------------------------------------------------------------------
@@ -98,6 +98,10 @@ def _warm_kernels():
             _potential_run("warm-up", g, (1.5, 1.5), (3.5, 1.5), **{**_WARM_ARGS, **kw})
 
 
+#: The most steps a continuous potential-field run may take: its trajectory (and each moving obstacle's track)
+#: is allocated for ``max_steps + 1`` poses before the run, so the bound is the memory bound.
+MAX_APF_STEPS = 200_000
+
 _WARM_ARGS = dict(k_att=1.0, k_rep=1.0, rho0=1.0, step=0.5, max_steps=4, goal_tolerance=None, repulsion="boundary",
                   collision_grid=None, window=2, start_heading=None, theta1=0.0, m_d=-1.0, theta=1.0,
                   n_virtual=0, virtual_distance=1.0, moving=(), max_curvature=None)
@@ -117,7 +121,7 @@ def _potential_run(name, grid, start, goal, *, k_att, k_rep, rho0, step, max_ste
         number(v, what, low=0, low_open=True)
     number(k_rep, "k_rep", low=0)
     number(sigma, "sigma", low=0)
-    max_steps = whole(max_steps, "max_steps", low=1)
+    max_steps = whole(max_steps, "max_steps", low=1, high=MAX_APF_STEPS)   # the trajectory is allocated up front
     window = whole(window, "window", low=2)
     choice(repulsion, ("boundary", "nearest"), "repulsion")
     tol = step if goal_tolerance is None else number(goal_tolerance, "goal_tolerance", low=0, low_open=True)

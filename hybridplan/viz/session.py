@@ -88,6 +88,8 @@ def _slider_range(p: Param, value):
     lo, hi = p.typical if p.typical is not None else (p.low, p.high)
     if lo is None or hi is None or not (math.isfinite(lo) and math.isfinite(hi)) or hi <= lo:
         return None
+    if p.typical is None and hi - lo > 1000:   # a safety bound (lengths up to 10 km), not a range to explore: a box
+        return None
     if value is not None:
         lo, hi = min(lo, value), max(hi, value)
     # an open end is not a value: stop a thousandth of the range short of it
