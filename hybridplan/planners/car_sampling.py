@@ -48,7 +48,7 @@ from ..exceptions import InvalidEndpointError, ParameterError
 from ..paths import sample_polyline
 from ..world.grid import GridMap
 from .result import PlanResult
-from .sampling import square_checker, square_free, extent_bounds
+from .sampling import Budget, extent_bounds, square_checker, square_free
 
 __all__ = ["car_plan", "car_plan_problem", "CAR_PLANNERS", "CAR_SPACES", "ANY_HEADINGS", "motion_directions"]
 
@@ -284,33 +284,22 @@ def car_plan(grid: GridMap, start, goal, planner: str = "rrtstar", *, turning_ra
     # the step is in metres along the curve: OMPL's resolution is a fraction of the maximum extent
     si.setStateValidityCheckingResolution(step / sp.getMaximumExtent())
     ss.setPlanner(getattr(og, CAR_PLANNERS[name])(si))
-    count = [0]
-    timed_out = [False]
-    deadline = time.perf_counter() + time_budget
-
-    def stop():
-        count[0] += 1
-        if count[0] > iterations:
-            return True
-        timed_out[0] = time.perf_counter() > deadline  # the budget holds whatever the iterations
-        return timed_out[0]
-
+    budget = Budget(iterations, time_budget)
     quiet = kind == "dubins" and name == "rrtstar"  # OMPL's known symmetric-distance warning (see Notes)
     if quiet:
         ou.setLogLevel(ou.LogLevel.LOG_ERROR)
     try:
-        solved = ss.solve(ob.PlannerTerminationCondition(stop))
+        solved = ss.solve(ob.PlannerTerminationCondition(budget.stop))
     finally:
         ou.setLogLevel(ou.LogLevel.LOG_WARN)
     info = {"seed": seed, "solve_ms": ss.getLastPlanComputationTime() * 1e3, "turning_radius": radius,
             "space": kind, "ompl_planner": CAR_PLANNERS[name], "validity_checks": checks[0],
             "start_heading": start_heading, "goal_heading_given": goal_given,
-            "termination_checks": min(count[0], iterations),
-            "stopped_by": "time_budget" if timed_out[0] else "iterations"}
+            "termination_checks": min(budget.checks, iterations), "stopped_by": budget.stopped_by}
     label = f"{kind}-{name}"
     if not (bool(solved) and ss.haveExactSolutionPath()):
         info.update(cusps=0, has_cusps=False)
-        return PlanResult(label, False, "timeout" if timed_out[0] else "no_path", expanded=checks[0], time_ms=(time.perf_counter() - t0) * 1e3,
+        return PlanResult(label, False, "timeout" if budget.timed_out else "no_path", expanded=checks[0], time_ms=(time.perf_counter() - t0) * 1e3,
                           info=info)
     path = ss.getSolutionPath()
     states = [path.getState(i) for i in range(path.getStateCount())]

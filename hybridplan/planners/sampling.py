@@ -29,7 +29,7 @@ from ..paths import sample_polyline
 from ..paths import polyline_length
 from .result import PlanResult
 
-__all__ = ["ompl_plan", "OMPL_PLANNERS", "square_free", "square_checker", "extent_bounds"]
+__all__ = ["ompl_plan", "OMPL_PLANNERS", "square_free", "square_checker", "extent_bounds", "Budget"]
 
 OMPL_PLANNERS = {"rrt": "RRT", "rrtconnect": "RRTConnect", "rrtstar": "RRTstar", "prm": "PRM", "bitstar": "BITstar"}
 _OPTIMIZING = {"rrtstar", "bitstar"}
@@ -94,6 +94,27 @@ _square_free, _square_checker = square_free, square_checker
 
 def _path_valid(grid: GridMap, pts: np.ndarray) -> bool:
     return not grid.blocked(sample_polyline(pts, grid.resolution / 20)).any()
+
+
+
+class Budget:
+    """OMPL's termination condition for a run: at most ``iterations`` checks, and ``time_budget`` seconds
+    whatever the iterations (``timed_out`` says the clock ended it)."""
+
+    def __init__(self, iterations: int, time_budget: float):
+        self.iterations, self.checks, self.timed_out = int(iterations), 0, False
+        self.deadline = time.perf_counter() + float(time_budget)
+
+    def stop(self) -> bool:
+        self.checks += 1
+        if self.checks > self.iterations:
+            return True
+        self.timed_out = time.perf_counter() > self.deadline
+        return self.timed_out
+
+    @property
+    def stopped_by(self) -> str:
+        return "time_budget" if self.timed_out else "iterations"
 
 
 def ompl_plan(grid: GridMap, start, goal, planner: str = "rrt", *, seed: int = 1, iterations: int = 20000,
@@ -179,26 +200,15 @@ def ompl_plan(grid: GridMap, start, goal, planner: str = "rrt", *, seed: int = 1
     if range_ is not None and hasattr(p, "setRange"):
         p.setRange(float(range_))
     ss.setPlanner(p)
-    timed_out = [False]
+    budget = Budget(iterations, time_budget)
     if name == "prm":
         solved = ss.solve(float(time_limit))
     else:
-        count = [0]
-        deadline = time.perf_counter() + time_budget
-
-        def stop():
-            count[0] += 1
-            if count[0] > iterations:
-                return True
-            timed_out[0] = time.perf_counter() > deadline  # the budget holds whatever the iterations
-            return timed_out[0]
-
-        solved = ss.solve(ob.PlannerTerminationCondition(stop))
+        solved = ss.solve(ob.PlannerTerminationCondition(budget.stop))
     info = {"seed": int(seed), "solve_ms": ss.getLastPlanComputationTime() * 1e3, "ompl_planner": OMPL_PLANNERS[name],
-            "validity_checks": checks[0],
-            "stopped_by": "time_limit" if name == "prm" else "time_budget" if timed_out[0] else "iterations"}
+            "validity_checks": checks[0], "stopped_by": "time_limit" if name == "prm" else budget.stopped_by}
     if not (bool(solved) and ss.haveExactSolutionPath()):
-        return PlanResult(name, False, "timeout" if timed_out[0] else "no_path", expanded=checks[0],
+        return PlanResult(name, False, "timeout" if budget.timed_out else "no_path", expanded=checks[0],
                           time_ms=(time.perf_counter() - t0) * 1e3, info=info)
     path = ss.getSolutionPath()
     pts = np.array([[s[0], s[1]] for s in path.getStates()])
