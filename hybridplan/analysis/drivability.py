@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import pandas as pd
 
 from ..checks import choice
@@ -140,12 +139,5 @@ def drivability(scene, planners, *, queries=None, smoothers=SMOOTHERS, controlle
             row["tracking"], more = _tracked(sm.curve, problem, controller, speed, dt, heading)
             row.update(more)
             rows.append(row)
-    out = pd.DataFrame(rows)
-    for col in DRIVABILITY_COLUMNS:
-        if col not in out:
-            out[col] = np.nan
     keep = list(DRIVABILITY_COLUMNS) + (["result", "smoothed", "tracking"] if keep_results else [])
-    for col in keep:
-        if col not in out:
-            out[col] = None
-    return out[keep]
+    return pd.DataFrame(rows).reindex(columns=keep)   # a column no row has (no run reached) is NaN
