@@ -1,8 +1,10 @@
 """Verdicts of reproduction targets, and the report gathered from notebooks.
 
-A notebook states each verdict with :func:`report_target`: it prints the
-claim, the measured numbers and the verdict (so ``pytest --nbval`` compares
-them), and attaches the same record as machine-readable output that
+A notebook states each verdict with :func:`report_target`: it passes the
+evidence, the target's criterion (:mod:`hybridplan.repro.criteria`) computes the
+verdict, and it prints the claim, the criterion, the measured numbers and the
+verdict (so ``pytest --nbval`` compares them), and attaches the same record as
+machine-readable output that
 :func:`collect_verdicts` reads back from the executed notebook.  ``hybridplan
 reproduce`` turns those records into ``figures/REPRODUCTION.md``.
 """
@@ -31,19 +33,29 @@ def _raw(v):
     return v if isinstance(v, (bool, int, float)) else str(v)
 
 
-def report_target(target: str, claim: str, measured: dict, verdict: str, note: str = "",
-                  figure: str | None = None, results_file: str | None = None) -> dict:
+def report_target(target: str, claim: str, measured: dict, verdict: str | None = None, note: str = "",
+                  figure: str | None = None, results_file: str | None = None, *,
+                  evidence: dict | None = None, robustness: str | None = None) -> dict:
     """State the verdict on one reproduction target.
 
     Parameters
     ----------
     target : str
-        Target id from ``REPRODUCTION-TARGETS.md`` (``"T000-F1"``).
+        Target id from ``REPRODUCTION-TARGETS.md`` (``"T000-F1"``), with a
+        letter for a sub-claim that has its own criterion (``"T001-F5a"``).
     claim : str
         The paper's claim, in the notebook's words.
     measured : dict
         Name -> rounded number or short text; what backs the verdict.
-    verdict : {"reproduced", "partly", "not reproduced"}
+    verdict : {"reproduced", "partly", "not reproduced"}, optional
+        Only for targets without a registered criterion (a sweep's own
+        checks); give ``evidence`` instead.
+    evidence : dict, optional
+        Keyword arguments of the target's criterion; the verdict is what it
+        returns, and the record carries the criterion's text.
+    robustness : str, optional
+        The claim over perturbed instances, for example a
+        :class:`~hybridplan.analysis.SuccessRate` as text.
     note : str
         What differs, or why not.
     figure : str, optional
@@ -57,16 +69,30 @@ def report_target(target: str, claim: str, measured: dict, verdict: str, note: s
     dict
         The record.
     """
-    if verdict not in VERDICTS:
-        raise ValueError(f"verdict must be one of {VERDICTS}, got {verdict!r}")
     if not re.fullmatch(r"T\d{3}-[A-Z]+\d+[a-z]?", target):
         raise ValueError(f"target id must look like T000-F1, got {target!r}")
+    rule = None
+    if evidence is not None:
+        if verdict is not None:
+            raise ValueError("give the evidence or a verdict, not both: the criterion computes the verdict")
+        from .criteria import get
+
+        rule = get(target)
+        verdict = rule(**evidence)
+    if verdict not in VERDICTS:
+        raise ValueError(f"verdict must be one of {VERDICTS}, got {verdict!r}")
     # measured as [name, value] pairs: notebook JSON sorts mapping keys, and the order is the author's
     record = {"target": target, "claim": claim, "verdict": verdict, "note": note,
               "figure": figure, "measured": [[k, _fmt(v)] for k, v in measured.items()]}
+    if rule:
+        record["criterion"] = rule.text
+    if robustness:
+        record["robustness"] = robustness
     text = "\n".join(
         [f"{target}: {verdict.upper()}", f"  claim:    {claim}"]
+        + ([f"  criterion: {rule.text}"] if rule else [])
         + [f"  measured: {k} = {v}" for k, v in record["measured"]]
+        + ([f"  robust:   {robustness}"] if robustness else [])
         + ([f"  note:     {note}"] if note else [])
         + ([f"  figure:   figures/{figure}"] if figure else [])
     )
@@ -135,33 +161,48 @@ def read_targets(path) -> dict[str, str]:
     return claims
 
 
+def _label(target: str) -> tuple[str, str]:
+    """``"T001-F5a"`` -> (``"T001-F5"``, ``"T001-F5 (a)"``): the paper's id and the row's label."""
+    m = re.fullmatch(r"(T\d{3}-[A-Z]+\d+)([a-z]?)", target)
+    base, sub = (m.group(1), m.group(2)) if m else (target, "")
+    return base, f"{base} ({sub})" if sub else base
+
+
 def write_report(records: list[dict], out_path, targets_file=None) -> Path:
-    """Write ``REPRODUCTION.md``: one row per target id, claim, measured numbers, verdict."""
+    """Write ``REPRODUCTION.md``: one row per target (or sub-claim), with its criterion and robustness."""
     claims = read_targets(targets_file) if targets_file and Path(targets_file).exists() else {}
     by_id: dict[str, list[dict]] = {}
     for r in records:
         by_id.setdefault(r["target"], []).append(r)
 
     def cell(s):
-        return str(s).replace("|", "\\|").replace("\n", " ")
+        return "" if s is None else str(s).replace("|", "\\|").replace("\n", " ")
 
     lines = [
         "# Reproduction report",
         "",
         "Generated by `hybridplan reproduce` from the executed notebooks' own outputs; do not edit by hand.",
+        "Each verdict is computed from the criterion in its row (`hybridplan/repro/criteria/`); robustness is the",
+        "claim over perturbed instances, with a 95 % Wilson interval.",
         "",
-        "| id | claim | measured | verdict | note | notebook |",
-        "|---|---|---|---|---|---|",
+        "| id | claim | criterion | measured | robustness | verdict | note | notebook |",
+        "|---|---|---|---|---|---|---|---|",
     ]
-    order = sorted(by_id, key=lambda t: (t[:4], t[5], int(re.sub(r"\D", "", t[6:]) or 0), t))
-    for tid in order:
+
+    def key(t):
+        base, _ = _label(t)
+        return (base[:4], base[5], int(re.sub(r"\D", "", base[6:]) or 0), t)
+
+    for tid in sorted(by_id, key=key):
+        base, label = _label(tid)
         for r in by_id[tid]:
             measured = "; ".join(f"{k} = {v}" for k, v in r["measured"])
             lines.append("| " + " | ".join(cell(x) for x in (
-                tid, claims.get(tid, r["claim"]), measured, r["verdict"], r.get("note", ""),
-                r.get("notebook", ""))) + " |")
+                label, claims.get(base, r["claim"]), r.get("criterion"), measured, r.get("robustness"),
+                r["verdict"], r.get("note", ""), r.get("notebook", ""))) + " |")
     if claims:
-        missing = [t for t in claims if t not in by_id]
+        covered = {_label(t)[0] for t in by_id}
+        missing = [t for t in claims if t not in covered]
         if missing:
             lines += ["", f"Not yet covered by a notebook: {', '.join(missing)}."]
     out = Path(out_path)
