@@ -31,7 +31,7 @@ def test_the_readme_tree_names_every_module_and_nothing_else():
             if m.group(2) == ".py":
                 named.add(f"{m.group(1)}.py")
         if current:
-            for f in re.findall(r"(\w+)\.py", line):
+            for f in re.findall(r"([\w/]+)\.py", line):  # "criteria/fusion.py": a nested subpackage
                 named.add(f"{current}/{f}.py")
     actual = {str(p.relative_to(PKG)) for p in MODULES if p.name != "__init__.py" or p.parent == PKG}
     assert named == actual, f"README lacks {sorted(actual - named)}; names missing files {sorted(named - actual)}"
