@@ -51,10 +51,14 @@ def setup() -> None:
     if not PY.exists():
         print(f"creating {VENV}", flush=True)
         venv.EnvBuilder(with_pip=True).create(VENV)
+    # the pins first, then the package with its declared dependencies held to those pins: a dependency
+    # pyproject.toml declares but environment.txt lacks is fetched unpinned and `pip check`, or the
+    # packaging test, reports it; an import pyproject.toml does not declare fails tests/test_packaging.py
     steps = [
         [PY, "-m", "pip", "install", "--disable-pip-version-check", "-q", "-r", req],
-        [PY, "-m", "pip", "install", "--disable-pip-version-check", "-q", "--no-deps",
-         "--no-build-isolation", "-e", ROOT],
+        [PY, "-m", "pip", "install", "--disable-pip-version-check", "-q", "--no-build-isolation",
+         "-c", req, "-e", f"{ROOT}[test]"],
+        [PY, "-m", "pip", "check", "--disable-pip-version-check"],
     ]
     for cmd in steps:
         if run(cmd) != 0:

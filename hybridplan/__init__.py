@@ -16,8 +16,6 @@ What notebooks use is here at the top:
 False
 """
 
-from pathlib import Path
-
 from .exceptions import HybridPlanError, InvalidEndpointError, MapError, ParameterError, SceneError
 from .world import (GridMap, Scene, clearance_field, dilate, load_scene, point_clearance, read_map,
                     read_movingai_map, read_movingai_scen, read_ros_map, scene_from_dict)
@@ -25,11 +23,9 @@ from .planners import (PLANNERS, Param, PathMetrics, PlannerSpec, PlanResult, Po
                        register)
 from .smoothing import smooth
 from .analysis import compare, run_experiment, summarise, sweep
+from .world.catalog import data_path
 
 __version__ = "0.1.0"
-
-_ROOT = Path(__file__).resolve().parent.parent
-
 
 def __getattr__(name):
     # the explorer pulls in ipywidgets and ipympl: only when asked for
@@ -38,11 +34,6 @@ def __getattr__(name):
 
         return explore
     raise AttributeError(f"module 'hybridplan' has no attribute {name!r}")
-
-
-def data_path(name: str = "") -> Path:
-    """Path of a file in the project's ``data/`` folder."""
-    return _ROOT / "data" / name
 
 
 __all__ = [

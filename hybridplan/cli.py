@@ -21,6 +21,7 @@ import numpy as np
 from .checks import number
 from .cli_args import build_parser, cell_limit, flag_name, os_message, scalar, show_warning, spec_flags
 from .exceptions import HybridPlanError, InvalidEndpointError, MapError, ParameterError
+from .world.catalog import resolve_scene
 
 __all__ = ["main"]
 
@@ -110,7 +111,7 @@ def _plan(args) -> int:
     plot = _plot_target(args.plot) if args.plot else None
     if args.degree is not None and args.smooth not in ("poly", "bspline"):
         raise HybridPlanError("--degree: applies to --smooth poly (the degree) and bspline (the order) only")
-    scene = load_scene(args.scene)
+    scene = load_scene(resolve_scene(args.scene))
     params = _planner_params(args)
     try:  # the scene file's suggestions are checked as the file's, before anything runs
         get_spec(args.planner).bind(scene.suggested_params(args.planner))
@@ -293,7 +294,8 @@ def _sweep(args) -> int:
         if options and args.random is None:
             raise HybridPlanError("--size, --density, --resolution and --robot-radius shape --random scenes")
         _check_swept(args.planner, params)
-        df = sweep(args.planner, args.scenes, params, random=args.random, seed=args.seed,
+        scenes = [str(resolve_scene(f)) for f in args.scenes] if args.scenes else args.scenes
+        df = sweep(args.planner, scenes, params, random=args.random, seed=args.seed,
                    scene_options=options or None, out=args.out, **common)
         failed = int((df["outcome"] == "error").sum())
     where = f"; table {Path(args.out) / ('results.' + args.format)}" if args.out else ""
@@ -338,7 +340,23 @@ def _explore(args) -> int:
     return launch(args.scene, directory=args.dir, port=args.port, planner=args.planner)
 
 
-COMMANDS = {"scen": _scen, "plan": _plan, "sweep": _sweep, "reproduce": _reproduce, "explore": _explore}
+def _scenes(args) -> int:
+    import pandas as pd
+
+    from .world.catalog import data_dir, scene_table
+
+    rows = scene_table()
+    if args.json:
+        print(json.dumps({"folder": str(data_dir()), "scenes": rows}, indent=1))
+    else:
+        print(pd.DataFrame(rows).to_string(index=False, max_colwidth=70, justify="left",
+                                           formatters={"description": "{:<70}".format}))
+        print(f"in {data_dir()}; name one without a path: hybridplan plan {rows[0]['name']}")
+    return 0
+
+
+COMMANDS = {"scen": _scen, "plan": _plan, "sweep": _sweep, "reproduce": _reproduce, "explore": _explore,
+            "scenes": _scenes}
 
 
 def main(argv=None) -> int:

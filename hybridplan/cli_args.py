@@ -97,7 +97,7 @@ def build_parser() -> argparse.ArgumentParser:
     common.add_argument("--max-cells", type=checked(whole, low=1), metavar="N",
                         help=f"the largest map read or built, in cells (default {DEFAULT_MAX_CELLS}, or "
                              f"$HYBRIDPLAN_MAX_CELLS)")
-    p = Parser(prog="hybridplan", description="Grid path planning for mobile robots: scen, plan, sweep, reproduce, explore.")
+    p = Parser(prog="hybridplan", description="Grid path planning for mobile robots: scen, plan, sweep, reproduce, explore, scenes.")
     sub = p.add_subparsers(dest="command", required=True)
 
     s = sub.add_parser("scen", parents=[common], help="solve a MovingAI .map.scen file and check the optimal lengths")
@@ -109,7 +109,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true", help="print one JSON object")
 
     s = sub.add_parser("plan", parents=[common], help="plan on a scene YAML file")
-    s.add_argument("scene", help="the scene .yaml file")
+    s.add_argument("scene", help="the scene .yaml file, or a shipped scene's name (hybridplan scenes)")
     s.add_argument("--planner", default="astar", choices=planner_names(), metavar="PLANNER",
                    help="one of: " + ", ".join(planner_names()) + " (default astar)")
     s.add_argument("--param", action="append", metavar="NAME=VALUE",
@@ -144,7 +144,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="a parameter and its values (YAML scalars), repeatable: -p k_rep 50 100 -p rho0 5")
     s.add_argument("--planner", choices=planner_names(), metavar="PLANNER",
                    help="sweep this planner: " + ", ".join(planner_names()))
-    s.add_argument("--scenes", nargs="+", metavar="FILE", help="scene .yaml files")
+    s.add_argument("--scenes", nargs="+", metavar="FILE", help="scene .yaml files or shipped scenes' names")
     s.add_argument("--random", type=checked(whole, low=0), metavar="N",
                    help="add N random scenes of rectangles and circles")
     s.add_argument("--seed", type=checked(whole, low=0), default=0, help="seed of the random scenes (default 0)")
@@ -172,11 +172,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("explore", parents=[common],
                        help="start JupyterLab on the interactive explorer of a scene and print its URL")
-    s.add_argument("scene", help="the scene .yaml file")
+    s.add_argument("scene", help="the scene .yaml file, or a shipped scene's name (hybridplan scenes)")
     s.add_argument("--planner", choices=planner_names(), metavar="PLANNER", help="the planner shown first")
     s.add_argument("--dir", default=".", help="folder of the notebook explore-<scene>.ipynb, and JupyterLab's "
                                               "root (default: here)")
     s.add_argument("--port", type=checked(whole, low=1, high=65535), help="local port (default: a free one)")
+    s = sub.add_parser("scenes", parents=[common], help="list the scenes shipped with hybridplan")
+    s.add_argument("--json", action="store_true", help="print one JSON object")
     return p
 
 

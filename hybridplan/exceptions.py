@@ -28,3 +28,7 @@ class InvalidEndpointError(HybridPlanError):
 
 class HybridPlanWarning(UserWarning):
     """Something was skipped or repaired, and the result is still sound (a corrupt journal line, ...)."""
+
+
+class MissingDependencyError(HybridPlanError, ImportError):
+    """An optional part was used without its extra (``pip install 'hybridplan[ompl]'``)."""

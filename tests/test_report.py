@@ -76,3 +76,26 @@ def test_reproduce_runs_a_notebook_and_gathers_its_verdict(tmp_path):
     assert collect_verdicts(path)[0]["measured"] == [["A* (m)", "1.5"]]  # executed in place
     text = report.read_text()
     assert "T003-T1" in text and "not reproduced" in text and "tiny.ipynb" in text
+
+
+def test_tidy_notebook_drops_what_changes_on_every_run(tmp_path):
+    import nbformat
+
+    from hybridplan.repro.reproduce import tidy_notebook
+
+    nb = nbformat.v4.new_notebook()
+    nb.metadata["papermill"] = {"start_time": "t0", "end_time": "t1", "duration": 1.5, "parameters": {"a": 1},
+                                "input_path": "/somewhere/x.ipynb", "output_path": "/elsewhere/x.ipynb"}
+    cell = nbformat.v4.new_code_cell("a = 1", metadata={"tags": ["injected-parameters"], "execution": {"t": "now"},
+                                                        "papermill": {"duration": 0.1, "status": "completed"}})
+    nb.cells = [cell, nbformat.v4.new_code_cell("print(a)")]
+    path = tmp_path / "x.ipynb"
+    nbformat.write(nb, path)
+    tidy_notebook(path)
+    once = path.read_text()
+    out = nbformat.reads(once, as_version=4)
+    assert out.metadata["papermill"] == {"parameters": {"a": 1}, "input_path": "x.ipynb", "output_path": "x.ipynb"}
+    assert out.cells[0].id == "injected-parameters" and "execution" not in out.cells[0].metadata
+    assert out.cells[0].metadata["papermill"] == {"status": "completed"}
+    tidy_notebook(path)
+    assert path.read_text() == once

@@ -11,7 +11,8 @@ import math
 import time
 
 from ..checks import whole
-from ..exceptions import HybridPlanError, ParameterError
+from ..exceptions import ParameterError
+from ..optional import require
 from ..progress import progress_bar
 from .journal import MemoryStore, ResultStore, frame
 
@@ -71,8 +72,8 @@ def local_cluster(workers: int):
     serial one, and these settings give it a 1.5x speed-up
     (``benchmarks/bench_sweep.py``).
     """
-    import dask
-    from dask.distributed import LocalCluster
+    dask = require("dask", "sweep", "a parallel sweep")
+    LocalCluster = require("dask.distributed", "sweep", "a parallel sweep").LocalCluster
 
     quiet = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
              "distributed.admin.system-monitor.interval": "5s", "distributed.worker.memory.monitor-interval": "5s"}
@@ -81,10 +82,8 @@ def local_cluster(workers: int):
 
 
 def _execute_dask(todo, fn, finished, workers, scheduler):
-    try:
-        from dask.distributed import Client, as_completed
-    except ImportError as e:  # pragma: no cover - dask is in environment.txt
-        raise HybridPlanError(f"parallel sweeps need dask[distributed]: {e}") from None
+    distributed = require("dask.distributed", "sweep", "a parallel sweep")
+    Client, as_completed = distributed.Client, distributed.as_completed
     cluster = None
     if scheduler:
         client = Client(scheduler)

@@ -21,6 +21,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..exceptions import HybridPlanError, HybridPlanWarning, ParameterError
+from ..optional import require
 
 __all__ = ["canonical", "run_key", "ResultStore", "MemoryStore", "frame"]
 
@@ -142,6 +143,7 @@ class ResultStore:
         if self.format == "csv":
             df.to_csv(tmp, index=False)
         else:
+            require("pyarrow", "sweep", "a parquet table")
             df.to_parquet(tmp, index=False)
         os.replace(tmp, self.table)
 

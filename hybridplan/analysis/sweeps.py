@@ -27,6 +27,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..exceptions import HybridPlanError
+from ..optional import require
 from .backends import run_tasks
 from .journal import run_key
 from .runner import parameter_grid, run_experiment
@@ -102,7 +103,7 @@ def _number(v):
 
 def _notebook_task(task) -> dict:
     """Execute one notebook run with papermill; an error in a cell becomes the row's ``error``."""
-    import papermill as pm
+    pm = require("papermill", "sweep", "a notebook sweep")
 
     nb = Path(task["notebook"])
     results = Path(task["results_file"])

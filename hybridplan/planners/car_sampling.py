@@ -45,6 +45,7 @@ import numpy as np
 
 from ..checks import choice, number, point, whole
 from ..exceptions import InvalidEndpointError, ParameterError
+from ..optional import require
 from ..paths import sample_polyline
 from ..world.grid import GridMap
 from .result import PlanResult
@@ -224,9 +225,8 @@ def car_plan(grid: GridMap, start, goal, planner: str = "rrtstar", *, turning_ra
     ...
     hybridplan.exceptions.ParameterError: turning_radius must be a finite number of metres > 0, got None
     """
-    import ompl.base as ob
-    import ompl.geometric as og
-    import ompl.util as ou
+    ob = require("ompl.base", "ompl", f"the car-like OMPL planner {planner!r}")
+    og, ou = require("ompl.geometric", "ompl", "OMPL"), require("ompl.util", "ompl", "OMPL")
 
     name = choice(str(planner).lower(), tuple(CAR_PLANNERS), "planner")
     kind = choice(space, tuple(CAR_SPACES), "space")

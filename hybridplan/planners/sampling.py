@@ -24,6 +24,7 @@ import numpy as np
 
 from ..checks import number, whole
 from ..exceptions import InvalidEndpointError, ParameterError
+from ..optional import require
 from ..world.grid import GridMap
 from ..paths import sample_polyline
 from ..paths import polyline_length
@@ -37,7 +38,7 @@ _OPTIMIZING = {"rrtstar", "bitstar"}
 
 def extent_bounds(grid: GridMap):
     """OMPL ``RealVectorBounds`` of the map's extent in x and y."""
-    import ompl.base as ob
+    ob = require("ompl.base", "ompl", "OMPL's state space")
 
     x0, x1, y0, y1 = grid.extent
     bounds = ob.RealVectorBounds(2)
@@ -155,9 +156,8 @@ def ompl_plan(grid: GridMap, start, goal, planner: str = "rrt", *, seed: int = 1
         checked while solving, motion checks included: a measure of its work
         that, unlike the time, repeats exactly with the seed) and ``seed``.
     """
-    import ompl.base as ob
-    import ompl.geometric as og
-    import ompl.util as ou
+    ob = require("ompl.base", "ompl", f"the OMPL planner {planner!r}")
+    og, ou = require("ompl.geometric", "ompl", "OMPL"), require("ompl.util", "ompl", "OMPL")
 
     name = str(planner).lower()
     if name not in OMPL_PLANNERS:

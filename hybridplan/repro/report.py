@@ -11,8 +11,10 @@ reproduce`` turns those records into ``figures/REPRODUCTION.md``.
 
 from __future__ import annotations
 
+import importlib
 import json
 import re
+import sys
 from pathlib import Path
 
 __all__ = ["report_target", "record_numbers", "collect_verdicts", "write_report", "read_targets", "VERDICTS", "MIME"]
@@ -96,15 +98,11 @@ def report_target(target: str, claim: str, measured: dict, verdict: str | None =
         + ([f"  note:     {note}"] if note else [])
         + ([f"  figure:   figures/{figure}"] if figure else [])
     )
-    try:
-        from IPython import get_ipython
-        from IPython.display import display
-
-        in_kernel = get_ipython() is not None
-    except ImportError:  # pragma: no cover - IPython is part of the notebook stack
-        in_kernel = False
+    # in a notebook kernel IPython is already imported; outside one, there is no display to reach
+    ipython = sys.modules.get("IPython")
+    in_kernel = ipython is not None and ipython.get_ipython() is not None
     if in_kernel:
-        display({"text/plain": text, MIME: record}, raw=True)
+        importlib.import_module("IPython.display").display({"text/plain": text, MIME: record}, raw=True)
     else:
         print(text)
     if results_file:

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 
 from ..repro.report import collect_verdicts, write_report
+from ..optional import require
 
-__all__ = ["reproduce", "shared_dir", "ROOT"]
+__all__ = ["reproduce", "tidy_notebook", "shared_dir", "ROOT"]
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -18,6 +20,35 @@ def shared_dir() -> Path | None:
         if cand and Path(cand).is_dir():
             return Path(cand)
     return None
+
+
+_CLOCK = ("start_time", "end_time", "duration")
+
+
+def tidy_notebook(path) -> None:
+    """Drop what changes on every run though nothing did: timestamps, durations, machine paths, random ids.
+
+    papermill stamps each cell and the notebook with clock times and the
+    absolute input and output paths, and gives the cell it injects a fresh
+    random id; without them a re-run of an unchanged checkout leaves the
+    committed notebooks as they were.
+    """
+    nbformat = require("nbformat", "notebooks", "hybridplan reproduce")
+    path = Path(path)
+    nb = json.loads(path.read_text())
+    meta = nb.get("metadata", {}).get("papermill", {})
+    for key in _CLOCK:
+        meta.pop(key, None)
+    for key in ("input_path", "output_path"):
+        if meta.get(key):
+            meta[key] = Path(meta[key]).name
+    for cell in nb.get("cells", []):
+        cell.get("metadata", {}).pop("execution", None)
+        for key in _CLOCK:
+            cell.get("metadata", {}).get("papermill", {}).pop(key, None)
+        if "injected-parameters" in cell.get("metadata", {}).get("tags", []):
+            cell["id"] = "injected-parameters"
+    path.write_text(nbformat.writes(nbformat.from_dict(nb)))  # as papermill writes it
 
 
 def reproduce(notebooks=None, notebooks_dir=None, figures_dir=None, output_dir=None,
@@ -39,7 +70,7 @@ def reproduce(notebooks=None, notebooks_dir=None, figures_dir=None, output_dir=N
     -------
     Path of the report.
     """
-    import papermill as pm
+    pm = require("papermill", "notebooks", "hybridplan reproduce")
 
     from ..progress import progress_bar
 
@@ -58,6 +89,7 @@ def reproduce(notebooks=None, notebooks_dir=None, figures_dir=None, output_dir=N
             parameters={"figures_dir": os.path.relpath(fig_dir, nb.parent)},
             store_widget_state=False,  # an explorer's widget state is large and changes every run
         )
+        tidy_notebook(out)
         records += collect_verdicts(out)
     shared = shared_dir()
     targets = shared / "REPRODUCTION-TARGETS.md" if shared else None

@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from ..exceptions import HybridPlanError
+from ..optional import require
 from ..planners.registry import PLANNERS, get_spec, planner_names
 from ..world.scene import Scene, load_scene
 from .editing import edit_scene, paint, save_scene
@@ -63,7 +64,7 @@ def ipympl_backend():
 
     if "ipympl.backend_nbagg" not in sys.modules:
         before = matplotlib.get_backend()
-        import ipympl.backend_nbagg  # noqa: F401
+        require("ipympl.backend_nbagg", "notebooks", "the explorer's figure")
 
         if matplotlib.get_backend() != before:
             matplotlib.use(before)
@@ -134,7 +135,8 @@ class Explorer:
 
     def __init__(self, scene: Scene, planner: str | None = None, *, interval: float = 0.1, figsize=FIGSIZE,
                  save_as: str | None = None):
-        import ipywidgets as w
+        w = require("ipywidgets", "notebooks", "the explorer")
+        require("ipympl", "notebooks", "the explorer's figure")
 
         self._w = w
         self.original = scene

@@ -27,7 +27,9 @@ import urllib.request
 from pathlib import Path
 
 from ..exceptions import HybridPlanError
+from ..optional import require
 from ..planners.registry import get_spec
+from ..world.catalog import resolve_scene
 from ..world.scene import load_scene
 
 __all__ = ["explorer_notebook", "lab_command", "launch"]
@@ -78,13 +80,15 @@ def launch(scene, *, directory=".", port: int | None = None, planner: str | None
     raises :class:`~hybridplan.exceptions.HybridPlanError` with its last words.
     """
     out = out or sys.stdout
-    scene_path = Path(scene)
+    scene_path = resolve_scene(scene)
     load_scene(scene_path)                       # the scene is read (and checked) before anything starts
     if planner is not None:
         get_spec(planner)
     folder = Path(os.path.abspath(directory))
     if not folder.is_dir():
         raise HybridPlanError(f"--dir {directory}: not a folder")
+    for module in ("jupyterlab", "ipywidgets", "ipympl"):
+        require(module, "notebooks", "hybridplan explore")
     nb = folder / f"explore-{scene_path.stem}.ipynb"
     if nb.exists():
         print(f"using {nb} as it is", file=out)

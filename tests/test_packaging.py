@@ -1,0 +1,141 @@
+"""The package declares what it imports, ships its scenes, and works installed from its wheel."""
+
+from __future__ import annotations
+
+import ast
+import os
+import re
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from hybridplan.exceptions import MissingDependencyError
+from hybridplan.optional import EXTRAS, require
+
+ROOT = Path(__file__).resolve().parents[1]
+PKG = ROOT / "hybridplan"
+PROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+# distribution name -> the module it installs, where they differ
+MODULE_OF = {"pyyaml": "yaml", "pillow": "PIL", "ipython": "IPython", "scikit-image": "skimage"}
+
+
+def _module(requirement: str) -> str | None:
+    name = re.match(r"[A-Za-z0-9_.-]+", requirement).group(0).lower()
+    return None if name == "hybridplan" else MODULE_OF.get(name, name.replace("-", "_"))
+
+
+CORE = {_module(r) for r in PROJECT["dependencies"]}
+OPTIONAL = {extra: {m for r in reqs if (m := _module(r))} for extra, reqs in PROJECT["optional-dependencies"].items()}
+
+
+def _imports():
+    """(file, line, top-level module, at module level?) of every import of another distribution."""
+    local = set(sys.stdlib_module_names) | {"hybridplan"}
+    for path in sorted(PKG.rglob("*.py")):
+        tree = ast.parse(path.read_text())
+        top_level = {id(n) for n in tree.body}
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level == 0:
+                names = [node.module]
+            else:
+                continue
+            for name in names:
+                top = name.split(".")[0]
+                if top not in local:
+                    yield path.relative_to(ROOT), node.lineno, top, id(node) in top_level
+
+
+def test_every_import_is_a_core_dependency_and_extras_come_through_require():
+    wrong = [f"{f}:{line}: {mod}" for f, line, mod, _ in _imports() if mod not in CORE]
+    assert not wrong, ("imports of undeclared or optional modules (optional ones go through "
+                       f"hybridplan.optional.require): {wrong}")
+
+
+def test_every_required_module_is_declared_by_its_extra():
+    for path in sorted(PKG.rglob("*.py")):
+        if path.name == "optional.py":
+            continue  # its doctest requires a stand-in module
+        for module, extra in re.findall(r"require\(\s*\"([\w.]+)\",\s*\"(\w+)\"", path.read_text()):
+            assert extra in OPTIONAL, f"{path}: no extra {extra!r} in pyproject.toml"
+            assert module.split(".")[0] in OPTIONAL[extra], f"{path}: {module} is not in [{extra}]"
+            assert module.split(".")[0] in EXTRAS[extra], f"{path}: optional.EXTRAS[{extra!r}] lacks {module}"
+
+
+def test_all_brings_every_extra_a_user_needs():
+    assert {"ompl", "sweep", "notebooks"} <= set(OPTIONAL)
+    assert re.search(r"hybridplan\[ompl,sweep,notebooks\]", " ".join(PROJECT["optional-dependencies"]["all"]))
+
+
+def test_the_wheel_lists_every_subpackage_and_the_data():
+    setuptools = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    found = {".".join(p.relative_to(ROOT).parts[:-1]) for p in PKG.rglob("__init__.py")}
+    assert found | {"hybridplan.data", "hybridplan.data.maps"} == set(setuptools["packages"])
+    shipped = {p.suffix for p in (ROOT / "data").rglob("*") if p.is_file()}
+    globs = {g.lstrip("*") for gs in setuptools["package-data"].values() for g in gs}
+    assert shipped <= globs, f"data/ has files of kinds the wheel leaves out: {shipped - globs}"
+
+
+def test_a_missing_extra_is_named(monkeypatch):
+    monkeypatch.setitem(sys.modules, "ompl", None)  # import of ompl now fails, as without the extra
+    monkeypatch.setitem(sys.modules, "ompl.base", None)
+    with pytest.raises(MissingDependencyError, match=r"pip install 'hybridplan\[ompl\]'"):
+        require("ompl.base", "ompl", "RRT")
+
+
+def test_the_command_line_names_a_missing_extra_in_one_line(tmp_path):
+    code = ("import sys; sys.modules['ompl'] = sys.modules['ompl.base'] = None\n"
+            "from hybridplan.cli import main\n"
+            "sys.exit(main(['plan', 'patrol-100x50', '--planner', 'rrt']))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, timeout=300)
+    assert r.returncode == 2 and r.stdout == "", r.stderr
+    assert r.stderr.strip().splitlines() == [
+        "hybridplan: error: the OMPL planner 'rrt' needs ompl, which is not installed: pip install 'hybridplan[ompl]'"]
+
+
+def test_a_shipped_scene_is_named_without_a_path_and_listed(tmp_path):
+    exe = Path(sys.executable).with_name("hybridplan")
+    r = subprocess.run([exe, "scenes", "--json"], capture_output=True, text=True, cwd=tmp_path, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert "patrol-100x50" in r.stdout and "dynamic-12m" in r.stdout
+    r = subprocess.run([exe, "plan", "no-such-scene"], capture_output=True, text=True, cwd=tmp_path, timeout=300)
+    assert r.returncode == 2 and "no shipped scene of that name" in r.stderr
+
+
+@pytest.mark.skipif(os.environ.get("HYBRIDPLAN_SKIP_WHEEL") == "1", reason="HYBRIDPLAN_SKIP_WHEEL=1")
+def test_the_wheel_installs_from_the_pins_and_runs_outside_the_checkout(tmp_path):
+    # build the wheel, install it with the OMPL extra into a fresh venv (pins as constraints) and use it
+    # from a folder that is not the checkout, so nothing can come from data/ or the source tree
+    run = dict(capture_output=True, text=True, timeout=1200)
+    r = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation", "-w",
+                        tmp_path / "dist", ROOT], **run)
+    assert r.returncode == 0, r.stderr
+    wheel = next((tmp_path / "dist").glob("hybridplan-*.whl"))
+    venv = tmp_path / "venv"
+    assert subprocess.run([sys.executable, "-m", "venv", venv], **run).returncode == 0
+    py, exe = venv / "bin" / "python", venv / "bin" / "hybridplan"
+    r = subprocess.run([py, "-m", "pip", "install", "-q", "--disable-pip-version-check", f"{wheel}[ompl]",
+                        "-c", ROOT / "environment.txt"], **run)
+    assert r.returncode == 0, r.stderr
+    work = tmp_path / "elsewhere"
+    work.mkdir()
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+
+    def call(*args):
+        r = subprocess.run([*map(str, args)], cwd=work, env=env, **run)
+        assert r.returncode == 0, (args, r.stderr)
+        return r.stdout
+
+    site = call(py, "-c", "import hybridplan, hybridplan.world.catalog as c; print(hybridplan.__file__); "
+                          "print(c.data_dir())").split()
+    assert all(str(venv) in s for s in site), site
+    assert '"reached": true' in call(exe, "plan", "patrol-100x50", "--json")
+    assert '"planner": "rrt"' in call(exe, "plan", "patrol-100x50", "--planner", "rrt", "--json")
+    call(exe, "sweep", "--planner", "astar", "--scenes", "patrol-100x50", "-p", "heuristic", "octile",
+         "euclidean", "--out", work / "sweep", "--no-progress")
+    table = (work / "sweep" / "results.csv").read_text().splitlines()
+    assert len(table) == 3, table  # a header and two runs
