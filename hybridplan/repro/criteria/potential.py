@@ -1,37 +1,87 @@
 """Criteria of the artificial potential field targets: the classic APF's traps and the improved APF.
 
-Paper 000, section 2.2 and 3.1 (eqs. 2-9); paper 001, section 2.2 (Figs. 4-5).
+Paper 000, section 2.2 and 3.1 (eqs. 2-9, Figs. 2-6); paper 001, section 2.2 (Figs. 4-5).  The measures
+behind the evidence are in :mod:`hybridplan.repro.apf_traps`.
 """
 
 from __future__ import annotations
 
 from ...analysis.statistics import SuccessRate, success_rate
-from . import criterion, parts_verdict
+from . import criterion, parts_verdict, rate_verdict
+
+
+def _holds(rate: SuccessRate, at_least: float = 0.5) -> bool:
+    """The whole 95 % interval of the share at or above ``at_least``."""
+    return rate_verdict(rate, at_least) == "reproduced"
 
 
 @criterion(
     "T000-F2",
-    """On the scene's own query (robot, obstacle and goal on one line) the classic APF must end `stalled`
-    with |F| below 0.1 of the attraction at its last position. Because that start lies exactly on the symmetry
-    axis, starts moved off the axis are run too. Reproduced: the on-axis run stalls at a balance point and at
-    least one off-axis start stalls as well (the trap is a basin, not a knife edge); partly: only the on-axis
-    run stalls; not reproduced: the on-axis run does not stall at a balance point.""",
+    """On the scene's own query (robot, obstacle and goal on one line, y = 25, which is a symmetry axis of the
+    rasterised disc) the classic APF must end `stalled` while its last window of positions brackets a zero of
+    the resultant (the force's component towards the goal takes both signs there). Because that start lies on
+    the symmetry axis, 30 seeded queries with the start and the goal each moved by up to 5 m along and 2 m
+    across the line are run too; a run counts when it stops short (`stalled` or `oscillating`). Reproduced: the
+    on-axis run stalls at a balance point and the off-axis share's 95 % interval lies at or above 50 % (the trap
+    is a basin, not a knife edge); partly: the on-axis run stalls at a balance point but the off-axis share does
+    not; not reproduced: the on-axis run does not.""",
     examples={
-        "reproduced": dict(outcome="stalled", force_ratio=0.05, off_axis=success_rate(3, 6)),
-        "partly": dict(outcome="stalled", force_ratio=0.05, off_axis=success_rate(0, 6)),
-        "not reproduced": dict(outcome="reached", force_ratio=0.0, off_axis=success_rate(3, 6)),
+        "reproduced": dict(on_axis_stalled=True, balance=True, off_axis=success_rate(25, 30)),
+        "partly": dict(on_axis_stalled=True, balance=True, off_axis=success_rate(8, 30)),
+        "not reproduced": dict(on_axis_stalled=True, balance=False, off_axis=success_rate(25, 30)),
     },
 )
-def _t000_f2(outcome: str, force_ratio: float, off_axis: SuccessRate) -> str:
-    if not (outcome == "stalled" and force_ratio < 0.1):
+def _t000_f2(on_axis_stalled: bool, balance: bool, off_axis: SuccessRate) -> str:
+    if not (on_axis_stalled and balance):
         return "not reproduced"
-    return "reproduced" if off_axis.successes > 0 else "partly"
+    return "reproduced" if _holds(off_axis) else "partly"
+
+
+@criterion(
+    "T001-F5a",
+    """Robot, obstacle and goal on one line: a run counts when it ends `stalled`, its last window brackets a
+    zero of the resultant, the force across the line is below 1e-9 of the attraction there (zero up to
+    rounding) and the robot stays (its last window spans at most two steps). Runs: the scene's own query and 27
+    collinear variants (obstacle radius 4, 6, 8 m; start x 4, 8, 14 m; goal x 62, 70, 76 m, all on y = 25).
+    Reproduced: the scene's query counts and the variants' share has a 95 % interval at or above 50 %; partly:
+    only one of the two; not reproduced: neither. Off the line the claim is T000-F2's.""",
+    examples={
+        "reproduced": dict(scene=True, collinear=success_rate(27, 27)),
+        "partly": dict(scene=True, collinear=success_rate(5, 27)),
+        "not reproduced": dict(scene=False, collinear=success_rate(2, 27)),
+    },
+)
+def _t001_f5a(scene: bool, collinear: SuccessRate) -> str:
+    return parts_verdict({"scene": scene, "collinear variants": _holds(collinear)})
+
+
+@criterion(
+    "T000-F3",
+    """Two parts. U: a run is enclosed when it does not reach the goal and ends inside the U's outer box; the
+    scene's own query must be enclosed and so must a share of 30 seeded queries (start moved by up to 5 x 7 m,
+    goal by up to 7 x 12 m) whose 95 % interval lies at or above 50 %. Gap: walls with a gap of width 2, 3, 4 m
+    (below the robot's 5 m diameter) and 6, 8 m (above it), centred at y = 15, 20, 25, 30, 35 m, start and goal
+    on the gap's line; the narrow gaps must be passed on the real map and not on the dilated one, and the wide
+    gaps passed on the dilated map (so that the dilation closes only what the robot cannot pass), each share with
+    its interval at or above 50 %. Reproduced: both parts hold; partly: one; not reproduced: neither.""",
+    examples={
+        "reproduced": dict(u_scene=True, u_perturbed=success_rate(30, 30), gap_closed=success_rate(15, 15),
+                           gap_open=success_rate(10, 10)),
+        "partly": dict(u_scene=True, u_perturbed=success_rate(30, 30), gap_closed=success_rate(15, 15),
+                       gap_open=success_rate(0, 10)),
+        "not reproduced": dict(u_scene=False, u_perturbed=success_rate(30, 30), gap_closed=success_rate(2, 15),
+                               gap_open=success_rate(10, 10)),
+    },
+)
+def _t000_f3(u_scene: bool, u_perturbed: SuccessRate, gap_closed: SuccessRate, gap_open: SuccessRate) -> str:
+    return parts_verdict({"U": u_scene and _holds(u_perturbed), "gap": _holds(gap_closed) and _holds(gap_open)})
 
 
 @criterion(
     "T000-F4",
     """The heading change is measured on the path the robot drives (a turn in place and the move after it are
-    one corner), for each steering limit theta1, over the scene's query and perturbed ones. Clip: a theta1
+    one corner, and the turn from the start heading to the first move counts), for each steering limit theta1,
+    over the scene's query, the same start facing away from the goal, and perturbed ones. Clip: a theta1
     passes when on every run the largest driven corner is at most theta1. Purpose: the share of runs that reach
     the goal with a path paper 000's car can drive has a 95 % interval whose lower end is at least 50 % for some
     theta1. Reproduced: the clip passes for every theta1 and the purpose holds; partly: the clip passes for
@@ -51,3 +101,84 @@ def _t000_f4(clip: dict, purpose: dict) -> str:
     if all(every) and purpose_ok:
         return "reproduced"
     return "partly" if any(every) or purpose_ok else "not reproduced"
+
+
+@criterion(
+    "T000-F5",
+    """Scene: on the collinear scene's own query the classic APF stops short and the IAPF with the virtual
+    target alone (no steering limit, no distance factor) reaches the goal. Perturbed: the 30 queries of T000-F2
+    (start and goal moved by up to 5 m along and 2 m across the line), each with virtual distances 2, 5, 10,
+    20 m; over the (query, distance) pairs on which the classic APF does not reach the goal, the share the
+    virtual target leads to the goal must have a 95 % interval at or above 50 %. Reproduced: both hold; partly:
+    one; not reproduced: neither.""",
+    examples={
+        "reproduced": dict(scene=True, escapes=success_rate(93, 100)),
+        "partly": dict(scene=True, escapes=success_rate(30, 100)),
+        "not reproduced": dict(scene=False, escapes=success_rate(10, 100)),
+    },
+)
+def _t000_f5(scene: bool, escapes: SuccessRate) -> str:
+    return parts_verdict({"scene": scene, "perturbed": _holds(escapes)})
+
+
+@criterion(
+    "T000-E8",
+    """On 18 goals before the obstacle of goal-near-obstacle.yaml (1.5 to 6 m from its face, at y = 21, 25,
+    29), count the goals each setting reaches. The distance factor gets its m_d x theta grid (6 x 3 = 18
+    settings, k_rep = 400, rho0 = 8); the classic APF, as control, gets the same budget: rho0 = 8 / (1 + m_d)
+    for the same six m_d (the reach the factor gives an obstacle ahead) times k_rep = 100, 200, 400. Since
+    1/(k_d rho) - 1/rho0 = (1/k_d)(1/rho - k_d/rho0), the factor is close to that rescaling. Reproduced: the
+    factor's best setting reaches more goals than the best retuned classic APF (some effect remains beyond
+    the rescaling); partly: the paper's m_d = 0.6 (theta = pi/2) reaches more goals than the classic APF with
+    the scene's gains, but not more than the retuned one; not reproduced: not even that.""",
+    examples={
+        "reproduced": dict(paper_factor=12, classic_scene=1, best_factor=15, best_classic=13),
+        "partly": dict(paper_factor=12, classic_scene=1, best_factor=13, best_classic=13),
+        "not reproduced": dict(paper_factor=1, classic_scene=1, best_factor=13, best_classic=13),
+    },
+)
+def _t000_e8(paper_factor: int, classic_scene: int, best_factor: int, best_classic: int) -> str:
+    if paper_factor <= classic_scene:
+        return "not reproduced"
+    return "reproduced" if best_factor > best_classic else "partly"
+
+
+@criterion(
+    "T001-F4",
+    """Judged with paper 001's own Table 1 gains (k_att = 15, k_rep = 50, influence distance 2.5 m, step
+    0.2 m). (a) goal next to an obstacle: the scene's own query must stop short of the goal, and so must a share,
+    with its 95 % interval at or above 50 %, of 30 seeded queries whose goal lies within the influence distance
+    of the (dilated) obstacle face (0.25 to 2.5 m from it, y moved by up to 8 m) and whose start is moved by up
+    to 4 x 10 m; (b) U-shaped obstacle: the share of runs enclosed (not reached, ending inside the U's box) over
+    the U scene's query and T000-F3's 30 perturbed ones must have its interval at or above 50 %. Reproduced:
+    the three hold; partly: one or two; not reproduced: none.""",
+    examples={
+        "reproduced": dict(a_scene=True, a_perturbed=success_rate(25, 30), b_enclosed=success_rate(31, 31)),
+        "partly": dict(a_scene=False, a_perturbed=success_rate(7, 30), b_enclosed=success_rate(31, 31)),
+        "not reproduced": dict(a_scene=False, a_perturbed=success_rate(7, 30), b_enclosed=success_rate(3, 31)),
+    },
+)
+def _t001_f4(a_scene: bool, a_perturbed: SuccessRate, b_enclosed: SuccessRate) -> str:
+    return parts_verdict({"(a) scene": a_scene, "(a) perturbed": _holds(a_perturbed), "(b)": _holds(b_enclosed)})
+
+
+@criterion(
+    "T001-F5b",
+    """A run oscillates when the classic APF's path has at least 0.5 heading reversals (sign changes between
+    successive turns above 10 deg) per metre of passage, counted at vertices inside the passage (x from 35 to
+    55 m). Runs: passage widths 2, 3 (the scene's), 4, 5, 6 m, each with 6 seeded queries (start and goal
+    moved by up to 4 x 4 m); only runs that enter the passage count. Control: the IAPF with the same 0.5 m step
+    on the oscillating runs must enter the passage with fewer reversals. Reproduced: the share of oscillating
+    runs over all widths has its 95 % interval at or above 50 % and the IAPF damps the swing on a share at or
+    above 50 %; partly: the scene's own width oscillates on such a share of its queries, but the widths
+    together or the control do not; not reproduced: the scene's width does not.""",
+    examples={
+        "reproduced": dict(scene_width=success_rate(6, 6), widths=success_rate(22, 24), damped=success_rate(20, 22)),
+        "partly": dict(scene_width=success_rate(6, 6), widths=success_rate(6, 24), damped=success_rate(6, 6)),
+        "not reproduced": dict(scene_width=success_rate(1, 6), widths=success_rate(1, 24), damped=success_rate(1, 1)),
+    },
+)
+def _t001_f5b(scene_width: SuccessRate, widths: SuccessRate, damped: SuccessRate) -> str:
+    if not _holds(scene_width):
+        return "not reproduced"
+    return "reproduced" if _holds(widths) and _holds(damped) else "partly"
