@@ -15,7 +15,7 @@ import numpy as np
 
 __all__ = ["polyline_length", "cells_length", "signed_turn_angles", "turn_angles", "turning_point_indices",
            "count_turns", "menger_curvature", "max_turn_deg", "heading_reversals", "turn_stats", "start_turn_deg", "sample_polyline", "min_clearance",
-           "point_to_polyline_distance"]
+           "point_to_polyline_distance", "moving_segments", "sign_reversals"]
 
 #: Segments shorter than this (m or cells) are repeated points.
 _REPEAT = 1e-12
@@ -52,7 +52,7 @@ def cells_length(cells) -> float:
     return float((d == 1).sum() + math.sqrt(2.0) * (d == 2).sum())
 
 
-def _moving(points) -> tuple[np.ndarray, np.ndarray]:
+def moving_segments(points) -> tuple[np.ndarray, np.ndarray]:
     """The non-degenerate segments of a path and the index of the vertex each starts at."""
     p = np.asarray(points, dtype=float)
     if p.ndim != 2 or p.shape[1] != 2:
@@ -72,7 +72,7 @@ def signed_turn_angles(points) -> np.ndarray:
     >>> np.degrees(signed_turn_angles([(0, 0), (1, 0), (1, 1), (2, 1)])).round(1).tolist()
     [90.0, -90.0]
     """
-    d, _ = _moving(points)
+    d, _ = moving_segments(points)
     if len(d) < 2:
         return np.zeros(0)
     a = np.arctan2(d[:, 1], d[:, 0])
@@ -107,7 +107,7 @@ def turning_point_indices(points, tol_deg: float = 1e-3) -> np.ndarray:
     >>> turning_point_indices([(0, 0), (0, 1), (0, 2), (1, 3), (2, 3)]).tolist()
     [2, 3]
     """
-    d, start = _moving(points)
+    d, start = moving_segments(points)
     if len(d) < 2:
         return np.zeros(0, dtype=np.int64)
     return start[1:][turn_angles(points) > math.radians(tol_deg)].astype(np.int64)
@@ -131,7 +131,7 @@ def menger_curvature(points) -> np.ndarray:
     p = np.asarray(points, dtype=float)
     if p.ndim != 2 or p.shape[1] != 2:
         raise ValueError(f"points must have shape (N, 2), got {p.shape}")
-    _, keep = _moving(p)
+    _, keep = moving_segments(p)
     c = np.vstack([p[keep], p[-1:]]) if len(keep) else p[:1]
     if len(c) < 3:
         return np.zeros(0)
@@ -165,10 +165,11 @@ def heading_reversals(points, min_deg: float = 10.0) -> int:
     >>> heading_reversals([(0, 0), (1, 1), (2, 0), (3, 1), (4, 0)])
     2
     """
-    return _reversals(signed_turn_angles(points), min_deg)
+    return sign_reversals(signed_turn_angles(points), min_deg)
 
 
-def _reversals(turns: np.ndarray, min_deg: float) -> int:
+def sign_reversals(turns: np.ndarray, min_deg: float) -> int:
+    """How often consecutive turns sharper than ``min_deg`` (turns in radians, signed) change side."""
     t = turns[np.abs(turns) > math.radians(min_deg)]
     return int((np.sign(t[1:]) != np.sign(t[:-1])).sum())
 
@@ -190,7 +191,7 @@ def turn_stats(points, sharp_deg: float = 30.0, tol_deg: float = 1e-3) -> dict:
     return {"turning_points": int((a > math.radians(tol_deg)).sum()),
             "sharp_turns": int((a > math.radians(sharp_deg)).sum()),
             "max_turn_deg": float(np.degrees(a.max())) if len(a) else 0.0,
-            "heading_reversals": _reversals(signed, 10.0)}
+            "heading_reversals": sign_reversals(signed, 10.0)}
 
 
 
@@ -209,7 +210,7 @@ def start_turn_deg(points, heading) -> float:
     """
     if heading is None:
         return math.nan
-    d, _ = _moving(np.asarray(points, dtype=float).reshape(-1, 2))
+    d, _ = moving_segments(np.asarray(points, dtype=float).reshape(-1, 2))
     if not len(d):
         return math.nan
     a = math.atan2(d[0, 1], d[0, 0]) - float(heading)

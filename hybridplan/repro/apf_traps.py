@@ -30,7 +30,7 @@ import numpy as np
 
 from ..checks import number, numbers, whole
 from ..exceptions import ParameterError
-from ..paths import _moving, _reversals, signed_turn_angles
+from ..paths import moving_segments, sign_reversals, signed_turn_angles
 
 __all__ = ["shifted_queries", "balance_point", "driven_corners_deg", "reversals_within", "best_setting",
            "tuning_control"]
@@ -187,7 +187,7 @@ def driven_corners_deg(result) -> np.ndarray:
     steps = int(result.info.get("steps", len(result.points) - 1))
     pts = np.asarray(result.points, dtype=float)[: steps + 1, :2]
     heading = result.arrays.get("heading") if result.arrays else None
-    seg, _ = _moving(pts)
+    seg, _ = moving_segments(pts)
     if not len(seg):
         return np.zeros(0)
     inner = np.degrees(np.abs(signed_turn_angles(pts)))
@@ -217,13 +217,13 @@ def reversals_within(points, x_low: float, x_high: float, min_deg: float = 10.0)
     if x_high < x_low:
         raise ParameterError(f"x_high ({x_high:g}) must not be below x_low ({x_low:g})")
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
-    _, starts = _moving(pts)
+    _, starts = moving_segments(pts)
     if len(starts) < 2:
         return 0
     turns = signed_turn_angles(pts)            # turn i is at the vertex where moving segment i + 1 starts
     x = pts[starts[1:], 0]
     inside = (x >= x_low) & (x <= x_high)
-    return _reversals(turns[inside], min_deg)
+    return sign_reversals(turns[inside], min_deg)
 
 
 def best_setting(reached: Mapping) -> tuple:

@@ -15,7 +15,7 @@ The modules group the targets by subject, in the order of the data path:
 
 * :mod:`.dilation`: T000-F1;
 * :mod:`.potential`: the classic APF's traps and the improved APF
-  (T000-F2, F3, F4, F5, E8; T001-F4, F5);
+  (T000-F2, F3, F4, F5, E8; T001-F4, F5a, F5b);
 * :mod:`.baselines`: RRT, D* and the planners' clearance (T000-F7, F8, F9);
 * :mod:`.hybrid`: the IAPF to IA* hybrid and the comparison tables (T000-F12, T1; T001-F10);
 * :mod:`.grid_search`: A*'s directions and heuristics (T001-F2, E2);
