@@ -26,12 +26,13 @@ from pathlib import Path
 
 import pandas as pd
 
-from ..exceptions import HybridPlanError
+from ..exceptions import HybridPlanError, ParameterError
 from .backends import run_tasks
 from .journal import run_key
 from .runner import parameter_grid, run_experiment
+from .statistics import SuccessRate, success_rate
 
-__all__ = ["sweep", "notebook_sweep"]
+__all__ = ["sweep", "notebook_sweep", "success_table", "intervals_overlap"]
 
 
 def sweep(planner: str, scenes=None, params=None, *, random: int | None = None, seed: int = 0,
@@ -82,6 +83,83 @@ def sweep(planner: str, scenes=None, params=None, *, random: int | None = None, 
     return run_experiment(planner, scenes, params=params, random=random, seed=seed, scene_options=scene_options,
                           out=out, workers=workers, scheduler=scheduler, table=table, progress=progress,
                           desc=f"{planner} runs")
+
+
+def success_table(runs: pd.DataFrame, by, column: str = "reached", confidence: float = 0.95) -> pd.DataFrame:
+    """The share of successful runs per group of a sweep, each with its Wilson interval.
+
+    A success rate over a few dozen scenes is uncertain by several scenes
+    either way; this table gives every group's rate with its interval
+    (:func:`~hybridplan.analysis.statistics.success_rate`), so that two
+    groups are only called different when their intervals do not overlap.
+
+    Parameters
+    ----------
+    runs : DataFrame
+        A sweep's rows.
+    by : str or list of str
+        The column(s) to group by; a ``None`` value (a nullable parameter
+        left at ``null``, such as ``m_d`` for the classic repulsion) is a
+        group of its own.
+    column : str
+        The boolean column counted as success.
+    confidence : float
+        Of the intervals.
+
+    Returns
+    -------
+    DataFrame
+        Indexed by the groups: ``successes``, ``runs``, ``rate (%)``,
+        ``low (%)``, ``high (%)`` (rounded to 0.1) and ``interval``, the
+        rate as text (``"30 of 40 (75 %, 95 % interval 60-86 %)"``); the
+        :class:`SuccessRate` objects are in ``attrs["rates"]``.
+
+    Raises
+    ------
+    ParameterError
+        A column that is not in ``runs``, or a success column that is not boolean.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> df = pd.DataFrame({"m_d": [None, None, 0.6, 0.6], "reached": [True, False, True, True]})
+    >>> t = success_table(df, "m_d")
+    >>> list(t.index), t["successes"].tolist(), t["rate (%)"].tolist()
+    ([None, 0.6], [1, 2], [50.0, 100.0])
+    >>> t.loc[0.6, "interval"]
+    '2 of 2 (100 %, 95 % interval 34-100 %)'
+    """
+    keys = [by] if isinstance(by, str) else list(by)
+    missing = [c for c in keys + [column] if c not in runs.columns]
+    if missing:
+        raise ParameterError(f"success_table: no column {missing} in the runs; they have {list(runs.columns)}")
+    if runs[column].dtype != bool:
+        raise ParameterError(f"success_table: column {column!r} must be boolean, got {runs[column].dtype}")
+    rows, rates = [], {}
+    for key, group in runs.groupby(keys if len(keys) > 1 else keys[0], sort=False, dropna=False):
+        r = success_rate(group[column].to_numpy(), confidence=confidence)
+        key = None if not isinstance(key, tuple) and pd.isna(key) else key
+        rates[key] = r
+        rows.append({"successes": r.successes, "runs": r.trials, "rate (%)": round(100 * r.rate, 1),
+                     "low (%)": round(100 * r.low, 1), "high (%)": round(100 * r.high, 1), "interval": str(r)})
+    index = pd.MultiIndex.from_tuples(list(rates), names=keys) if len(keys) > 1 else pd.Index(
+        list(rates), name=keys[0], dtype=object if any(k is None for k in rates) else None)
+    table = pd.DataFrame(rows, index=index)
+    table.attrs["rates"] = rates
+    return table
+
+
+def intervals_overlap(a: SuccessRate, b: SuccessRate) -> bool:
+    """Whether two success rates' confidence intervals overlap (the runs cannot tell them apart).
+
+    >>> intervals_overlap(success_rate(30, 40), success_rate(23, 40))
+    True
+    >>> intervals_overlap(success_rate(36, 40), success_rate(12, 40))
+    False
+    """
+    if not (isinstance(a, SuccessRate) and isinstance(b, SuccessRate)):
+        raise ParameterError(f"intervals_overlap takes two SuccessRate, got {type(a).__name__}, {type(b).__name__}")
+    return a.low <= b.high and b.low <= a.high
 
 
 # ---------------------------------------------------------------- notebook sweeps

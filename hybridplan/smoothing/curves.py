@@ -318,8 +318,11 @@ def least_squares_fit(t, y, degree: int, solver: str = "numpy") -> Polynomial:
                              f"solver='numpy'") from None
 
 
-def _poly(points, degree: int = 5, refits: int = 0, solver: str = "numpy", parameter: str = "chord") -> Curve:
+def _poly(points, degree: int = 5, refits: int = 0, solver: str = "numpy", parameter: str = "chord",
+          reparametrise: bool = True) -> Curve:
     p = waypoints(points)
+    if not isinstance(reparametrise, (bool, np.bool_)):
+        raise ParameterError(f"reparametrise must be True or False, got {reparametrise!r}")
     if int(degree) != degree or degree < 1:
         raise ParameterError(f"polynomial degree must be a whole number >= 1, got {degree!r}")
     if degree >= len(p):
@@ -344,13 +347,14 @@ def _poly(points, degree: int = 5, refits: int = 0, solver: str = "numpy", param
     polys = [least_squares_fit(u, p[:, j], degree, solver) for j in range(2)]
     for _ in range(int(refits)):  # fit again to the fitted curve, on its own chord-length parameter
         target = np.stack([q(u) for q in polys], axis=1)
-        u = chord_parameter(target) if polyline_length(target) > 0 else u
+        if reparametrise and polyline_length(target) > 0:
+            u = chord_parameter(target)
         polys = [least_squares_fit(u, target[:, j], degree, solver) for j in range(2)]
     return Curve(_PolyPair(*polys))
 
 
 def polynomial_curve(points, degree: int = 5, refits: int = 0, solver: str = "numpy", parameter: str = "chord",
-                     samples: int = 400) -> np.ndarray:
+                     samples: int = 400, reparametrise: bool = True) -> np.ndarray:
     """Least-squares polynomial fit of the path (paper 004, eqs. 2-7), sampled at ``samples`` points.
 
     Parameters
@@ -366,6 +370,12 @@ def polynomial_curve(points, degree: int = 5, refits: int = 0, solver: str = "nu
         waypoints' parameters, re-measured as the chord length of the fitted
         points; with ``"x"`` the abscissae do not move and a refit returns the
         same polynomial (a least-squares fit is a projection).
+    reparametrise : bool
+        With ``parameter="chord"``: re-measure the chord parameter of the
+        fitted points before each refit (the default, paper 004's "fitted
+        again" on the new curve).  ``False`` keeps the first abscissae, and
+        then a refit returns the same curve up to rounding: refitting moves
+        the curve only through the re-measured parameter.
     solver : {"numpy", "normal"}
         ``"normal"`` solves eq. 6 as the paper writes it
         (:func:`normal_equations`); ``"numpy"`` uses
@@ -378,7 +388,7 @@ def polynomial_curve(points, degree: int = 5, refits: int = 0, solver: str = "nu
     samples : int
         Points returned.
     """
-    return _poly(points, degree, refits, solver, parameter).sample(samples)
+    return _poly(points, degree, refits, solver, parameter, reparametrise).sample(samples)
 
 
 def _polyline_curve(points) -> Curve:

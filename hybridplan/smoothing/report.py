@@ -167,7 +167,7 @@ def smooth(points, method: str, *, collision_grid: GridMap | None = None, cleara
     """Smooth waypoints with the named method (``polyline``, ``bezier``, ``bspline``, ``poly``) and report.
 
     ``params`` go to the smoother (``segment``; ``order``, ``fit``,
-    ``n_control``; ``degree``, ``refits``, ``solver``, ``parameter``).  The
+    ``n_control``; ``degree``, ``refits``, ``solver``, ``parameter``, ``reparametrise``).  The
     returned ``curve`` has ``samples`` points (a polyline: its vertices); the
     report measures the fitted :class:`Curve` itself (:func:`curve_report`).
 
