@@ -43,8 +43,8 @@ def test_the_record_carries_the_criterion_and_the_computed_verdict(capsys):
         assert rec["verdict"] == verdict and rec["criterion"] == rule.text and rec["robustness"] == "3 of 6"
     out = capsys.readouterr().out
     assert out.index("criterion:") < out.index("measured:")
-    with pytest.raises(ValueError, match="not both"):
-        report_target(target, "claim", {}, "reproduced", evidence=next(iter(rule.examples.values())))
+    with pytest.raises(TypeError, match="never given"):
+        report_target(target, "claim", {}, "reproduced")
 
 
 def _records(nb_path):

@@ -5,25 +5,34 @@ import json
 import nbformat
 import pytest
 
+from hybridplan.repro.criteria import get
 from hybridplan.repro.report import collect_verdicts, read_targets, report_target, write_report
 from hybridplan.repro.reproduce import reproduce
 
 
-def test_report_target_rejects_unknown_verdicts_and_ids():
-    with pytest.raises(ValueError, match="verdict"):
-        report_target("T000-F1", "c", {}, "sort of")
+def example(target, verdict):
+    """Evidence on which ``target``'s registered criterion gives ``verdict``."""
+    return get(target).examples[verdict]
+
+
+def test_report_target_takes_evidence_never_a_verdict_and_checks_ids():
+    with pytest.raises(TypeError, match="never given"):
+        report_target("T000-F2", "c", {}, "reproduced")
     with pytest.raises(ValueError, match="target id"):
-        report_target("F1", "c", {}, "reproduced")
+        report_target("F1", "c", {}, example("T000-F2", "partly"))
+    with pytest.raises(KeyError, match="no criterion"):
+        report_target("T999-F1", "c", {}, {})
 
 
 def test_report_target_prints_and_appends_results(tmp_path, capsys):
     f = tmp_path / "res.jsonl"
-    report_target("T001-E2", "claim text", {"nodes": 12, "ratio": 1.23456}, "partly", note="n", results_file=str(f))
-    report_target("T001-F2", "other", {"x": 1}, "reproduced", results_file=str(f))
+    report_target("T000-F4", "claim text", {"nodes": 12, "ratio": 1.23456}, example("T000-F4", "partly"), note="n",
+                  results_file=str(f))
+    report_target("T000-F2", "other", {"x": 1}, example("T000-F2", "reproduced"), results_file=str(f))
     out = capsys.readouterr().out
-    assert "T001-E2: PARTLY" in out and "ratio = 1.235" in out
+    assert "T000-F4: PARTLY" in out and "ratio = 1.235" in out
     recs = [json.loads(line) for line in f.read_text().splitlines()]
-    assert [r["target"] for r in recs] == ["T001-E2", "T001-F2"]
+    assert [r["target"] for r in recs] == ["T000-F4", "T000-F2"]
     # the file keeps numbers whole (sweeps compute with them); the printout rounds
     assert recs[0]["measured"] == [["nodes", 12], ["ratio", 1.23456]]
 
@@ -64,8 +73,9 @@ def test_reproduce_runs_a_notebook_and_gathers_its_verdict(tmp_path):
     params.metadata["tags"] = ["parameters"]
     nb.cells = [params, nbformat.v4.new_code_cell(
         "import pathlib\nfrom hybridplan.repro.report import report_target\n"
+        "from hybridplan.repro.criteria import get\n"
         "pathlib.Path(figures_dir, 'f.txt').write_text('x')\n"
-        "report_target('T003-T1', 'lengths', {'A* (m)': 1.5}, 'not reproduced', note='why');")]
+        "report_target('T000-F2', 'lengths', {'A* (m)': 1.5}, get('T000-F2').examples['not reproduced'], note='why');")]
     nb_dir = tmp_path / "nbs"
     nb_dir.mkdir()
     path = nb_dir / "tiny.ipynb"
@@ -75,7 +85,7 @@ def test_reproduce_runs_a_notebook_and_gathers_its_verdict(tmp_path):
     assert (figs / "f.txt").exists()  # the notebook got the figures folder as a parameter
     assert collect_verdicts(path)[0]["measured"] == [["A* (m)", "1.5"]]  # executed in place
     text = report.read_text()
-    assert "T003-T1" in text and "not reproduced" in text and "tiny.ipynb" in text
+    assert "T000-F2" in text and "not reproduced" in text and "tiny.ipynb" in text
 
 
 def test_tidy_notebook_drops_what_changes_on_every_run(tmp_path):

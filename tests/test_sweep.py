@@ -244,8 +244,9 @@ def _tiny_notebook(path):
         nbformat.v4.new_code_cell(
             "from hybridplan.repro.report import report_target\n"
             "if k < 0:\n    raise ValueError('k must not be negative')\n"
-            "record = report_target('T000-F1', 'squares', {'square': k * k, 'text': 'ok'}, 'reproduced',\n"
-            "                       results_file=results_file)\n"
+            "from hybridplan.repro.criteria import get\n"
+            "record = report_target('T000-F2', 'squares', {'square': k * k, 'text': 'ok'},\n"
+            "                       get('T000-F2').examples['reproduced'], results_file=results_file)\n"
             "from hybridplan.repro.report import record_numbers\n"
             "record_numbers('summary', {'double': 2 * k}, results_file)"),
     ]
@@ -261,14 +262,14 @@ def test_notebook_sweep_collects_numbers_and_errors(tmp_path):
     assert list(df.k) == [2, -1, 3]
     assert list(df.status) == ["ok", "error", "ok"]
     assert "k must not be negative" in df.error[1]
-    assert df["T000-F1: square"][0] == 4 and df["T000-F1: square"][2] == 9
-    assert df["T000-F1 verdict"][0] == "reproduced"
+    assert df["T000-F2: square"][0] == 4 and df["T000-F2: square"][2] == 9
+    assert df["T000-F2 verdict"][0] == "reproduced"
     assert list(df["summary: double"][[0, 2]]) == [4, 6] and "summary verdict" not in df
     assert len(list((out / "notebooks").glob("tiny-*.ipynb"))) == 3
     table = pd.read_csv(out / "results.csv")
-    assert list(table["T000-F1: square"].fillna(0)) == [4, 0, 9]
+    assert list(table["T000-F2: square"].fillna(0)) == [4, 0, 9]
     again = notebook_sweep(nb, {"k": [2, -1, 3, 4]}, out, progress=False)
-    assert again.attrs["computed"] == 1 and again["T000-F1: square"].iloc[-1] == 16
+    assert again.attrs["computed"] == 1 and again["T000-F2: square"].iloc[-1] == 16
 
 
 # ------------------------------------------------------------ the command
@@ -316,4 +317,4 @@ def test_cli_notebook_sweep_defaults_its_folder(tmp_path, monkeypatch, capsys):
     out = capsys.readouterr().out
     assert "2 runs (2 computed, 0 already done), 1 failed" in out
     t = pd.read_csv(tmp_path / "sweeps" / "tiny" / "results.csv")
-    assert list(t.status) == ["ok", "error"] and t["T000-F1: square"][0] == 4
+    assert list(t.status) == ["ok", "error"] and t["T000-F2: square"][0] == 4

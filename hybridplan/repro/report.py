@@ -17,10 +17,11 @@ import re
 import sys
 from pathlib import Path
 
+from .criteria import VERDICTS, get
+
 __all__ = ["report_target", "record_numbers", "collect_verdicts", "write_report", "read_targets", "VERDICTS", "MIME"]
 
 MIME = "application/vnd.hybridplan.verdict+json"
-VERDICTS = ("reproduced", "partly", "not reproduced")
 
 
 def _fmt(v) -> str:
@@ -35,9 +36,9 @@ def _raw(v):
     return v if isinstance(v, (bool, int, float)) else str(v)
 
 
-def report_target(target: str, claim: str, measured: dict, verdict: str | None = None, note: str = "",
+def report_target(target: str, claim: str, measured: dict, evidence: dict, note: str = "",
                   figure: str | None = None, results_file: str | None = None, *,
-                  evidence: dict | None = None, robustness: str | None = None) -> dict:
+                  robustness: str | None = None) -> dict:
     """State the verdict on one reproduction target.
 
     Parameters
@@ -49,12 +50,11 @@ def report_target(target: str, claim: str, measured: dict, verdict: str | None =
         The paper's claim, in the notebook's words.
     measured : dict
         Name -> rounded number or short text; what backs the verdict.
-    verdict : {"reproduced", "partly", "not reproduced"}, optional
-        Only for targets without a registered criterion (a sweep's own
-        checks); give ``evidence`` instead.
-    evidence : dict, optional
-        Keyword arguments of the target's criterion; the verdict is what it
-        returns, and the record carries the criterion's text.
+    evidence : dict
+        Keyword arguments of the target's criterion
+        (:mod:`hybridplan.repro.criteria`); the verdict is what it returns,
+        and the record carries the criterion's text.  There is no way to
+        give a verdict directly.
     robustness : str, optional
         The claim over perturbed instances, for example a
         :class:`~hybridplan.analysis.SuccessRate` as text.
@@ -73,26 +73,20 @@ def report_target(target: str, claim: str, measured: dict, verdict: str | None =
     """
     if not re.fullmatch(r"T\d{3}-[A-Z]+\d+[a-z]?", target):
         raise ValueError(f"target id must look like T000-F1, got {target!r}")
-    rule = None
-    if evidence is not None:
-        if verdict is not None:
-            raise ValueError("give the evidence or a verdict, not both: the criterion computes the verdict")
-        from .criteria import get
-
-        rule = get(target)
-        verdict = rule(**evidence)
-    if verdict not in VERDICTS:
-        raise ValueError(f"verdict must be one of {VERDICTS}, got {verdict!r}")
+    if not isinstance(evidence, dict):
+        raise TypeError(f"{target}: evidence must be a dict of the criterion's arguments, got {type(evidence).__name__}"
+                        " (a verdict is computed, never given)")
+    rule = get(target)
+    verdict = rule(**evidence)
     # measured as [name, value] pairs: notebook JSON sorts mapping keys, and the order is the author's
     record = {"target": target, "claim": claim, "verdict": verdict, "note": note,
-              "figure": figure, "measured": [[k, _fmt(v)] for k, v in measured.items()]}
-    if rule:
-        record["criterion"] = rule.text
+              "figure": figure, "measured": [[k, _fmt(v)] for k, v in measured.items()],
+              "criterion": rule.text}
     if robustness:
         record["robustness"] = robustness
     text = "\n".join(
         [f"{target}: {verdict.upper()}", f"  claim:    {claim}"]
-        + ([f"  criterion: {rule.text}"] if rule else [])
+        + [f"  criterion: {rule.text}"]
         + [f"  measured: {k} = {v}" for k, v in record["measured"]]
         + ([f"  robust:   {robustness}"] if robustness else [])
         + ([f"  note:     {note}"] if note else [])
