@@ -1,3 +1,97 @@
-"""Criteria of the baselines RRT and D*, and the planners' clearance (paper 000, section 4): T000-F7, F8, F9."""
+"""Criteria of the baselines RRT and D*, and the planners' clearance (paper 000, section 4): T000-F7, F8, F9.
+
+Paper 000 compares its hybrid with four known planners (Figs. 7-11) and makes one remark on each of three:
+RRT's path is longer and slower to find than A*'s (Fig. 7), D*'s path turns too sharply (Fig. 8), and
+planning on the map grown by the expansion area keeps the robot away from the obstacles (Figs. 9-11).
+T000-F8b is an addition, not a claim of the paper: D* Lite's purpose, replanning round an obstacle that
+appears ahead of the robot, measured for the same turning defect.
+"""
 
 from __future__ import annotations
+
+from ...analysis.statistics import SuccessRate, success_rate
+from . import criterion, rate_verdict
+
+
+@criterion(
+    "T000-F7",
+    """RRT (OMPL, 20 seeds) and eight-direction A* plan the scene's own query on the dilated map. Length: the
+    share of seeds whose raw RRT path is longer than A*'s, with its 95 % Wilson interval, judged against 50 %
+    (whole interval at or above: holds). Time: RRT's median planning time is more than 3 times A*'s median (a
+    wide margin, because times move from run to run; OMPL calls back into Python for every validity check, so
+    the time measures those calls as much as the algorithm, and the validity checks are reported beside A*'s
+    neighbour tests). Reproduced: both hold; partly: one holds, or the length interval straddles 50 %; not
+    reproduced: neither.""",
+    examples={
+        "reproduced": dict(longer=success_rate(20, 20), time_ratio=9.0),
+        "partly": dict(longer=success_rate(20, 20), time_ratio=1.2),
+        "not reproduced": dict(longer=success_rate(2, 20), time_ratio=0.5),
+    },
+)
+def _t000_f7(longer: SuccessRate, time_ratio: float) -> str:
+    length = rate_verdict(longer, at_least=0.5)
+    slower = time_ratio > 3
+    if length == "reproduced" and slower:
+        return "reproduced"
+    if length == "not reproduced" and not slower:
+        return "not reproduced"
+    return "partly"
+
+
+@criterion(
+    "T000-F8",
+    """The paper's setting: a fixed (static) dilated map. D* Lite, eight-direction A* and IA* plan the six
+    queries and random perturbed ones; on each query D* counts as turning too sharply when the largest
+    heading change at a vertex of its path exceeds both A*'s and IA*'s on the same query (the planners the
+    paper sets it against). The share of such queries, with its 95 % Wilson interval, is judged against 50 %:
+    whole interval at or above: reproduced; straddling: partly; whole interval below: not reproduced.""",
+    examples={
+        "reproduced": dict(sharper=success_rate(20, 26)),
+        "partly": dict(sharper=success_rate(12, 26)),
+        "not reproduced": dict(sharper=success_rate(0, 26)),
+    },
+)
+def _t000_f8(sharper: SuccessRate) -> str:
+    return rate_verdict(sharper, at_least=0.5)
+
+
+@criterion(
+    "T000-F8b",
+    """An addition, not the paper's claim: the robot drives part of D* Lite's path, a 3 x 3 block of cells
+    appears a few cells ahead of it, and D* Lite repairs its plan (driven share, distance ahead and query
+    varied). On each case the path actually driven (the part already driven plus the repair) is compared with
+    IA* replanned from the same cell with the robot's heading. D*'s repair must equal a fresh A* on the edited
+    map in every case (else not reproduced: the replanner is wrong). Then the share of cases where D*'s driven
+    path turns more sharply than IA*'s, with its 95 % Wilson interval, is judged against 50 %: whole interval
+    at or above: reproduced; straddling: partly; whole interval below: not reproduced.""",
+    examples={
+        "reproduced": dict(repairs_optimal=True, sharper=success_rate(40, 48)),
+        "partly": dict(repairs_optimal=True, sharper=success_rate(22, 48)),
+        "not reproduced": dict(repairs_optimal=True, sharper=success_rate(5, 48)),
+    },
+)
+def _t000_f8b(repairs_optimal: bool, sharper: SuccessRate) -> str:
+    if not repairs_optimal:
+        return "not reproduced"
+    return rate_verdict(sharper, at_least=0.5)
+
+
+@criterion(
+    "T000-F9",
+    """Each planner runs on the six queries (RRT with five seeds) on the map dilated by the scene's 2 m, and
+    the smallest distance from its path to the real obstacles is measured on EVERY run, including runs that
+    stalled, oscillated or collided (the path as far as it went). A run keeps its distance when that clearance
+    is at least the robot's radius. Reproduced: every run of every planner keeps it; partly: every run of the
+    planners that search the dilated grid (A*, D*, RRT) keeps it but some potential-field run does not; not
+    reproduced: some run of a grid planner comes closer. The same runs on the real map are the control (they
+    should come closer).""",
+    examples={
+        "reproduced": dict(grid_keep=success_rate(42, 42), field_keep=success_rate(18, 18)),
+        "partly": dict(grid_keep=success_rate(42, 42), field_keep=success_rate(15, 18)),
+        "not reproduced": dict(grid_keep=success_rate(40, 42), field_keep=success_rate(18, 18)),
+    },
+)
+def _t000_f9(grid_keep: SuccessRate, field_keep: SuccessRate) -> str:
+    if grid_keep.successes < grid_keep.trials:
+        return "not reproduced"
+    return "reproduced" if field_keep.successes == field_keep.trials else "partly"

@@ -1,3 +1,71 @@
 """Criteria of the IAPF to IA* hybrid and the comparison tables (paper 000, section 3.3 and Table 1; paper 001, Fig. 10): T000-F12, T1; T001-F10."""
 
 from __future__ import annotations
+
+from ...analysis.statistics import SuccessRate, success_rate
+from . import criterion, parts_verdict, rate_verdict
+
+
+@criterion(
+    "T000-F12",
+    """A run passes when all three parts of the claim hold: the IAPF alone does not reach the goal; the hybrid
+    switches because the robot stopped making progress (its IAPF part ended stalled or oscillating, not
+    collided); the hybrid reaches the goal. It is run on the scene's own query and on 12 perturbed starts, for
+    each of the two motions of the IAPF part (turning in place as the paper reads, and driven as paper 000's
+    car). The claim holds for a motion when the 95 % Wilson interval of its pass share has its lower end at or
+    above 50 %. Reproduced: it holds for both motions; partly: for one; not reproduced: for neither. The
+    hybrid's costs (length against A*, largest turn, states IA* expands) are reported, not judged.""",
+    examples={
+        "reproduced": dict(passes={"turn-in-place": success_rate(13, 13), "vehicle": success_rate(12, 13)}),
+        "partly": dict(passes={"turn-in-place": success_rate(13, 13), "vehicle": success_rate(0, 13)}),
+        "not reproduced": dict(passes={"turn-in-place": success_rate(2, 13), "vehicle": success_rate(0, 13)}),
+    },
+)
+def _t000_f12(passes: dict) -> str:
+    return parts_verdict({m: r.low >= 0.5 for m, r in passes.items()})
+
+
+@criterion(
+    "T000-T1",
+    """Table 1's six planners on the six queries and random perturbed ones (three runs each, RRT with 20
+    seeds). Three parts, each a share of queries with its 95 % Wilson interval, holding when the whole interval
+    is at or above 50 %. (a) IA* faster than A*: A* and IA* run in one compiled search kernel, so their work is
+    comparable and deterministic: IA* expands fewer (cell, heading) states than A* expands cells (measured
+    times are shown beside, masked, and do not decide). (b) IA*'s path is relatively smooth: its largest turn
+    is at most 45 degrees. (c) The paper's own method, IAPF-IA*, has a path as smooth (largest turn at most 45
+    degrees) and is fast: its median time over all runs is at most A*'s (a part that holds only when both
+    hold). Reproduced: all three parts hold; partly: some; not reproduced: none.""",
+    examples={
+        "reproduced": dict(ia_fewer=success_rate(18, 20), ia_smooth=success_rate(20, 20),
+                           hybrid_smooth=success_rate(19, 20), hybrid_time_ratio=0.8),
+        "partly": dict(ia_fewer=success_rate(9, 20), ia_smooth=success_rate(20, 20),
+                       hybrid_smooth=success_rate(1, 20), hybrid_time_ratio=3.0),
+        "not reproduced": dict(ia_fewer=success_rate(3, 20), ia_smooth=success_rate(4, 20),
+                               hybrid_smooth=success_rate(1, 20), hybrid_time_ratio=3.0),
+    },
+)
+def _t000_t1(ia_fewer: SuccessRate, ia_smooth: SuccessRate, hybrid_smooth: SuccessRate,
+             hybrid_time_ratio: float) -> str:
+    held = lambda r: rate_verdict(r, at_least=0.5) == "reproduced"  # noqa: E731
+    return parts_verdict({"IA* faster": held(ia_fewer), "IA* smooth": held(ia_smooth),
+                          "IAPF-IA* smooth and fast": held(hybrid_smooth) and hybrid_time_ratio <= 1})
+
+
+@criterion(
+    "T001-F10",
+    """A*, the classic APF and A*_APF (the APF with the A* path's inflection points as goals, same force
+    parameters) run on eight scenes. Two parts, each a share with its 95 % Wilson interval judged against 50 %
+    (whole interval at or above: the part is reproduced; straddling: partly; below: not reproduced). (1) Rescue:
+    of the scenes where the APF alone fails, the share A*_APF reaches. (2) Turns: of the scenes where both A*
+    and A*_APF reach, the share where A*_APF has fewer turns sharper than 30 degrees than A*. Reproduced: both
+    parts reproduced; not reproduced: both not reproduced; otherwise partly. Scenes where A*_APF fails but A*
+    reaches, lengths and clearance are reported as costs.""",
+    examples={
+        "reproduced": dict(rescued=success_rate(5, 5), fewer_turns=success_rate(7, 7)),
+        "partly": dict(rescued=success_rate(4, 5), fewer_turns=success_rate(2, 7)),
+        "not reproduced": dict(rescued=success_rate(0, 5), fewer_turns=success_rate(0, 7)),
+    },
+)
+def _t001_f10(rescued: SuccessRate, fewer_turns: SuccessRate) -> str:
+    parts = {rate_verdict(rescued, 0.5), rate_verdict(fewer_turns, 0.5)}
+    return parts.pop() if len(parts) == 1 and parts <= {"reproduced", "not reproduced"} else "partly"
