@@ -7,15 +7,23 @@ these start/goal queries of one scene, and tabulate what came out.
 comparison's defaults (three runs as paper 000 did, a warm-up so no row pays
 for loading compiled code); :func:`summarise` reduces its table to one row a
 planner.
+:func:`effort_columns` splits the runner's one ``expanded`` count into one
+column per unit (cells, (cell, heading) states, APF steps, validity checks),
+which are not one axis; :func:`time_text` writes a timing in the form the notebooks' output
+comparison masks.
 """
 
 from __future__ import annotations
 
+import math
+from typing import Mapping
+
 import pandas as pd
 
+from ..exceptions import ParameterError
 from .runner import run_experiment
 
-__all__ = ["compare", "summarise"]
+__all__ = ["compare", "summarise", "effort_columns", "time_text"]
 
 
 def compare(scene, planners, *, queries=None, runs: int = 3, seeds=None, dilation: float | None = None,
@@ -98,3 +106,83 @@ def summarise(table: pd.DataFrame, by="planner") -> pd.DataFrame:
     out = out.reindex(g_all.size().index)
     return out.reset_index()
 
+
+
+def effort_columns(table: pd.DataFrame, units: Mapping) -> pd.DataFrame:
+    """The work of each run in its own unit: one column per unit, missing where a planner has none of it.
+
+    A compare table has one ``expanded`` count per run, but it counts
+    different things: cells popped by A* and D* Lite, (cell, heading) states
+    by IA* (paper 000, eq. 12), steps by the potential-field planners,
+    validity checks by OMPL.  Set side by side they are not one axis.
+
+    Parameters
+    ----------
+    table : DataFrame
+        A :func:`compare` table (columns ``planner`` and ``expanded``, and the
+        info columns ``units`` names).
+    units : mapping
+        Planner label -> a unit name (the whole ``expanded`` count is in that
+        unit) or a mapping unit name -> column of ``table`` (a hybrid whose
+        parts count in different units, e.g. IAPF-IA*'s ``apf_steps`` and
+        ``astar_expanded`` info columns).
+
+    Returns
+    -------
+    DataFrame
+        Indexed as ``table``; one nullable-integer column per unit, in the
+        order the units first appear in ``units``.
+
+    Raises
+    ------
+    ParameterError
+        A planner of ``table`` not in ``units``, or a column ``units`` names that
+        ``table`` does not have.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> from hybridplan.analysis.comparison import effort_columns
+    >>> t = pd.DataFrame({"planner": ["A*", "IAPF-IA*"], "expanded": [1323, 293],
+    ...                   "apf_steps": [None, 163], "astar_expanded": [None, 130]})
+    >>> effort_columns(t, {"A*": "cells", "IAPF-IA*": {"APF steps": "apf_steps", "states": "astar_expanded"}})
+       cells  APF steps  states
+    0   1323       <NA>    <NA>
+    1   <NA>        163     130
+    """
+    missing = sorted(set(table["planner"]) - set(units))
+    if missing:
+        raise ParameterError(f"effort_columns: no unit for planner(s) {missing}")
+    names: list[str] = []
+    for spec in units.values():
+        for unit in ([spec] if isinstance(spec, str) else list(spec)):
+            if unit not in names:
+                names.append(unit)
+    out = pd.DataFrame({u: pd.array([pd.NA] * len(table), dtype="Int64") for u in names}, index=table.index)
+    for label, spec in units.items():
+        rows = table["planner"] == label
+        if not rows.any():
+            continue
+        parts = {spec: "expanded"} if isinstance(spec, str) else dict(spec)
+        for unit, column in parts.items():
+            if column not in table.columns:
+                raise ParameterError(f"effort_columns: {label}'s {unit!r} needs column {column!r}, which the table lacks")
+            values = pd.to_numeric(table.loc[rows, column], errors="coerce").fillna(0).round().astype("Int64")
+            out.loc[rows, unit] = values
+    return out
+
+
+def time_text(ms) -> str:
+    """A time in ms as ``"<3 significant digits> ms"``, the form ``tests/nbval_sanitize.cfg`` masks.
+
+    Print it in running text, not in an aligned table: a table pads the
+    column to the number's length, and the padding survives the mask.
+
+    >>> time_text(0.509), time_text(107.2), time_text(float("nan"))
+    ('0.509 ms', '107 ms', 'n/a')
+    """
+    try:
+        value = float(ms)
+    except (TypeError, ValueError):
+        raise ParameterError(f"time_text: a time in ms must be a number, got {ms!r}") from None
+    return "n/a" if math.isnan(value) else f"{value:.3g} ms"
