@@ -17,10 +17,11 @@ from . import criterion, rate_verdict
     "T000-F7",
     """RRT (OMPL, 20 seeds) and eight-direction A* plan the scene's own query on the dilated map. Length: the
     share of seeds whose raw RRT path is longer than A*'s, with its 95 % Wilson interval, judged against 50 %
-    (whole interval at or above: holds). Time: RRT's median planning time is more than 3 times A*'s median (a
-    wide margin, because times move from run to run; OMPL calls back into Python for every validity check, so
+    (whole interval at or above: holds). Time: RRT's fastest run (of its 20 seeds) takes more than 3 times A*'s
+    fastest (of its repeats): the fastest run is the one least disturbed by other work on the machine, and taking
+    RRT's fastest seed is against the claim; 3 times is a wide margin, because times move from run to run. OMPL calls back into Python for every validity check, so
     the time measures those calls as much as the algorithm, and the validity checks are reported beside A*'s
-    neighbour tests). Reproduced: both hold; partly: one holds, or the length interval straddles 50 %; not
+    neighbour tests. Reproduced: both hold; partly: one holds, or the length interval straddles 50 %; not
     reproduced: neither.""",
     examples={
         "reproduced": dict(longer=success_rate(20, 20), time_ratio=9.0),

@@ -33,8 +33,8 @@ def _t000_f12(passes: dict) -> str:
     comparable and deterministic: IA* expands fewer (cell, heading) states than A* expands cells (measured
     times are shown beside, masked, and do not decide). (b) IA*'s path is relatively smooth: its largest turn
     is at most 45 degrees. (c) The paper's own method, IAPF-IA*, has a path as smooth (largest turn at most 45
-    degrees) and is fast: its median time over all runs is at most A*'s (a part that holds only when both
-    hold). Reproduced: all three parts hold; partly: some; not reproduced: none.""",
+    degrees) and is fast: the median over the queries of its fastest of three runs is at most A*'s (the fastest run
+    is the least disturbed by other work on the machine; the part holds only when both hold). Reproduced: all three parts hold; partly: some; not reproduced: none.""",
     examples={
         "reproduced": dict(ia_fewer=success_rate(18, 20), ia_smooth=success_rate(20, 20),
                            hybrid_smooth=success_rate(19, 20), hybrid_time_ratio=0.8),
