@@ -1,5 +1,8 @@
 # Paper 001, Figs. 7b and 9, Table 3: A*_APF among 7 moving and 17 static obstacles, goal (10, 10).
 # The figure is lost: the static squares are a fixed seeded layout, the discs move on given tracks.
+# The room's edge is a wall (border: wall).  Five tracks of the first version ran their discs through
+# a square; they were moved to the nearest tracks that keep clear, and the seventh disc, which went
+# straight on (and would have left the room through its wall), now shuttles on a diagonal.
 # Planner parameters follow Table 3 (repulsion 0.75, gravity 1.5, influence 2, step 0.1); sigma, the
 # relative-velocity gain, is Table 1's kind of term with a value chosen here (1.5).
 name: dynamic-12m
@@ -10,6 +13,7 @@ size: [120, 120]
 resolution: 0.1
 robot_radius: 0.2
 dilation: 0.2
+border: wall
 obstacles:
 - rect: [8.7, 2.9, 0.6, 0.6]
 - rect: [6.2, 4.6, 0.6, 0.6]
@@ -28,39 +32,42 @@ obstacles:
 - rect: [1.6, 6.3, 0.6, 0.6]
 - rect: [6.8, 9.2, 0.6, 0.6]
 - rect: [3.0, 1.6, 0.6, 0.6]
-moving_obstacles:
+moving_obstacles:          # every track keeps its disc clear of the squares and the walls (the loader checks)
 - circle: [3.0, 9.0, 0.3]
   track:
   - [3.0, 9.0]
   - [3.0, 2.5]
   speed: 0.4
-- circle: [5.0, 1.0, 0.3]
+- circle: [4.4, 1.2, 0.3]
   track:
-  - [5.0, 1.0]
-  - [5.0, 8.0]
+  - [4.4, 1.2]
+  - [4.8, 8.1]
   speed: 0.5
-- circle: [1.0, 6.0, 0.3]
+- circle: [1.0, 5.8, 0.3]
   track:
-  - [1.0, 6.0]
-  - [8.0, 6.0]
+  - [1.0, 5.8]
+  - [7.0, 5.8]
   speed: 0.35
 - circle: [11.0, 4.0, 0.3]
   track:
   - [11.0, 4.0]
   - [6.0, 4.0]
   speed: 0.3
-- circle: [7.5, 11.0, 0.3]
+- circle: [8.6, 11.0, 0.3]
   track:
-  - [7.5, 11.0]
-  - [7.5, 5.0]
+  - [8.6, 11.0]
+  - [8.6, 5.0]
   speed: 0.45
-- circle: [9.0, 7.5, 0.3]
+- circle: [9.0, 8.1, 0.3]
   track:
-  - [9.0, 7.5]
-  - [4.0, 7.5]
+  - [9.0, 8.1]
+  - [4.0, 8.1]
   speed: 0.25
-- circle: [2.0, 11.0, 0.3]
-  velocity: [0.3, -0.3]
+- circle: [4.5, 5.8, 0.3]
+  track:
+  - [4.5, 5.8]
+  - [8.7, 1.6]
+  speed: 0.4
 start: [1.0, 1.0, 0.785398]
 goal: [10.0, 10.0]
 planner:

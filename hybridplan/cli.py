@@ -174,6 +174,8 @@ def _plan(args) -> int:
         d.pop("cells", None)
         d["vehicle"] = scene.vehicle.to_dict()
         d["feasibility"] = res.feasibility
+        if scene.moving:  # body edge to disc edge; null for a planner that keeps no clock (it ignores them)
+            d["min_moving_clearance"] = res.info.get("min_moving_clearance")
         if tracked is not None:
             d["tracking"] = {k: tracked[k] for k in ("controller", "outcome", "reached", "collided",
                                                      "max_lateral_error", "mean_lateral_error", "time_s",

@@ -18,17 +18,22 @@ REACHED, STALLED, OSCILLATING, COLLIDED, MAX_STEPS = range(5)
 # The obstacle points the robot senses, binned for range queries
 # ---------------------------------------------------------------------------
 class Boundary:
-    """Centres of obstacle squares with a free 8-neighbour, in buckets of side ``bucket``."""
+    """Centres of obstacle squares with a free 8-neighbour, in buckets of side ``bucket``.
+
+    On a ``border="wall"`` map the ring of squares just outside the map is an
+    obstacle too, so the wall repels like any other obstacle.
+    """
 
     def __init__(self, grid: GridMap, bucket: float):
-        occ = grid.occupancy
+        wall = grid.border == "wall"
+        occ = np.pad(grid.occupancy, 1, constant_values=True) if wall else grid.occupancy
         pad = np.pad(occ, 1, constant_values=True)
         free_nb = np.zeros(occ.shape, dtype=bool)
         for dr in (-1, 0, 1):
             for dc in (-1, 0, 1):
                 if dr or dc:
                     free_nb |= ~pad[1 + dr:1 + dr + occ.shape[0], 1 + dc:1 + dc + occ.shape[1]]
-        cells = np.argwhere(occ & free_nb)
+        cells = np.argwhere(occ & free_nb) - (1 if wall else 0)
         pts = grid.cell_to_world(cells) if len(cells) else np.zeros((0, 2))
         x0, x1, y0, y1 = grid.extent
         self.bucket = float(max(bucket, grid.resolution))

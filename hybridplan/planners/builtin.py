@@ -2,7 +2,8 @@
 
 This is the one place that adapts a :class:`~hybridplan.planners.problem.Problem`
 to the grid-level functions: grid planners get the endpoint cells, continuous
-ones the world poses, the real obstacles and the moving discs.  Each entry's
+ones the world poses, the real obstacles and the moving discs (grown by the robot's radius, so
+that a collision with one is a collision of the body, not of its centre).  Each entry's
 parameters carry the low-level function's defaults (a test checks they agree).
 """
 
@@ -17,6 +18,7 @@ from .hybrids import astar_apf, astar_apf_search, iapf_ia_star
 from .potential import MAX_APF_STEPS, apf, iapf
 from .registry import Param, PlannerSpec, register
 from .sampling import OMPL_PLANNERS, ompl_plan
+from ..world.shapes import min_moving_clearance
 
 __all__ = ["APF_PARAMS", "IAPF_PARAMS", "GRID_SEARCH_PARAMS"]
 
@@ -108,8 +110,23 @@ def _run_dstar(pb):
     return dstar(pb.grid, pb.start_cell, pb.goal_cell)
 
 
+def _footprint(pb) -> tuple:
+    """The moving discs grown by the robot's radius: a robot's centre outside them keeps its body clear."""
+    return tuple(m.grown(pb.robot_radius) for m in pb.moving)
+
+
+def _timed(pb, res):
+    """Adds ``info["min_moving_clearance"]`` (body edge to disc edge, m) to a run among moving discs."""
+    if pb.moving and "time" in res.arrays and len(res.points):
+        pts = res.points[: len(res.arrays["time"])]
+        res.info["min_moving_clearance"] = min_moving_clearance(pts, res.arrays["time"][: len(pts)], pb.moving,
+                                                                pb.robot_radius)
+    return res
+
+
 def _run_apf(pb, **p):
-    return apf(pb.grid, pb.start.as_tuple(), pb.goal.xy, collision_grid=pb.collision_grid, moving=pb.moving, **p)
+    return _timed(pb, apf(pb.grid, pb.start.as_tuple(), pb.goal.xy, collision_grid=pb.collision_grid,
+                          moving=_footprint(pb), **p))
 
 
 def _car(pb, motion) -> dict:
@@ -119,8 +136,8 @@ def _car(pb, motion) -> dict:
 
 
 def _run_iapf(pb, motion="vehicle", **p):
-    return iapf(pb.grid, pb.start.as_tuple(), pb.goal.xy, collision_grid=pb.collision_grid, moving=pb.moving,
-                **_car(pb, motion), **p)
+    return _timed(pb, iapf(pb.grid, pb.start.as_tuple(), pb.goal.xy, collision_grid=pb.collision_grid,
+                           moving=_footprint(pb), **_car(pb, motion), **p))
 
 
 def _run_iapf_ia_star(pb, motion="vehicle", **p):
@@ -129,8 +146,8 @@ def _run_iapf_ia_star(pb, motion="vehicle", **p):
 
 
 def _run_astar_apf(pb, **p):
-    return astar_apf(pb.grid, pb.start.as_tuple(), pb.goal.xy, collision_grid=pb.collision_grid, moving=pb.moving,
-                     **p)
+    return _timed(pb, astar_apf(pb.grid, pb.start.as_tuple(), pb.goal.xy, collision_grid=pb.collision_grid,
+                                moving=_footprint(pb), **p))
 
 
 def _run_astar_apf_search(pb, **p):

@@ -149,6 +149,8 @@ def scene_to_dict(scene: Scene, *, map_file: str | None = None) -> dict:
         out["map"] = map_file
     out.update(size=[g.width, g.height], resolution=_num(g.resolution), origin=[_num(v) for v in g.origin],
                robot_radius=_num(scene.robot_radius), dilation=_num(scene.dilation))
+    if scene.border != "free":
+        out["border"] = scene.border
     out["obstacles"] = [{k: [_num(x) if not isinstance(x, list) else [_num(y) for y in x] for x in v]
                          for k, v in s.to_dict().items()} for s in scene.shapes]
     out["start"] = [_num(v) for v in scene.start]

@@ -46,6 +46,8 @@ def clearance_field(grid: GridMap) -> np.ndarray:
     Euclidean distance transform (``scipy.ndimage.distance_transform_edt``) on
     the half-cell lattice gives the distance exactly, with no loop over
     obstacle cells.  Occupied cells get 0; a map with no obstacle gives ``inf``.
+    On a map whose ``border`` is ``"wall"`` the distance to the map's outer
+    edge counts as well (:meth:`GridMap.edge_distance`).
 
     Examples
     --------
@@ -55,14 +57,21 @@ def clearance_field(grid: GridMap) -> np.ndarray:
     >>> occ = np.zeros((1, 5), dtype=bool); occ[0, 0] = True
     >>> clearance_field(GridMap(occ)).tolist()
     [[0.0, 0.5, 1.5, 2.5, 3.5]]
+    >>> clearance_field(GridMap(occ, border="wall")).tolist()    # the edge is a wall
+    [[0.0, 0.5, 0.5, 0.5, 0.5]]
     """
     occ = grid.occupancy
     if not occ.any():
-        return np.full(occ.shape, np.inf)
-    fine = _fine_obstacles(occ)
-    dist = ndimage.distance_transform_edt(~fine, sampling=grid.resolution / 2.0)
-    out = dist[1::2, 1::2].copy()
-    out[occ] = 0.0
+        out = np.full(occ.shape, np.inf)
+    else:
+        fine = _fine_obstacles(occ)
+        dist = ndimage.distance_transform_edt(~fine, sampling=grid.resolution / 2.0)
+        out = dist[1::2, 1::2].copy()
+        out[occ] = 0.0
+    if grid.border == "wall":
+        rows, cols = np.indices(occ.shape)
+        centres = grid.cell_to_world(np.stack([rows.ravel(), cols.ravel()], axis=1))
+        out = np.minimum(out, grid.edge_distance(centres).reshape(occ.shape))
     return out
 
 
@@ -71,7 +80,8 @@ def dilate(grid: GridMap, radius: float) -> GridMap:
 
     A free cell becomes an obstacle when its centre is closer than ``radius``
     to an obstacle square (:func:`clearance_field`): the Euclidean dilation of
-    the obstacle set, sampled at the cell centres.  A robot of that radius
+    the obstacle set, sampled at the cell centres.  On a ``border="wall"`` map
+    the layer grows from the map's outer edge as well.  A robot of that radius
     centred on any remaining free cell centre does not overlap an obstacle.
     Pass the robot radius plus a safety margin to get the paper's "a little
     larger than the robot" layer.
@@ -95,6 +105,9 @@ def dilate(grid: GridMap, radius: float) -> GridMap:
     >>> occ = np.zeros((5, 5), dtype=bool); occ[2, 2] = True
     >>> int(dilate(GridMap(occ), 1.0).occupancy.sum())   # the 3 x 3 block
     9
+    >>> occ = np.zeros((7, 7), dtype=bool); occ[3, 3] = True
+    >>> int(dilate(GridMap(occ, border="wall"), 1.0).occupancy.sum())   # 9, and the 24 cells along the wall
+    33
     """
     r = float(radius)
     if not np.isfinite(r) or r < 0:
@@ -129,8 +142,9 @@ def point_clearance(grid: GridMap, points) -> np.ndarray:
     """Exact distance (m) from world points to the nearest obstacle square.
 
     Points inside an obstacle cell get 0; points off the map are measured
-    like any other (the map border is not an obstacle).  With no obstacle at
-    all the distance is ``inf``.
+    like any other, unless the map's ``border`` is ``"wall"``: then the
+    distance to the map's outer edge counts too and points off the map get 0.
+    With no obstacle at all (and no wall) the distance is ``inf``.
 
     Parameters
     ----------
@@ -151,15 +165,16 @@ def point_clearance(grid: GridMap, points) -> np.ndarray:
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise ParameterError(f"points must have shape (N, 2), got {np.shape(points)}")
     b = _boundary_buckets(grid)
+    wall = grid.edge_distance(pts) if grid.border == "wall" else None
     if b is None:
-        return np.full(len(pts), np.inf)
+        return np.full(len(pts), np.inf) if wall is None else wall
     out = nearest_square_distance(np.ascontiguousarray(pts), b.centres, b.start, b.origin[0], b.origin[1], b.size,
                                   b.nx, b.ny, grid.resolution / 2.0)
     rc = grid.world_to_cell(pts)
     inside = (rc[:, 0] >= 0) & (rc[:, 0] < grid.height) & (rc[:, 1] >= 0) & (rc[:, 1] < grid.width)
     inside[inside] = grid.occupancy[rc[inside, 0], rc[inside, 1]]  # in an obstacle cell: distance 0
     out[inside] = 0.0
-    return out
+    return out if wall is None else np.minimum(out, wall)
 
 
 def inflation_cost(
@@ -230,10 +245,18 @@ def dilate_square(grid: GridMap, radius: float) -> GridMap:
     """
     r = number(radius, "dilation radius", low=0, unit=" of metres")
     occ = grid.occupancy
-    if r == 0 or not occ.any():
+    wall = grid.border == "wall"
+    if r == 0 or not (occ.any() or wall):
         return grid
-    # chessboard distance k between cell centres: the centre is k*res - res/2 from the obstacle square
-    k = ndimage.distance_transform_cdt(~occ, metric="chessboard")
-    near = (k * grid.resolution - grid.resolution / 2.0) < r
+    if occ.any():
+        # chessboard distance k between cell centres: the centre is k*res - res/2 from the obstacle square
+        k = ndimage.distance_transform_cdt(~occ, metric="chessboard")
+        near = (k * grid.resolution - grid.resolution / 2.0) < r
+    else:
+        near = np.zeros(occ.shape, dtype=bool)
+    if wall:  # a straight wall grows by r in either metric
+        rows, cols = np.indices(occ.shape)
+        centres = grid.cell_to_world(np.stack([rows.ravel(), cols.ravel()], axis=1))
+        near |= grid.edge_distance(centres).reshape(occ.shape) < r
     return grid.replace(occupancy=occ | near, name=f"{grid.name}+square({r:g})")
 

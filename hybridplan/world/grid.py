@@ -18,7 +18,10 @@ Cells are always given as ``(row, col)``; world points as ``(x, y)`` in metres.
 
 Obstacle model
 --------------
-Each occupied cell is a closed square.  :func:`clearance_field` gives the exact
+Each occupied cell is a closed square.  Outside the map is free space unless
+the map's ``border`` is ``"wall"``: then everything beyond the map's outer edge
+is an obstacle too (a room's walls), for the clearance, the dilation and the
+potential fields alike.  :func:`clearance_field` gives the exact
 Euclidean distance from every cell centre to the nearest occupied square, and
 :func:`dilate` grows the obstacles with it, so that a planner on the dilated
 map keeps its cell centres at least ``radius`` away from every real obstacle
@@ -36,12 +39,15 @@ from scipy import ndimage
 from ..checks import is_number, whole
 from ..exceptions import InvalidEndpointError, MapError, ParameterError
 
-__all__ = ["GridMap", "random_free_pairs", "DEFAULT_MAX_CELLS", "MAX_CELLS_ENV", "max_cells", "check_cells"]
+__all__ = ["GridMap", "BORDERS", "random_free_pairs", "DEFAULT_MAX_CELLS", "MAX_CELLS_ENV", "max_cells", "check_cells"]
 
 #: The largest map, in cells, that is read or built unless the limit is raised (5000 x 5000).  A plan holds a
 #: few arrays of the map's size (float64 distance fields, costs), so this is about 1 GB of work at most.
 DEFAULT_MAX_CELLS = 25_000_000
 MAX_CELLS_ENV = "HYBRIDPLAN_MAX_CELLS"
+
+#: What may lie beyond a map's outer edge (:attr:`GridMap.border`).
+BORDERS = ("free", "wall")
 
 
 def max_cells() -> int:
@@ -100,6 +106,10 @@ class GridMap:
         World ``(x, y)`` of the lower-left corner of cell ``(0, 0)``.
     name : str, optional
         A label used in reports and plots.
+    border : {"free", "wall"}, optional
+        What lies beyond the map's outer edge: free space (default) or an
+        obstacle (``"wall"``: a room), which the clearance fields, the
+        dilation and the potential fields then see.
 
     Examples
     --------
@@ -119,6 +129,7 @@ class GridMap:
     resolution: float = 1.0
     origin: tuple[float, float] = (0.0, 0.0)
     name: str = ""
+    border: str = "free"
     _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -144,6 +155,8 @@ class GridMap:
             raise MapError(f"origin {self.origin!r} and resolution {res!r} put the map's extent beyond "
                            f"floating point")
         object.__setattr__(self, "origin", (ox, oy))
+        if self.border not in BORDERS:
+            raise MapError(f"border must be one of {', '.join(BORDERS)}, got {self.border!r}")
 
     # -- shape ---------------------------------------------------------------
     @property
@@ -245,14 +258,32 @@ class GridMap:
             raise InvalidEndpointError(f"{what} cell (row={r}, col={c}) is inside an obstacle")
         return (r, c)
 
-    def replace(self, occupancy=None, name=None) -> "GridMap":
-        """A new map with the same placement and another occupancy or name."""
+    def replace(self, occupancy=None, name=None, border=None) -> "GridMap":
+        """A new map with the same placement and another occupancy, name or border."""
         return GridMap(
             self.occupancy if occupancy is None else occupancy,
             self.resolution,
             self.origin,
             self.name if name is None else name,
+            self.border if border is None else border,
         )
+
+    def edge_distance(self, points) -> np.ndarray:
+        """Distance (m) from world points ``(N, 2)`` to the map's outer edge; 0 off the map.
+
+        The clearance to the wall of a ``border="wall"`` map.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from hybridplan.world.grid import GridMap
+        >>> GridMap(np.zeros((4, 10), dtype=bool)).edge_distance([[1.0, 2.0], [9.5, 2.0], [-1.0, 2.0]]).tolist()
+        [1.0, 0.5, 0.0]
+        """
+        p = np.atleast_2d(np.asarray(points, dtype=float))
+        x0, x1, y0, y1 = self.extent
+        d = np.minimum(np.minimum(p[:, 0] - x0, x1 - p[:, 0]), np.minimum(p[:, 1] - y0, y1 - p[:, 1]))
+        return np.maximum(d, 0.0)
 
     # -- derived fields (cached; the occupancy is read-only) -------------------
     @property
@@ -288,7 +319,8 @@ class GridMap:
     def __repr__(self):
         return (
             f"GridMap(name={self.name!r}, shape={self.shape}, resolution={self.resolution}, "
-            f"origin={self.origin}, occupied={int(self.occupancy.sum())})"
+            f"origin={self.origin}, occupied={int(self.occupancy.sum())}"
+            + (f", border={self.border!r})" if self.border != "free" else ")")
         )
 
 

@@ -7,6 +7,7 @@ A scene file (read with ``yaml.safe_load``)::
     resolution: 1.0          # metres per cell
     origin: [0, 0]           # optional: world x, y of the map's lower-left corner
     robot_radius: 1.5        # metres
+    border: wall             # optional: the map's outer edge is a wall (a room); default free
     dilation: 2.0            # optional: dilation radius in metres (default robot_radius)
     map: base.map            # optional: MovingAI .map or ROS map_server .yaml, relative to this file
     obstacles:               # world coordinates, metres
@@ -22,6 +23,16 @@ A scene file (read with ``yaml.safe_load``)::
         track: [[70, 40], [70, 10]]
         speed: 0.8               # m/s, back and forth between the two points
 
+``border: wall`` makes everything beyond the map's outer edge an obstacle: the
+dilation grows from the edge, the clearance is measured to it, and the
+potential fields are repelled by it, as by the wall of a room.  With the
+default ``border: free`` the map simply ends (a planner cannot leave it, but
+its paths may run along the edge).
+
+A moving disc's track (the segment it shuttles along, or for a ``velocity:``
+the line it follows until it has left the map) must keep the disc clear of the
+static obstacles, the wall included; a track that crosses one is an error.
+
 Shapes are rasterised conservatively: every cell whose square overlaps a
 shape with positive area becomes an obstacle, so the obstacle cells cover the
 real shapes and any clearance measured against the cells is a lower bound of
@@ -31,7 +42,7 @@ the clearance to the shapes.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 
@@ -41,7 +52,7 @@ from ..checks import is_number, number, numbers
 from ..exceptions import InvalidEndpointError, MapError, ParameterError, SceneError
 from .dilation import dilate, point_clearance
 from .formats import load_yaml, read_map, read_text
-from .grid import GridMap, check_cells
+from .grid import BORDERS, GridMap, check_cells
 from .shapes import MAX_MOVING, moving_from_dict, shape_from_dict
 from .vehicle import Vehicle
 
@@ -71,6 +82,9 @@ class Scene:
         How the robot steers (``vehicle:``; default a point robot of ``robot_radius``).
     base : GridMap or None
         The base occupancy from a ``map:`` file, if any.
+    border : str
+        ``"wall"`` if the map's outer edge is an obstacle (``border:``), else
+        ``"free"``; it is ``grid.border``.
     """
 
     name: str
@@ -93,6 +107,26 @@ class Scene:
         if self.vehicle is None:  # a point robot of the scene's radius unless the file says otherwise
             self.vehicle = Vehicle(radius=self.robot_radius)
         self._planning = {}
+
+    @property
+    def border(self) -> str:
+        return self.grid.border
+
+    def with_border(self, border: str) -> "Scene":
+        """The same scene with another ``border`` (``"wall"``: the outer edge is an obstacle).
+
+        Examples
+        --------
+        >>> from hybridplan import data_path, load_scene
+        >>> room = load_scene(data_path("u-trap.yaml")).with_border("wall")
+        >>> room.border, float(room.clearance([[1.0, 25.0]])[0])
+        ('wall', 1.0)
+        """
+        if border not in BORDERS:
+            raise SceneError(f"border must be one of {', '.join(BORDERS)}, got {border!r}")
+        scene = replace(self, grid=self.grid.replace(border=border))
+        scene.source = self.source
+        return scene
 
     @property
     def start_xy(self) -> tuple[float, float]:
@@ -139,10 +173,11 @@ class Scene:
         """Distance (m) from world points to the nearest *real* obstacle.
 
         Exact against the geometric shapes; against the cells of a base map
-        (``map:`` key) it is the distance to those cells' squares.
+        (``map:`` key) it is the distance to those cells' squares; with
+        ``border: wall``, the distance to the map's outer edge counts too.
         """
         pts = np.atleast_2d(np.asarray(points, dtype=float))
-        d = np.full(len(pts), np.inf)
+        d = self.grid.edge_distance(pts) if self.border == "wall" else np.full(len(pts), np.inf)
         if self.base is not None:
             d = np.minimum(d, point_clearance(self.base, pts))
         for s in self.shapes:
@@ -192,7 +227,7 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
     if not isinstance(data, dict):
         raise SceneError("a scene must be a mapping of keys (name, size, resolution, ...)")
     known = {"name", "size", "resolution", "origin", "robot_radius", "dilation", "map", "obstacles",
-             "start", "goal", "description", "paper", "moving_obstacles", "planner", "vehicle"}
+             "start", "goal", "description", "paper", "moving_obstacles", "planner", "vehicle", "border"}
     unknown = set(map(str, data)) - known
     if unknown:
         raise SceneError(f"unknown scene key(s) {sorted(unknown)}; known keys: {sorted(known)}")
@@ -236,6 +271,9 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
     for s in shapes:
         occ |= s.rasterise(grid)
     name = str(data.get("name", "scene"))
+    border = data.get("border", "free")
+    if not isinstance(border, str) or border not in BORDERS:
+        raise SceneError(f"border must be one of {', '.join(BORDERS)}, got {border!r}")
     radius = number(data.get("robot_radius", 0.0), "robot_radius", low=0, unit=" of metres", error=SceneError)
     dilation = number(data.get("dilation", radius), "dilation", low=0, unit=" of metres", error=SceneError)
     extra = {k: data[k] for k in ("description", "paper", "planner") if k in data}
@@ -248,9 +286,9 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
         raise SceneError("moving_obstacles must be a list")
     if len(moving) > MAX_MOVING:
         raise SceneError(f"moving_obstacles: {len(moving)} is more than the {MAX_MOVING} a scene may have")
-    return Scene(
+    scene = Scene(
         name=name,
-        grid=GridMap(occ, res, origin, name),
+        grid=GridMap(occ, res, origin, name, border),
         robot_radius=radius,
         dilation=dilation,
         start=tuple(numbers(data["start"], 3, "start", at_least=2, error=SceneError)),
@@ -261,6 +299,60 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
         moving=[moving_from_dict(m) for m in moving],
         vehicle=vehicle,
     )
+    check_tracks(scene)
+    return scene
+
+
+def check_tracks(scene: Scene) -> None:
+    """A :class:`SceneError` if a moving disc's track makes it overlap a static obstacle (or the wall).
+
+    A tracked disc is checked along its whole segment; a disc with a
+    ``velocity`` along its line until it has left the map (with ``border:
+    wall`` it meets the wall first, which is an error).  The track is sampled
+    every quarter of the smaller of the disc's radius and a cell, and a
+    sample whose clearance (:meth:`Scene.clearance`) is below the radius is
+    the place named in the message.
+
+    Examples
+    --------
+    >>> from hybridplan.world.scene import scene_from_dict
+    >>> scene_from_dict({"size": [20, 10], "start": [1, 1], "goal": [18, 1], "obstacles": [{"rect": [9, 0, 2, 6]}],
+    ...                  "moving_obstacles": [{"circle": [5, 3, 0.5], "track": [[5, 3], [15, 3]], "speed": 1}]})
+    Traceback (most recent call last):
+    ...
+    hybridplan.exceptions.SceneError: moving obstacle 0's track crosses a static obstacle at (8.625, 3)
+    """
+    x0, x1, y0, y1 = scene.grid.extent
+    for j, m in enumerate(scene.moving):
+        h = min(m.radius, scene.grid.resolution) / 4
+        c = m.state([0.0])[0][0]
+        if m.track is not None:
+            a, b = (np.asarray(p, dtype=float) for p in m.track)
+            span = float(np.hypot(*(b - a)))
+        else:
+            v = np.asarray(m.velocity, dtype=float)
+            speed = float(np.hypot(*v))
+            if speed == 0:
+                a, b, span = c, c, 0.0
+            else:  # until the disc is wholly off the map
+                corners = np.array([[x0, y0], [x0, y1], [x1, y0], [x1, y1]])
+                span = max(0.0, float(((corners - c) @ (v / speed)).max())) + m.radius
+                a, b = c, c + v / speed * span
+        n = max(2, int(math.ceil(span / h)) + 1)
+        pts = a + np.linspace(0.0, 1.0, n)[:, None] * (b - a)
+        if m.velocity is not None and scene.border != "wall":
+            # off the map there is nothing to cross (and no wall)
+            on = (pts[:, 0] > x0 - m.radius) & (pts[:, 0] < x1 + m.radius) & (pts[:, 1] > y0 - m.radius) \
+                & (pts[:, 1] < y1 + m.radius)
+            pts = pts[on]
+        if not len(pts):
+            continue
+        bad = np.flatnonzero(scene.clearance(pts) < m.radius - 1e-9)
+        if len(bad):
+            x, y = pts[bad[0]]
+            raise SceneError(f"moving obstacle {j}'s track crosses a static obstacle at ({x:.4g}, {y:.4g})"
+                             + (" (the wall of border: wall)" if scene.border == "wall"
+                                and scene.grid.edge_distance([[x, y]])[0] < m.radius - 1e-9 else ""))
 
 
 def _check_planner_table(table):

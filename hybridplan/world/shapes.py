@@ -8,7 +8,7 @@ distance from world points to itself.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -17,7 +17,7 @@ from ..exceptions import SceneError
 from .grid import GridMap
 
 __all__ = ["Rect", "Circle", "Polygon", "MovingDisc", "shape_from_dict", "moving_from_dict", "MAX_POLYGON_VERTICES",
-           "MAX_MOVING", "MAX_SPEED"]
+           "MAX_MOVING", "MAX_SPEED", "moving_gaps", "min_moving_clearance"]
 
 _EPS = 1e-9
 
@@ -215,6 +215,8 @@ class MovingDisc:
     ``centre`` is its position at time 0 and ``radius`` its size (m).  Either
     ``velocity`` ``(vx, vy)`` (m/s, straight on for ever) or ``track``, two
     points it shuttles between at ``speed`` m/s, starting at the first one.
+    ``phase`` (s) shifts its clock: the disc is at time ``t`` where it would
+    be at ``t + phase`` (perturbed instances of one scene).
     """
 
     radius: float
@@ -222,6 +224,7 @@ class MovingDisc:
     velocity: tuple | None = None
     track: tuple | None = None
     speed: float = 0.0
+    phase: float = 0.0
 
     def __post_init__(self):
         if not self.radius > 0:
@@ -231,9 +234,23 @@ class MovingDisc:
         if self.track is not None and not self.speed > 0:
             raise SceneError(f"a tracked obstacle needs speed > 0, got {self.speed}")
 
+    def grown(self, margin: float) -> "MovingDisc":
+        """The same motion with the radius grown by ``margin`` (m): the disc a robot of that radius must
+        keep its centre out of (the footprint's configuration-space obstacle).
+
+        >>> MovingDisc(0.3, (0.0, 0.0), (1.0, 0.0)).grown(0.2).radius
+        0.5
+        """
+        margin = number(margin, "margin", low=0, unit=" of metres")
+        return replace(self, radius=self.radius + margin)
+
+    def shifted(self, phase: float) -> "MovingDisc":
+        """The same disc with its clock ``phase`` seconds later (added to its own phase)."""
+        return replace(self, phase=self.phase + number(phase, "phase", unit=" of seconds"))
+
     def state(self, times) -> tuple[np.ndarray, np.ndarray]:
         """Positions and velocities at ``times`` (s): two ``(T, 2)`` arrays."""
-        t = np.asarray(times, dtype=float)[:, None]
+        t = np.asarray(times, dtype=float)[:, None] + self.phase
         if self.velocity is not None:
             v = np.asarray(self.velocity, dtype=float)
             return np.asarray(self.centre, dtype=float) + t * v, np.broadcast_to(v, (len(t), 2)).copy()
@@ -254,6 +271,8 @@ class MovingDisc:
             out["velocity"] = list(self.velocity)
         else:
             out.update(track=[list(p) for p in self.track], speed=self.speed)
+        if self.phase:
+            out["phase"] = self.phase
         return out
 
 
@@ -267,10 +286,11 @@ def moving_from_dict(item) -> MovingDisc:
     """A :class:`MovingDisc` from a scene's ``moving_obstacles:`` entry; speeds are at most :data:`MAX_SPEED` m/s."""
     if not isinstance(item, dict) or "circle" not in item:
         raise SceneError(f"a moving obstacle needs circle: [x, y, r] and a velocity or track, got {item!r}")
-    unknown = set(item) - {"circle", "velocity", "track", "speed"}
+    unknown = set(item) - {"circle", "velocity", "track", "speed", "phase"}
     if unknown:
         raise SceneError(f"unknown moving-obstacle key(s) {sorted(unknown)}")
     x, y, r = numbers(item["circle"], 3, "moving circle", error=SceneError)
+    phase = number(item.get("phase", 0.0), "phase", unit=" of seconds", error=SceneError)
     if ("track" in item) == ("velocity" in item):
         raise SceneError("a moving obstacle needs exactly one of velocity: [vx, vy] or track: [[x0, y0], [x1, y1]]")
     if "track" in item:
@@ -280,13 +300,67 @@ def moving_from_dict(item) -> MovingDisc:
         pts = tuple(tuple(numbers(p, 2, "track point", error=SceneError)) for p in track)
         speed = number(item.get("speed"), "speed", low=0, high=MAX_SPEED, low_open=True, unit=" of m/s",
                        error=SceneError)
-        return MovingDisc(r, pts[0], None, pts, speed)
+        return MovingDisc(r, pts[0], None, pts, speed, phase)
     if "speed" in item:
         raise SceneError("speed goes with track:; a velocity: [vx, vy] carries its own speed")
     v = tuple(numbers(item.get("velocity"), 2, "velocity", error=SceneError))
     if math.hypot(*v) > MAX_SPEED:
         raise SceneError(f"velocity {list(v)} is faster than {MAX_SPEED:g} m/s")
-    return MovingDisc(r, (x, y), v, None)
+    return MovingDisc(r, (x, y), v, None, phase=phase)
+
+
+def moving_gaps(points, times, moving, robot_radius: float = 0.0) -> np.ndarray:
+    """Body edge to disc edge (m) at each pose: ``(T, M)`` for ``T`` poses and ``M`` moving discs.
+
+    ``points`` are the robot's centres ``(T, 2)`` at ``times`` ``(T,)``
+    seconds; a robot of ``robot_radius`` overlaps disc ``j`` at pose ``i``
+    when the gap is negative (paper 001, Figs. 7b and 9: the robot is a body,
+    not a point).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> disc = MovingDisc(0.3, (0.0, 0.0), (1.0, 0.0))
+    >>> moving_gaps([[1.0, 0.5], [1.0, 0.5]], [0.0, 1.0], [disc], robot_radius=0.2).round(3).tolist()
+    [[0.618], [0.0]]
+    """
+    pts = np.atleast_2d(np.asarray(points, dtype=float))
+    t = np.atleast_1d(np.asarray(times, dtype=float))
+    if pts.ndim != 2 or pts.shape[1] != 2 or t.shape != (len(pts),):
+        raise SceneError(f"points must be (T, 2) and times (T,), got {pts.shape} and {t.shape}")
+    r = number(robot_radius, "robot_radius", low=0, unit=" of metres", error=SceneError)
+    out = np.empty((len(pts), len(moving)))
+    for j, m in enumerate(moving):
+        centres, _ = m.state(t)
+        out[:, j] = np.hypot(*(pts - centres).T) - m.radius - r
+    return out
+
+
+def min_moving_clearance(points, times, moving, robot_radius: float = 0.0, substeps: int = 4) -> float:
+    """The least body-edge to disc-edge distance (m) along a timed trajectory; negative when they overlap.
+
+    Between two poses the robot moves straight at constant speed; each step
+    is checked at ``substeps`` instants (the discs where they really are
+    then), so a disc that crosses the step between two poses is seen.
+    ``nan`` without moving discs or poses.
+
+    Examples
+    --------
+    >>> disc = MovingDisc(0.3, (2.0, 0.0), (0.0, 0.0))
+    >>> round(min_moving_clearance([[0.0, 0.0], [4.0, 0.0]], [0.0, 4.0], [disc], robot_radius=0.2), 3)
+    -0.5
+    """
+    pts = np.atleast_2d(np.asarray(points, dtype=float))
+    t = np.atleast_1d(np.asarray(times, dtype=float))
+    if not len(moving) or not len(pts):
+        return float("nan")
+    k = max(1, int(substeps))
+    f = np.arange(k) / k
+    if len(pts) > 1:
+        fine_p = (pts[:-1, None, :] + f[None, :, None] * (pts[1:] - pts[:-1])[:, None, :]).reshape(-1, 2)
+        fine_t = (t[:-1, None] + f[None, :] * (t[1:] - t[:-1])[:, None]).ravel()
+        pts, t = np.vstack([fine_p, pts[-1:]]), np.concatenate([fine_t, t[-1:]])
+    return float(moving_gaps(pts, t, moving, robot_radius).min())
 
 
 def _orient(p, q, r) -> np.ndarray:

@@ -1,3 +1,88 @@
-"""Criteria of the A*-APF fusion (paper 001, section 3): T001-E12, F7, F9."""
+"""Criteria of the A*-APF fusion (paper 001, section 3): T001-E12, F7, F9.
+
+Paper 001, eqs. 12-13 (A* whose evaluation adds the potential P(n)), Fig. 7a
+(the global path's inflection points as the APF's virtual goals) and Figs. 7b
+and 9 with Table 3 (moving obstacles).
+"""
 
 from __future__ import annotations
+
+from ...analysis.statistics import SuccessRate, success_rate
+from . import criterion, rate_verdict
+
+
+@criterion(
+    "T001-E12",
+    """Plain A* and the A*_APF search (k_att = 0, k_rep = 5 per square cell) plan the same query on the same
+    dilated grid, on four scenes treated as rooms (border: wall, so the map's edge is an obstacle and no path buys
+    clearance by running along it): each scene's own query and 15 seeded random queries per scene. A run is
+    'further' when the path's mean clearance to the real obstacles (walls included, sampled along the path) is
+    higher than A*'s on that query and its smallest clearance is not lower. Reproduced: the share of 'further'
+    queries for P in f, as the paper writes it, has a 95 % Wilson interval whose lower end is at least 50 %;
+    partly: that interval straddles 50 %, or only the variant with P as a cost of each cell reaches it;
+    not reproduced: neither variant does.""",
+    examples={
+        "reproduced": dict(further_f=success_rate(50, 64), further_cost=success_rate(60, 64)),
+        "partly": dict(further_f=success_rate(20, 64), further_cost=success_rate(60, 64)),
+        "not reproduced": dict(further_f=success_rate(10, 64), further_cost=success_rate(12, 64)),
+    },
+)
+def _t001_e12(further_f: SuccessRate, further_cost: SuccessRate) -> str:
+    as_written = rate_verdict(further_f, 0.5)
+    if as_written == "reproduced":
+        return "reproduced"
+    if as_written == "partly" or rate_verdict(further_cost, 0.5) == "reproduced":
+        return "partly"
+    return "not reproduced"
+
+
+@criterion(
+    "T001-F7",
+    """With Table 1's parameters (m = 15, k = 50, influence distance 2.5, step 0.2) on the U-trap treated as a room,
+    the classic APF alone and the fusion (the global A* path's inflection points as the APF's goals in turn) run
+    the scene's own query (on the trap's symmetry axis) and 30 seeded off-axis queries, each a start in front of
+    the U's opening and a goal behind it. A trapped query is one where the APF alone does not reach the goal.
+    Reproduced: on the own query the APF alone is trapped and the fusion reaches the goal, and among the trapped
+    perturbed queries the share the fusion reaches has a 95 % Wilson interval whose lower end is at least 50 %;
+    partly: only one of the two holds; not reproduced: neither.""",
+    examples={
+        "reproduced": dict(own_alone="stalled", own_fusion="reached", trapped_reached=success_rate(25, 27)),
+        "partly": dict(own_alone="stalled", own_fusion="reached", trapped_reached=success_rate(8, 27)),
+        "not reproduced": dict(own_alone="reached", own_fusion="reached", trapped_reached=success_rate(3, 27)),
+    },
+)
+def _t001_f7(own_alone: str, own_fusion: str, trapped_reached: SuccessRate) -> str:
+    own = own_alone != "reached" and own_fusion == "reached"
+    perturbed = rate_verdict(trapped_reached, 0.5) == "reproduced"
+    if own and perturbed:
+        return "reproduced"
+    return "partly" if own or perturbed else "not reproduced"
+
+
+@criterion(
+    "T001-F9",
+    """On the 12 m room of Table 3 (17 static squares, 7 moving discs, goal (10, 10), border: wall) the fusion runs
+    with the discs' clocks shifted by 30 seeded random phases (plus the file's own phases). It avoids the discs on
+    a run that reaches the goal with the robot's body (radius 0.2 m) never overlapping a disc: the body-edge to
+    disc-edge distance, checked four times per step, stays above 0. It keeps near the global path when no point
+    of the run is more than 1 m (half the influence distance) from the global A* path. Control: the same robot
+    blind to the discs, checked against where they really were, must overlap one in at least a fifth of the
+    instances, or the discs were never in the way. Reproduced: the shares that avoid and that keep near both have
+    95 % Wilson intervals with lower ends of at least 50 %, and the control holds; partly: avoiding has an
+    interval that reaches 50 %, but not all of that holds; not reproduced: the avoid share's interval lies below
+    50 %. Smoothness (the largest turn at one step, the turning per metre, which is the mean curvature, and the
+    heading reversals) is measured and reported, not judged: the paper gives no threshold for it.""",
+    examples={
+        "reproduced": dict(avoided=success_rate(29, 31), near=success_rate(30, 31), blind_overlapped=success_rate(20, 31)),
+        "partly": dict(avoided=success_rate(29, 31), near=success_rate(30, 31), blind_overlapped=success_rate(2, 31)),
+        "not reproduced": dict(avoided=success_rate(5, 31), near=success_rate(30, 31),
+                               blind_overlapped=success_rate(20, 31)),
+    },
+)
+def _t001_f9(avoided: SuccessRate, near: SuccessRate, blind_overlapped: SuccessRate) -> str:
+    avoid = rate_verdict(avoided, 0.5)
+    if avoid == "not reproduced":
+        return "not reproduced"
+    if avoid == "reproduced" and rate_verdict(near, 0.5) == "reproduced" and blind_overlapped.rate >= 0.2:
+        return "reproduced"
+    return "partly"
