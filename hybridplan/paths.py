@@ -15,7 +15,7 @@ import numpy as np
 
 __all__ = ["polyline_length", "cells_length", "signed_turn_angles", "turn_angles", "turning_point_indices",
            "count_turns", "menger_curvature", "max_turn_deg", "heading_reversals", "turn_stats", "start_turn_deg", "sample_polyline", "min_clearance",
-           "point_to_polyline_distance"]
+           "point_to_polyline_distance", "segment_free", "redundant_turning_points"]
 
 #: Segments shorter than this (m or cells) are repeated points.
 _REPEAT = 1e-12
@@ -264,3 +264,75 @@ def point_to_polyline_distance(points, polyline) -> np.ndarray:
     t = np.clip(((p[:, None, :] - a) * ab).sum(axis=2) / den, 0.0, 1.0)
     near = a + t[..., None] * ab
     return np.linalg.norm(p[:, None, :] - near, axis=2).min(axis=1)
+
+
+def segment_free(grid, a, b) -> bool:
+    """True when the straight segment from world point ``a`` to ``b`` touches no obstacle cell of ``grid``.
+
+    Exact for square cells: every cell whose square meets the segment (a
+    corner touched counts) is checked, not samples along it; a segment
+    leaving the map is not free.  ``grid`` is a
+    :class:`~hybridplan.world.grid.GridMap`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from hybridplan.world.grid import GridMap
+    >>> from hybridplan.paths import segment_free
+    >>> g = GridMap(np.array([[False, False], [True, False]]))   # cell (row 1, col 0) blocked
+    >>> segment_free(g, (0.5, 0.5), (1.5, 0.9)), segment_free(g, (0.5, 0.5), (0.9, 1.5))
+    (True, False)
+    >>> segment_free(g, (0.5, 0.5), (1.5, 1.5))        # through the blocked cell's corner
+    False
+    """
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    res, (ox, oy) = grid.resolution, grid.origin
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    c0, c1 = int(math.floor((lo[0] - ox) / res)), int(math.floor((hi[0] - ox) / res))
+    r0, r1 = int(math.floor((lo[1] - oy) / res)), int(math.floor((hi[1] - oy) / res))
+    if c0 < 0 or r0 < 0 or c1 >= grid.width or r1 >= grid.height:
+        return False
+    rows, cols = np.nonzero(grid.occupancy[r0:r1 + 1, c0:c1 + 1])
+    if not len(rows):
+        return True
+    x0 = ox + (cols + c0) * res
+    y0 = oy + (rows + r0) * res
+    d = b - a
+    # the segment's line against each blocked square's corners: all strictly on one side -> no contact
+    side = np.stack([d[0] * (y - a[1]) - d[1] * (x - a[0])
+                     for x, y in ((x0, y0), (x0 + res, y0), (x0, y0 + res), (x0 + res, y0 + res))])
+    eps = 1e-12 * res * max(1.0, float(np.hypot(*d)))
+    apart = (side > eps).all(axis=0) | (side < -eps).all(axis=0)
+    return bool(apart.all())
+
+
+def redundant_turning_points(points, grid, tol_deg: float = 1e-3) -> np.ndarray:
+    """Indices of the turning points of a path that can be deleted without a collision.
+
+    The path is reduced to its vertices that matter (start, turning points,
+    goal: :func:`turning_point_indices`, so a cell inside a straight run is
+    never counted); a turning point is redundant when the straight segment
+    from the vertex before it to the vertex after it is free on ``grid``
+    (:func:`segment_free`).  Deleting one shortens the path, by the triangle
+    inequality.  This is the test behind paper 001's "redundant nodes"
+    (section 2.1, Fig. 2), taken one node at a time.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from hybridplan.world.grid import GridMap
+    >>> from hybridplan.paths import redundant_turning_points
+    >>> open_map = GridMap(np.zeros((4, 4), dtype=bool))
+    >>> redundant_turning_points([(0.5, 0.5), (1.5, 1.5), (3.5, 1.5)], open_map).tolist()
+    [1]
+    >>> walled = GridMap(np.array([[0, 0, 0, 0], [0, 0, 0, 0], [0, 1, 1, 0], [0, 0, 0, 0]], dtype=bool))
+    >>> redundant_turning_points([(0.5, 0.5), (0.5, 3.5), (3.5, 3.5)], walled).tolist()
+    []
+    """
+    p = np.asarray(points, dtype=float)
+    if len(p) < 3:
+        return np.zeros(0, dtype=np.int64)
+    idx = turning_point_indices(p, tol_deg)
+    verts = np.concatenate([[0], idx, [len(p) - 1]])
+    keep = [verts[i] for i in range(1, len(verts) - 1) if segment_free(grid, p[verts[i - 1]], p[verts[i + 1]])]
+    return np.asarray(keep, dtype=np.int64)

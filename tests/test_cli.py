@@ -77,7 +77,7 @@ def test_plan_json_keys_and_values(capsys):
     assert d["reached"] is True and d["outcome"] == "reached"
     pts = np.array(d["path"])
     scene = load_scene(data_path("patrol-100x50.yaml"))
-    assert np.allclose(pts[0], [3.5, 5.5]) and np.allclose(pts[-1], [96.5, 45.5])
+    assert np.allclose(pts[0], [3.0, 5.0]) and np.allclose(pts[-1], [96.0, 45.0])  # the exact poses, not cell centres
     assert d["length"] == pytest.approx(float(np.hypot(*np.diff(pts, axis=0).T).sum()), rel=1e-6)
     assert d["min_clearance"] >= scene.robot_radius
 

@@ -262,7 +262,8 @@ def test_grid_astar_converges_to_the_octile_length_as_the_cells_shrink(shape):
     err = (df["length"] - df["octile_limit"]).abs()
     assert (err <= 3.0 * df["resolution"]).all()
     finest = df["resolution"] == 0.005
-    assert (err[finest] < 0.005).all()
+    # the path runs from the exact poses: its end runs are straight chords, within 1.5 cells of the limit
+    assert (err[finest] < 1.5 * 0.005).all()
     # ... and not to the Euclidean length: eight directions cannot draw the slanted tangents
     assert ((df["length"] - df["exact"])[finest] > 0.03).all()
 

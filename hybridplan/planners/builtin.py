@@ -12,7 +12,7 @@ import math
 
 from .dstar import dstar
 from .grid_potential import apf_grid
-from .grid_search import HEURISTICS, SIX_MODES, astar, jps
+from .grid_search import HEURISTICS, SIX_MODES, astar, exact_endpoints, jps
 from .hybrids import astar_apf, astar_apf_search, iapf_ia_star
 from .potential import MAX_APF_STEPS, apf, iapf
 from .registry import Param, PlannerSpec, register
@@ -96,16 +96,21 @@ def _search_unit(p) -> str:
     return "states" if p.get("moves") == 6 and p.get("six") == "steer" else "nodes"
 
 
+def _exact(pb, res):
+    """A grid path from the exact start pose to the exact goal (not their cells' centres)."""
+    return exact_endpoints(res, pb.grid, pb.start.xy, pb.goal.xy)
+
+
 def _run_astar(pb, **p):
-    return astar(pb.grid, pb.start_cell, pb.goal_cell, start_heading=pb.start.heading, **p)
+    return _exact(pb, astar(pb.grid, pb.start_cell, pb.goal_cell, start_heading=pb.start.heading, **p))
 
 
 def _run_jps(pb, **p):
-    return jps(pb.grid, pb.start_cell, pb.goal_cell, **p)
+    return _exact(pb, jps(pb.grid, pb.start_cell, pb.goal_cell, **p))
 
 
 def _run_dstar(pb):
-    return dstar(pb.grid, pb.start_cell, pb.goal_cell)
+    return _exact(pb, dstar(pb.grid, pb.start_cell, pb.goal_cell))
 
 
 def _run_apf(pb, **p):
@@ -134,11 +139,11 @@ def _run_astar_apf(pb, **p):
 
 
 def _run_astar_apf_search(pb, **p):
-    return astar_apf_search(pb.grid, pb.start_cell, pb.goal_cell, **p)
+    return _exact(pb, astar_apf_search(pb.grid, pb.start_cell, pb.goal_cell, **p))
 
 
 def _run_apf_grid(pb, **p):
-    return apf_grid(pb.grid, pb.start_cell, pb.goal_cell, **p)
+    return _exact(pb, apf_grid(pb.grid, pb.start_cell, pb.goal_cell, **p))
 
 
 register(PlannerSpec("astar", "grid search", _run_astar, GRID_SEARCH_PARAMS, effort=_search_unit,

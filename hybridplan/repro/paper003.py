@@ -27,7 +27,9 @@ answers:
 Grid conventions are the library's: cells of ``resolution`` metres from the
 origin, shapes rasterised conservatively (every cell the obstacle overlaps is
 blocked), a cell dilated when its centre is closer than the radius to an
-obstacle cell, start and goal on the cells that contain them.  When
+obstacle cell, start and goal on the cells that contain them; a grid path
+runs from the exact start pose to the exact goal pose, not between those cells'
+centres (:func:`~hybridplan.planners.grid_search.exact_endpoints`).  When
 ``2 / resolution`` is not whole the world is rounded up to whole cells.
 """
 
@@ -248,7 +250,7 @@ def astar_2m(resolution: float = 0.05, dilation: float = 0.3, *, shape: str = "d
     >>> from hybridplan.repro.paper003 import astar_2m
     >>> row = astar_2m(0.05, 0.3)
     >>> row["outcome"], round(row["length"], 3), row["min_clearance"] >= 0.3
-    ('reached', 1.824, True)
+    ('reached', 1.862, True)
     """
     scene = world_2m(resolution, scene_file=scene_file)
     return _astar_rows([scene], [_radius(dilation)], choice(shape, SHAPES, "shape"), moves, heuristic, smoothing,
@@ -283,7 +285,7 @@ def astar_lengths(dilations, resolutions, *, shape: str = "disc", moves: int = 8
     >>> from hybridplan.repro.paper003 import astar_lengths
     >>> df = astar_lengths([0.0, 0.3], [0.05, 0.025])
     >>> df[["dilation", "resolution", "length", "exact"]].round(3).values.tolist()
-    [[0.0, 0.05, 1.561, 1.459], [0.3, 0.05, 1.824, 1.731], [0.0, 0.025, 1.561, 1.459], [0.3, 0.025, 1.81, 1.731]]
+    [[0.0, 0.05, 1.591, 1.459], [0.3, 0.05, 1.862, 1.731], [0.0, 0.025, 1.576, 1.459], [0.3, 0.025, 1.828, 1.731]]
     """
     shape = choice(shape, SHAPES, "shape")
     radii = number_list(dilations, "dilations", _radius)
@@ -328,13 +330,14 @@ def apf_lengths(k_reps, d0s, *, resolution: float = 0.05, dilation: float = 0.0,
     >>> from hybridplan.repro.paper003 import apf_lengths
     >>> df = apf_lengths([0.01, 1.0], [0.3])
     >>> df[["k_rep", "outcome", "length"]].round(3).values.tolist()
-    [[0.01, 'reached', 1.678], [1.0, 'reached', 1.849]]
+    [[0.01, 'reached', 1.706], [1.0, 'reached', 1.877]]
     """
     gains = number_list(k_reps, "k_reps", lambda v, w: number(v, w, low=0))
     ranges = number_list(d0s, "d0s", lambda v, w: number(v, w, low=0, low_open=True, unit=" of metres"))
     scene = world_2m(resolution, scene_file=scene_file)
     r = _radius(dilation)
-    goal = np.asarray(scene.grid.cell_to_world(scene.endpoint_cells(scene.planning_grid(r))[1]))
+    scene.endpoint_cells(scene.planning_grid(r))  # both endpoints free at this dilation, or an error naming them
+    goal = np.asarray(scene.goal_xy, dtype=float)
     rows = []
     for k in gains:
         for d0 in ranges:
