@@ -92,7 +92,9 @@ def test_walled_off_goal_is_no_path_and_edits_are_checked():
 
 def test_dstar_planner_on_a_scene_equals_astar():
     s = load_scene(data_path("u-trap.yaml"))
-    assert plan(s, "dstar").length == pytest.approx(plan(s, "astar").length, rel=1e-9)
+    # the searches' cell-to-cell optimum: two equally short cell paths may end their runs differently at the poses
+    d, a = plan(s, "dstar"), plan(s, "astar")
+    assert d.info["grid_length"] == pytest.approx(a.info["grid_length"], rel=1e-9)
 
 
 @pytest.mark.parametrize("at, ahead, half", [(0.0, 1, 0), (0.3, 2, 1), (0.5, 3, 1), (0.8, 5, 2)])
