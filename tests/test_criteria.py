@@ -60,6 +60,38 @@ def _records(nb_path):
 def test_committed_notebooks_state_the_registered_criterion(nb_path):
     # a notebook executed before its criterion changed would print a stale rule
     for rec in _records(nb_path):
-        rule = RULES.get(rec["target"])
-        if rule is not None and rec.get("criterion") is not None:
-            assert rec.get("criterion") == rule.text, rec["target"]
+        assert rec["target"] in RULES, f"{rec['target']} has no registered criterion"
+        assert rec.get("criterion") == RULES[rec["target"]].text, f"{rec['target']}: stale criterion text"
+
+
+def _base(target):
+    return target.rstrip("abcdefghijklmnopqrstuvwxyz")
+
+
+def test_every_target_of_the_papers_has_a_criterion():
+    targets = Path(__file__).resolve().parents[2] / "shared" / "REPRODUCTION-TARGETS.md"
+    if not targets.exists():
+        pytest.skip("no ../shared/REPRODUCTION-TARGETS.md beside the checkout")
+    from hybridplan.repro.report import read_targets
+
+    missing = set(read_targets(targets)) - {_base(t) for t in RULES}
+    assert not missing, f"targets without a criterion: {sorted(missing)}"
+
+
+def test_every_target_is_reported_by_a_notebook():
+    reported = {rec["target"] for nb in NOTEBOOKS for rec in _records(nb)}
+    assert set(RULES) <= reported, f"criteria no notebook reports: {sorted(set(RULES) - reported)}"
+
+
+@pytest.mark.parametrize("nb_path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_the_criterion_is_stated_in_markdown_before_the_numbers(nb_path):
+    # each cell that reports a verdict has, since the previous such cell, a markdown cell stating the criterion
+    cells = json.loads(nb_path.read_text())["cells"]
+    stated = False
+    for cell in cells:
+        if cell["cell_type"] == "markdown" and "**Criterion" in "".join(cell["source"]):
+            stated = True
+        reports = [o for o in cell.get("outputs", []) if "application/vnd.hybridplan.verdict+json" in o.get("data", {})]
+        if reports:
+            assert stated, f"{nb_path.name}: a verdict cell with no **Criterion paragraph before it"
+            stated = False
