@@ -30,8 +30,10 @@ def tidy_notebook(path) -> None:
 
     papermill stamps each cell and the notebook with clock times and the
     absolute input and output paths, and gives the cell it injects a fresh
-    random id; without them a re-run of an unchanged checkout leaves the
-    committed notebooks as they were.
+    random id, and each live widget a random model id (its state is not
+    stored, so the id names nothing); without them a re-run of an unchanged
+    checkout leaves the committed notebooks as they were, but for what really
+    changed (the printed timings).
     """
     nbformat = require("nbformat", "notebooks", "hybridplan reproduce")
     path = Path(path)
@@ -42,7 +44,13 @@ def tidy_notebook(path) -> None:
     for key in ("input_path", "output_path"):
         if meta.get(key):
             meta[key] = Path(meta[key]).name
-    for cell in nb.get("cells", []):
+    widget = "application/vnd.jupyter.widget-view+json"
+    for i, cell in enumerate(nb.get("cells", [])):
+        for j, out in enumerate(cell.get("outputs", [])):
+            view = out.get("data", {}).get(widget)
+            if isinstance(view, dict) and "model_id" in view:
+                # a random id of a widget whose state is not stored (store_widget_state=False): it names nothing
+                view["model_id"] = f"{i:016x}{j:016x}"
         cell.get("metadata", {}).pop("execution", None)
         for key in _CLOCK:
             cell.get("metadata", {}).get("papermill", {}).pop(key, None)
