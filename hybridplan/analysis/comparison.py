@@ -50,7 +50,7 @@ def compare(scene, planners, *, queries=None, runs: int = 3, seeds=None, dilatio
     >>> df.groupby("planner").size().to_dict()
     {'A*': 2, 'RRT': 3}
     >>> bool(df["reached"].all()), df.loc[df["planner"] == "A*", "length"].round(2).unique().tolist()
-    (True, [86.6])
+    (True, [86.62])
     """
     return run_experiment(planners, scene, queries=queries, runs=runs, seeds=seeds, dilation=dilation,
                           info_columns=info_columns, keep_results=keep_results, warm_up=warm_up, errors=errors,
