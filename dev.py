@@ -32,6 +32,7 @@ PYTEST_ARGS = [
     "-m", "pytest", "-p", "no:cacheprovider", "-n", "auto", "--dist", "loadscope", "tests", "hybridplan",
     "--nbval", "notebooks", "--nbval-current-env",
     "--nbval-sanitize-with", "tests/nbval_sanitize.cfg",
+    "--durations=25",  # the slowest tests and notebooks, for keeping the suite within its time
 ]
 
 

@@ -118,7 +118,7 @@ def test_the_wheel_installs_from_the_pins_and_runs_outside_the_checkout(tmp_path
     venv = tmp_path / "venv"
     assert subprocess.run([sys.executable, "-m", "venv", venv], **run).returncode == 0
     py, exe = venv / "bin" / "python", venv / "bin" / "hybridplan"
-    r = subprocess.run([py, "-m", "pip", "install", "-q", "--disable-pip-version-check", f"{wheel}[ompl]",
+    r = subprocess.run([py, "-m", "pip", "install", "-q", "--disable-pip-version-check", "--no-compile", f"{wheel}[ompl]",
                         "-c", ROOT / "environment.txt"], **run)
     assert r.returncode == 0, r.stderr
     work = tmp_path / "elsewhere"

@@ -136,7 +136,6 @@ class Explorer:
     def __init__(self, scene: Scene, planner: str | None = None, *, interval: float = 0.1, figsize=FIGSIZE,
                  save_as: str | None = None):
         w = require("ipywidgets", "notebooks", "the explorer")
-        require("ipympl", "notebooks", "the explorer's figure")
 
         self._w = w
         self.original = scene
