@@ -562,10 +562,16 @@ def test_turning_points_by_hand():
 # ---------------------------------------------------------------------------
 # 4. MovingAI benchmark scenarios (optimal lengths from the files)
 # ---------------------------------------------------------------------------
+MOVINGAI_ROWS = 2000  # rows of one file the default suite solves
+
+
 @pytest.mark.parametrize("planner", ["astar", "jps"])
-def test_movingai_every_row(movingai_pair, planner):
+def test_movingai_every_row(movingai_pair, planner, request):
     # astar's defaults are the files' rule: eight directions, octile heuristic, no corner cutting.
-    # Every row, split over the machine's cores (a 512 x 512 maze has 9,730 rows).
+    # Every row of files up to MOVINGAI_ROWS rows, split over the machine's cores; a larger file (the
+    # 512 x 512 maze has 9,730 rows, 4 minutes here) gets every k-th row, which still takes rows from each of
+    # its length buckets of ten, unless slow tests are asked for (--runslow, HYBRIDPLAN_RUN_SLOW=1): then every row.
+    import math
     import multiprocessing
     import os
     from concurrent.futures import ProcessPoolExecutor
@@ -575,13 +581,16 @@ def test_movingai_every_row(movingai_pair, planner):
     map_path, scen_path = movingai_pair
     n = len(read_movingai_scen(scen_path))
     assert n, f"{scen_path} has no scenario rows"
+    every = request.config.getoption("--runslow") or os.environ.get("HYBRIDPLAN_RUN_SLOW") == "1"
+    step = 1 if every else max(1, math.ceil(n / MOVINGAI_ROWS))
     workers = max(1, min(os.cpu_count() or 1, 4))
-    bounds = np.linspace(0, n, workers * 4 + 1).astype(int)
+    bounds = (np.linspace(0, n // step, workers * 4 + 1).astype(int) * step)
+    bounds[-1] = n
     with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
-        parts = pool.map(movingai_disagreements, *zip(*[(map_path, scen_path, planner, a, b)
+        parts = pool.map(movingai_disagreements, *zip(*[(map_path, scen_path, planner, a, b, step)
                                                          for a, b in zip(bounds[:-1], bounds[1:])]))
         bad = [row for part in parts for row in part]
-    assert not bad, f"{len(bad)} of {n} rows disagree, e.g. {bad[:5]}"
+    assert not bad, f"{len(bad)} of {len(range(0, n, step))} rows (every {step}) disagree, e.g. {bad[:5]}"
 
 
 # ---------------------------------------------------------------------------
