@@ -44,7 +44,7 @@ from typing import Callable, Mapping
 
 from ...analysis.statistics import SuccessRate
 
-__all__ = ["Criterion", "criterion", "get", "decide", "registry", "parts_verdict", "rate_verdict",
+__all__ = ["Criterion", "criterion", "get", "decide", "registry", "parts_verdict", "rate_verdict", "share_examples",
            "VERDICTS", "SUBJECTS"]
 
 VERDICTS = ("reproduced", "partly", "not reproduced")
@@ -150,3 +150,16 @@ def rate_verdict(rate: SuccessRate, at_least: float = 0.5) -> str:
     if rate.high < at_least:
         return "not reproduced"
     return "partly"
+
+
+def share_examples(name: str, trials: int) -> dict:
+    """The three example evidence sets of a rule judged by one share ``name`` with :func:`rate_verdict` at 50 %.
+
+    >>> {v: str(e["holds"]).split(" (")[0] for v, e in share_examples("holds", 20).items()}
+    {'reproduced': '18 of 20', 'partly': '10 of 20', 'not reproduced': '0 of 20'}
+    """
+    from ...analysis.statistics import success_rate
+
+    return {"reproduced": {name: success_rate(round(0.9 * trials), trials)},
+            "partly": {name: success_rate(trials // 2, trials)},
+            "not reproduced": {name: success_rate(0, trials)}}

@@ -10,7 +10,7 @@ appears ahead of the robot, measured for the same turning defect.
 from __future__ import annotations
 
 from ...analysis.statistics import SuccessRate, success_rate
-from . import criterion, rate_verdict
+from . import criterion, rate_verdict, share_examples
 
 
 @criterion(
@@ -46,11 +46,7 @@ def _t000_f7(longer: SuccessRate, time_ratio: float) -> str:
     heading change at a vertex of its path exceeds both A*'s and IA*'s on the same query (the planners the
     paper sets it against). The share of such queries, with its 95 % Wilson interval, is judged against 50 %:
     whole interval at or above: reproduced; straddling: partly; whole interval below: not reproduced.""",
-    examples={
-        "reproduced": dict(sharper=success_rate(20, 26)),
-        "partly": dict(sharper=success_rate(12, 26)),
-        "not reproduced": dict(sharper=success_rate(0, 26)),
-    },
+    examples=share_examples("sharper", 26),
 )
 def _t000_f8(sharper: SuccessRate) -> str:
     return rate_verdict(sharper, at_least=0.5)

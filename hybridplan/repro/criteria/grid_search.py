@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ...analysis.statistics import SuccessRate, success_rate
-from . import criterion, rate_verdict
+from . import criterion, rate_verdict, share_examples
 
 
 @criterion(
@@ -15,11 +15,7 @@ from . import criterion, rate_verdict
     when the path has at least two turning points and at least one of them is redundant. Verdict by the share of
     queries where it holds: its 95 % interval at or above 50 %: reproduced; straddling 50 %: partly; below:
     not reproduced.""",
-    examples={
-        "reproduced": dict(holds=success_rate(180, 200)),
-        "partly": dict(holds=success_rate(100, 200)),
-        "not reproduced": dict(holds=success_rate(20, 200)),
-    },
+    examples=share_examples("holds", 200),
 )
 def _t001_f2(holds: SuccessRate) -> str:
     return rate_verdict(holds, at_least=0.5)
