@@ -55,16 +55,29 @@ def setup() -> None:
     # the pins first, then the package with its declared dependencies held to those pins: a dependency
     # pyproject.toml declares but environment.txt lacks is fetched unpinned and `pip check`, or the
     # packaging test, reports it; an import pyproject.toml does not declare fails tests/test_packaging.py
+    install = _installer(req)
     steps = [
-        [PY, "-m", "pip", "install", "--disable-pip-version-check", "-q", "-r", req],
-        [PY, "-m", "pip", "install", "--disable-pip-version-check", "-q", "--no-build-isolation",
-         "-c", req, "-e", f"{ROOT}[test]"],
+        [*install, "-r", req],
+        [*install, "--no-build-isolation", "-c", req, "-e", f"{ROOT}[test]"],
         [PY, "-m", "pip", "check", "--disable-pip-version-check"],
     ]
     for cmd in steps:
         if run(cmd) != 0:
             sys.exit("installation failed")
     stamp.write_text(digest)
+
+
+def _installer(req: Path) -> list:
+    """``uv pip install`` into the venv, uv itself pinned in ``req``; plain pip where uv cannot be had.
+
+    uv fetches and unpacks in parallel: a fresh environment takes about 30 s instead of pip's three minutes.
+    """
+    pin = next((line.split("#")[0].strip() for line in req.read_text().splitlines()
+                if line.replace(" ", "").lower().startswith("uv==")), None)
+    if pin and run([PY, "-m", "pip", "install", "--disable-pip-version-check", "-q", pin]) == 0:
+        return [PY, "-m", "uv", "pip", "install", "--python", PY, "-q"]
+    print("uv is not available here: installing with pip", flush=True)
+    return [PY, "-m", "pip", "install", "--disable-pip-version-check", "-q"]
 
 
 def setup_bench() -> None:
@@ -74,8 +87,7 @@ def setup_bench() -> None:
     stamp = VENV / ".hybridplan-bench-installed"
     if stamp.exists() and stamp.read_text() == digest:
         return
-    cmd = [PY, "-m", "pip", "install", "--disable-pip-version-check", "-q", "-r", req,
-           "-c", ROOT / "environment.txt"]
+    cmd = [*_installer(ROOT / "environment.txt"), "-r", req, "-c", ROOT / "environment.txt"]
     if run(cmd) != 0:
         sys.exit("installation of the benchmark peers failed")
     stamp.write_text(digest)

@@ -10,6 +10,18 @@ set-up (graph building, JIT warm-up) is timed apart and not counted per query.
 
     python benchmarks/bench_astar.py                       # all maps, 100 queries each
     python benchmarks/bench_astar.py --maps maze512-4-0 --queries 300 --json out.json
+    python benchmarks/bench_astar.py --families             # generated 512x512 maps of every family
+    python benchmarks/bench_astar.py --families random25 room32 --seeds 3 --maps
+
+``--families`` adds maps drawn from :mod:`hybridplan.world.map_families`
+(random blocking at 10, 25 and 40 %, rooms of 8 and 32 cells with doors),
+``--seeds`` instances each, with random connected queries whose optimal
+lengths come from SciPy's Dijkstra.  hybridplan runs four ways (A* with its
+bucketed open list, A* with the heap, JPS, and ``method="auto"``) and
+pyastar2d alongside, each query timed for all five in turn (so a load spike
+hits all of them); the table adds expansions per second, and a summary
+gives, per family, every method's median over pyastar2d's and auto's over
+the better of A* and JPS.
 
 Peers that are slow get a time budget per map (``--budget``): they answer the
 queries in the same shuffled order until the budget runs out, and the table
@@ -34,6 +46,9 @@ from peers import PEERS, PeerUnavailableError, path_length, valid_under_rule  # 
 
 from hybridplan import astar, read_movingai_map, read_movingai_scen  # noqa: E402
 from hybridplan.planners.grid_search import jps  # noqa: E402
+from hybridplan.world.formats import Scenario  # noqa: E402
+from hybridplan.world.grid import random_free_pairs  # noqa: E402
+from hybridplan.world.map_families import FAMILIES, family_map  # noqa: E402
 from hybridplan.repro.reproduce import shared_dir  # noqa: E402
 
 DEFAULT_MAPS = ("maze512-4-0", "den520d", "Berlin_0_256")
@@ -43,6 +58,107 @@ def pick_queries(rows, n, seed):
     """``n`` rows spread over the file's buckets (the longest ones included), in a shuffled order."""
     idx = np.unique(np.linspace(0, len(rows) - 1, num=min(n, len(rows))).round().astype(int))
     return [rows[i] for i in np.random.default_rng(seed).permutation(idx)]
+
+
+HYBRIDPLAN_WAYS = {
+    "hybridplan": lambda g, a, b: astar(g, a, b),
+    "hybridplan-heap": lambda g, a, b: astar(g, a, b, open_list="heap"),
+    "hybridplan-jps": lambda g, a, b: jps(g, a, b),
+    "hybridplan-auto": lambda g, a, b: astar(g, a, b, method="auto"),
+}
+
+
+def family_queries(grid, n, seed):
+    """``n`` random connected queries on a generated map, as Scenario rows with Dijkstra's optimal lengths."""
+    from scipy import sparse
+    from scipy.sparse.csgraph import dijkstra
+
+    from peers import _rule_edges
+
+    blocked = grid.occupancy[::-1]  # the file's row order, like the MovingAI rows
+    src, dst, w = _rule_edges(~blocked)
+    graph = sparse.csr_array((w, (src, dst)), shape=(blocked.size, blocked.size))
+    h, width = grid.height, grid.width
+    rows = []
+    for (r0, c0), (r1, c1) in random_free_pairs(grid, n, seed=seed):
+        a, b = (int(c0), h - 1 - int(r0)), (int(c1), h - 1 - int(r1))  # (x, y from the top)
+        d = dijkstra(graph, indices=a[1] * width + a[0], min_only=True)[b[1] * width + b[0]]
+        rows.append(Scenario(0, grid.name, width, h, a, b, float(d), repr(float(d))))
+    return rows
+
+
+def run_interleaved(grid, queries, peer_cls):
+    """Every hybridplan way and one peer on each query in turn; per way: times, expansions, lengths, validity."""
+    blocked = np.ascontiguousarray(grid.occupancy[::-1])
+    h = grid.height
+    peer = peer_cls(blocked)
+    for fn in HYBRIDPLAN_WAYS.values():  # kernels loaded, auto's choice made: per-map set-up, not timed
+        fn(grid, queries[0].start, queries[0].goal)
+    out = {name: {"times": [], "expanded": [], "ratios": [], "valid": []} for name in (*HYBRIDPLAN_WAYS, peer.name)}
+    order = [*HYBRIDPLAN_WAYS, peer.name]
+    rng = np.random.default_rng(len(queries))
+    for q in queries:
+        # a fresh order per query: each way follows each other as often (one that runs after another
+        # one's large arrays finds a colder cache)
+        for name in rng.permutation(order):
+            if name == peer.name:
+                start, goal = (q.start_xy[1], q.start_xy[0]), (q.goal_xy[1], q.goal_xy[0])
+                t0 = time.perf_counter()
+                path = peer.solve(start, goal)
+                out[name]["times"].append((time.perf_counter() - t0) * 1e3)
+                out[name]["ratios"].append(path_length(path) / q.optimal if path and q.optimal else 1.0)
+                out[name]["valid"].append(bool(path) and valid_under_rule(blocked, path))
+                continue
+            t0 = time.perf_counter()
+            res = HYBRIDPLAN_WAYS[name](grid, q.start, q.goal)
+            out[name]["times"].append((time.perf_counter() - t0) * 1e3)
+            out[name]["expanded"].append(res.expanded)
+            out[name]["ratios"].append(res.length / q.optimal if q.optimal else 1.0)
+            out[name]["valid"].append(valid_under_rule(blocked, [(h - 1 - r, c) for r, c in res.cells.tolist()]))
+    for name, r in out.items():
+        r["queries"] = len(r["times"])
+        r["init_s"] = 0.0
+    out["auto_choice"] = astar(grid, queries[0].start, queries[0].goal, method="auto").info["method"]
+    return out
+
+
+def family_rows(name, grid, queries, peer_cls):
+    r = run_interleaved(grid, queries, peer_cls)
+    base = statistics.median(r["hybridplan"]["times"])
+    rows = []
+    for way in (*HYBRIDPLAN_WAYS, peer_cls.name):
+        row = summarise(way, way != "pyastar2d" or peer_cls.follows_rule, r[way], base)
+        if r[way]["expanded"]:
+            row["expansions_per_s"] = round(sum(r[way]["expanded"]) / (sum(r[way]["times"]) / 1e3))
+        rows.append(row)
+    print_table(f"{name} ({grid.width}x{grid.height}), {len(queries)} queries; auto chose {r['auto_choice']}", rows)
+    for row in rows:
+        if "expansions_per_s" in row:
+            print(f"  {row['planner']:<16} {row['expansions_per_s'] / 1e6:6.2f} M expansions/s")
+    return rows, r
+
+
+def print_family_summary(per_family):
+    """Per family: each way's median time over pyastar2d's (per query, then the median), auto over best."""
+    print("\nper family: median over queries of (time / pyastar2d's time); auto / min(A*, JPS)")
+    ways = list(HYBRIDPLAN_WAYS)
+    print(f"{'family':<14}" + "".join(f"{w.replace('hybridplan', 'hp'):>12}" for w in ways) + f"{'auto/best':>11}")
+    summary = {}
+    for fam, runs in per_family.items():
+        ratio = {w: [] for w in ways}
+        auto_best = []
+        for r in runs:
+            peer = np.array(r["pyastar2d"]["times"])
+            t = {w: np.array(r[w]["times"]) for w in ways}
+            for w in ways:
+                ratio[w].extend((t[w] / peer).tolist())
+            best = min(statistics.median(t["hybridplan"]), statistics.median(t["hybridplan-jps"]))
+            auto_best.append(statistics.median(t["hybridplan-auto"]) / best)
+        summary[fam] = {w: round(float(np.median(ratio[w])), 3) for w in ways}
+        summary[fam]["auto_over_best"] = round(float(np.median(auto_best)), 3)
+        print(f"{fam:<14}" + "".join(f"{summary[fam][w]:>12.2f}" for w in ways)
+              + f"{summary[fam]['auto_over_best']:>11.2f}")
+    return summary
 
 
 def run_hybridplan(grid, queries, planner=astar):
@@ -105,7 +221,11 @@ def print_table(title, rows):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--maps", nargs="+", default=list(DEFAULT_MAPS), help="map names in shared/movingai")
+    ap.add_argument("--maps", nargs="*", default=None,
+                    help=f"map names in shared/movingai (default {list(DEFAULT_MAPS)}; none with --families)")
+    ap.add_argument("--families", nargs="*", default=None, choices=list(FAMILIES),
+                    help="generated map families (all when given without names), timed against pyastar2d")
+    ap.add_argument("--seeds", type=int, default=2, help="instances per family")
     ap.add_argument("--queries", type=int, default=100, help="queries per map")
     ap.add_argument("--peers", nargs="+", default=list(PEERS), help=f"peers to run (default all: {list(PEERS)})")
     ap.add_argument("--budget", type=float, default=20.0, help="seconds of solving per peer and map")
@@ -116,7 +236,29 @@ def main(argv=None):
     if shared is None:
         sys.exit("shared/movingai not found: set HYBRIDPLAN_SHARED or put shared/ beside the repo")
     out = {}
-    for name in args.maps:
+    maps = args.maps if args.maps is not None else ([] if args.families is not None else list(DEFAULT_MAPS))
+    if args.families is not None:
+        from peers import PyAstar2dPeer
+
+        per_family = {}
+        for fam in args.families or list(FAMILIES):
+            for seed in range(args.seeds):
+                grid = family_map(fam, seed)
+                rows, raw = family_rows(grid.name, grid, family_queries(grid, args.queries, seed), PyAstar2dPeer)
+                per_family.setdefault(fam, []).append(raw)
+                out[grid.name] = rows
+        for name in maps:  # the shipped maps in the same interleaved run, each its own family
+            grid = read_movingai_map(shared / "movingai" / f"{name}.map")
+            queries = pick_queries(read_movingai_scen(shared / "movingai" / f"{name}.map.scen"), args.queries,
+                                   args.seed)
+            rows, raw = family_rows(name, grid, queries, PyAstar2dPeer)
+            per_family[name] = [raw]
+            out[name] = rows
+        out["summary"] = print_family_summary(per_family)
+        if args.json:
+            Path(args.json).write_text(json.dumps(out, indent=2))
+        return 0
+    for name in maps:
         grid = read_movingai_map(shared / "movingai" / f"{name}.map")
         queries = pick_queries(read_movingai_scen(shared / "movingai" / f"{name}.map.scen"), args.queries, args.seed)
         blocked = np.ascontiguousarray(grid.occupancy[::-1])  # the file's row order

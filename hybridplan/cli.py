@@ -331,7 +331,7 @@ def _reproduce(args) -> int:
     from .repro.reproduce import reproduce
 
     out = reproduce(notebooks=args.notebooks or None, figures_dir=args.figures,
-                    output_dir=args.output_dir)
+                    output_dir=args.output_dir, jobs=args.jobs)
     print(f"wrote {out}")
     return 0
 

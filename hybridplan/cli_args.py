@@ -169,6 +169,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("notebooks", nargs="*", help="notebooks to run (default: all in notebooks/)")
     s.add_argument("--figures", help="figures folder (default: <repo>/figures)")
     s.add_argument("--output-dir", help="write executed notebooks here instead of in place")
+    s.add_argument("--jobs", "-j", type=checked(whole, low=1, high=256),
+                   help="notebooks run at once, each in its own kernel (default: one per core)")
 
     s = sub.add_parser("explore", parents=[common],
                        help="start JupyterLab on the interactive explorer of a scene and print its URL")

@@ -360,3 +360,48 @@ def test_inflation_cost_is_monotone_in_clearance(g, a, b, k):
     dd, cc = np.minimum(d.ravel()[order], 1e300), cost.ravel()[order]
     clear = np.diff(dd) > 1e-9  # ignore pairs tied up to rounding
     assert (np.diff(cc)[clear] <= 0).all()
+
+
+# ------------------------------------------------------------------ benchmark map families (issue 15)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("room,door", [(8, 2), (16, 3), (32, 3), (7, 1)])
+def test_room_maps_are_one_free_region_with_walls_on_the_grid(seed, room, door):
+    from scipy import ndimage
+
+    from hybridplan.world.map_families import room_map
+
+    g = room_map((150, 170), room, door=door, seed=seed)
+    occ = g.occupancy
+    assert ndimage.label(~occ)[1] == 1  # the spanning tree's doors join every room
+    pitch = room + 1
+    walls = np.zeros_like(occ)
+    walls[room::pitch, :] = walls[:, room::pitch] = True
+    assert not (occ & ~walls).any()  # obstacles only on the wall lines
+    assert (occ[room::pitch, :].mean() < 1) and occ.mean() > 0.5 / pitch  # doors cut, walls still there
+
+
+def test_random_blocking_maps_have_their_density_and_repeat_by_seed():
+    from hybridplan.world.map_families import family_map, random_blocking_map
+
+    for p in (0.1, 0.25, 0.4):
+        g = random_blocking_map((300, 300), p, seed=5)
+        assert abs(g.occupancy.mean() - p) < 4 * (p * (1 - p) / g.occupancy.size) ** 0.5
+    a, b, c = family_map("random25", 3), family_map("random25", 3), family_map("random25", 4)
+    assert (a.occupancy == b.occupancy).all() and (a.occupancy != c.occupancy).any()
+
+
+@pytest.mark.parametrize("call", [
+    lambda m: m.random_blocking_map((10, 10), 1.5),
+    lambda m: m.random_blocking_map((10, 0), 0.2),
+    lambda m: m.random_blocking_map("big", 0.2),
+    lambda m: m.room_map((50, 50), 0),
+    lambda m: m.room_map((50, 50), 8, door=9),
+    lambda m: m.family_map("mazes"),
+])
+def test_bad_map_family_arguments_are_parameter_errors(call):
+    from hybridplan.world import map_families
+
+    with pytest.raises(ParameterError):
+        call(map_families)

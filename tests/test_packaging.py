@@ -5,6 +5,7 @@ from __future__ import annotations
 import ast
 import os
 import re
+import importlib.util
 import subprocess
 import sys
 import tomllib
@@ -118,8 +119,12 @@ def test_the_wheel_installs_from_the_pins_and_runs_outside_the_checkout(tmp_path
     venv = tmp_path / "venv"
     assert subprocess.run([sys.executable, "-m", "venv", venv], **run).returncode == 0
     py, exe = venv / "bin" / "python", venv / "bin" / "hybridplan"
-    r = subprocess.run([py, "-m", "pip", "install", "-q", "--disable-pip-version-check", "--no-compile", f"{wheel}[ompl]",
-                        "-c", ROOT / "environment.txt"], **run)
+    # uv (environment.txt pins it; dev.py installs with it, so its cache holds every pinned wheel) where it is
+    # there, else pip: either resolves the wheel's declared requirements and extras against the pins
+    installer = ([sys.executable, "-m", "uv", "pip", "install", "--python", py, "-q"]  # uv compiles nothing
+                 if importlib.util.find_spec("uv") else
+                 [py, "-m", "pip", "install", "-q", "--disable-pip-version-check", "--no-compile"])
+    r = subprocess.run([*installer, f"{wheel}[ompl]", "-c", ROOT / "environment.txt"], **run)
     assert r.returncode == 0, r.stderr
     work = tmp_path / "elsewhere"
     work.mkdir()

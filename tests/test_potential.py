@@ -267,10 +267,12 @@ def test_potential_guided_search_keeps_further_away_and_reduces_to_astar(name):
     s = scene(name)
     base = plan(s, "astar", heuristic="euclidean")
     same = plan(s, "astar-apf-search", k_att=0.0, k_rep=0.0)
-    assert same.length == pytest.approx(base.length, rel=1e-9)  # no potential: plain A*
+    # no potential: plain A*, as short on the grid (cell to cell: equally short grid paths may differ, and so
+    # may their ends joined to the exact poses)
+    assert same.info["grid_length"] == pytest.approx(base.info["grid_length"], rel=1e-9)
     for kw in ({"k_rep": 5.0}, {"k_rep": 5.0, "accumulate": True}):
         res = plan(s, "astar-apf-search", **kw)
-        assert res.reached and res.length >= base.length - 1e-9  # A* is optimal
+        assert res.reached and res.info["grid_length"] >= base.info["grid_length"] - 1e-9  # A* is optimal
         assert res.metrics.min_clearance >= base.metrics.min_clearance - 1e-9
 
 
@@ -451,3 +453,25 @@ def test_a_step_bound_beyond_the_memory_bound_is_refused_before_anything_is_allo
     with pytest.raises(ParameterError, match="max_steps"):
         fn(g, (2.0, 10.0), (35.0, 10.0), max_steps=10**9)
     assert fn(g, (2.0, 10.0), (35.0, 10.0), max_steps=MAX_APF_STEPS).reached
+
+
+def test_hybrid_turns_on_the_spot_when_no_steered_move_leaves_its_heading():
+    """Found by the test above (seed 7554): IAPF stops in a one-cell dead end facing its wall at 45 degrees.
+
+    Under the six-direction steering rule no move leaves that (cell, heading): the free way out is a
+    135-degree turn and backing up is blocked.  IA* then starts from the cell alone and says so.
+    """
+    from hybridplan.world.random_scenes import random_scene
+    from hybridplan.planners.grid_search import astar
+
+    scene = random_scene(7554, size=(60, 30), density=0.18, robot_radius=1.0)
+    res = plan(scene, "iapf-ia*")
+    grid = scene.planning_grid()
+    cell = grid.world_to_cell(res.info["switch_point"])
+    goal = grid.world_to_cell(scene.goal[:2])
+    steered = astar(grid, cell, goal, moves=6, heuristic="manhattan", start_heading=res.info["switch_heading"])
+    assert not steered.reached  # the situation the fallback is for
+    assert res.reached and res.info["switch_heading_kept"] is False
+    assert res.info["joint_turn_deg"] > 90  # the turn on the spot shows at the joint
+    assert res.info["astar_expanded"] > 0
+    assert not enters_obstacle(grid, res.points)

@@ -12,6 +12,8 @@ from __future__ import annotations
 import json
 import math
 
+from functools import partial
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -21,7 +23,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from hybridplan import read_movingai_scen
 from hybridplan.exceptions import InvalidEndpointError, ParameterError
-from hybridplan.world.grid import GridMap
+from hybridplan.world.grid import GridMap, random_free_pairs
 from hybridplan.world.dilation import dilate
 from hybridplan.planners import _search_kernel as search
 from hybridplan.planners.grid_search import DIRECTIONS, astar, jps
@@ -196,6 +198,9 @@ CELL_CONFIGS = {
     "8-euclidean": (dict(moves=8, heuristic="euclidean"), "8", False),
     "8-chebyshev": (dict(moves=8, heuristic="chebyshev"), "8", False),
     "4-octile": (dict(moves=4), "4", False),
+    "8-heap": (dict(moves=8, open_list="heap"), "8", False),
+    "4-manhattan": (dict(moves=4, heuristic="manhattan"), "4", False),
+    "8-euclidean-w0.5": (dict(moves=8, heuristic="euclidean", weight=0.5), "8", False),
     "hex-corner-cutting": (dict(moves=6, six="hex", corner_cutting=True, heuristic="euclidean"), "hex", True),
 }
 
@@ -614,9 +619,10 @@ def test_jps_expands_fewer_nodes_than_astar_on_open_ground():
     assert j.expanded * 5 < a.expanded
 
 
-@pytest.mark.parametrize("planner", [astar, jps], ids=["astar", "jps"])
+@pytest.mark.parametrize("planner", [partial(astar, open_list="heap"), partial(astar, open_list="buckets"), jps],
+                         ids=["astar-heap", "astar-buckets", "jps"])
 def test_search_grows_a_full_heap_and_stays_exact(planner, monkeypatch):
-    # A fresh workspace whose heap holds 16 entries: the search must grow it and resume.
+    # A fresh workspace whose heap (or bucket entry pool) holds 16 entries: the search must grow it and resume.
     local = type(search._local)()
     monkeypatch.setattr(search, "_local", local)
     rng = np.random.default_rng(3)
@@ -624,18 +630,46 @@ def test_search_grows_a_full_heap_and_stays_exact(planner, monkeypatch):
     occ[0, 0] = occ[69, 69] = False
     ws = search.workspace(occ.size)
     ws.heap_key, ws.heap_state = np.empty(16), np.empty(16, dtype=np.int32)
+    ws.e_state, ws.e_g, ws.e_next = np.empty(16, dtype=np.int32), np.empty(16), np.empty(16, dtype=np.int32)
     res = planner(occ, (0, 0), (69, 69))
-    assert len(ws.heap_key) > 16
+    assert len(ws.e_state if res.info.get("open_list") == "buckets" else ws.heap_key) > 16
     assert_matches_oracle(res, oracle_distance(occ, (0, 0), (69, 69), MOVE_SETS["8"], False), GridMap(occ))
 
 
 def test_record_searched_gives_the_expanded_cells():
     occ = np.zeros((20, 20), dtype=bool)
     occ[3:17, 10] = True
-    res = astar(occ, (10, 2), (10, 18), record_searched=True)
+    res = astar(occ, (10, 2), (10, 18), record_searched=True, open_list="heap")
     searched = res.arrays["searched"]
     assert len(searched) == res.expanded  # one state per cell without headings; the goal is not expanded
+    fast = astar(occ, (10, 2), (10, 18), record_searched=True)
+    assert fast.info["open_list"] == "buckets"  # counts a reopened cell once in searched, again in expanded
+    assert 0 < len(fast.arrays["searched"]) <= fast.expanded and (10, 18) not in set(map(tuple, fast.arrays["searched"].tolist()))
     assert not occ[searched[:, 0], searched[:, 1]].any()
     assert (10, 18) not in set(map(tuple, searched.tolist())) and (10, 2) in set(map(tuple, searched.tolist()))
     assert "searched" not in res.to_dict()
 
+
+
+def test_open_lists_and_methods_agree_and_say_which_ran():
+    rng = np.random.default_rng(11)
+    occ = rng.random((90, 120)) < 0.3
+    pairs = random_free_pairs(GridMap(occ), 12, seed=2)
+    for a, b in pairs:
+        a, b = tuple(a), tuple(b)
+        runs = {"buckets": astar(occ, a, b), "heap": astar(occ, a, b, open_list="heap"),
+                "jps": astar(occ, a, b, method="jps"), "auto": astar(occ, a, b, method="auto")}
+        assert runs["buckets"].info["open_list"] == "buckets" and runs["heap"].info["open_list"] == "heap"
+        assert runs["jps"].info["method"] == "jps" and runs["auto"].info["method"] in ("astar", "jps")
+        for r in runs.values():
+            assert r.length == pytest.approx(runs["heap"].length, rel=1e-9)
+            check_path(r, GridMap(occ), a, b, MOVE_SETS["8"], False)
+    # where buckets do not apply, auto takes the heap and an explicit request is an error
+    assert astar(occ, a, b, weight=1.5).info["open_list"] == "heap"
+    assert astar(occ, a, b, moves=6).info["open_list"] == "heap"
+    assert astar(occ, a, b, method="auto", moves=4).info["method"] == "astar"
+    for bad in (dict(open_list="buckets", weight=2.0), dict(open_list="buckets", heuristic="manhattan"),
+                dict(method="jps", moves=4), dict(method="jps", corner_cutting=True), dict(method="fast"),
+                dict(open_list="list")):
+        with pytest.raises(ParameterError):
+            astar(occ, a, b, **bad)

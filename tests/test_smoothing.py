@@ -125,7 +125,6 @@ def test_bspline_shortens_paper_000s_path_and_stays_clear():
     (lambda p: polynomial_curve(np.array([[0, 0], [1, 1], [2, 0], [0, 2]]), degree=2, parameter="x"), "same x"),
     (lambda p: polynomial_curve(np.array([[0, 0], [0, 1], [1, 1], [1, 2]]), degree=2, parameter="x"), "distinct x"),
     (lambda p: smooth_variants(p, {"a": {"method": "bezier", "control": "corners"}}), "control"),
-    (lambda p: bezier_curve(np.c_[np.arange(1200.0), np.sin(np.arange(1200.0))]), "floating point"),
 ])
 def test_bad_smoothing_input_is_named(call, match):
     p = np.array([[0, 0], [1, 0], [2, 1], [3, 1]], dtype=float)
@@ -331,3 +330,22 @@ def test_report_table_and_survey_summary_count_what_they_say():
     assert summary.loc["line", "enters dilated map"] == 0 and summary.loc["cut", "enters dilated map"] == 2
     assert summary.loc["cut", "centre inside obstacle"] == 2 and summary.loc["line", "robot overlaps obstacle"] == 0
     assert summary.loc["cut", "shorter than path"] == 2 and summary.loc["line", "shorter than path"] == 0
+
+
+@pytest.mark.parametrize("degree", [1, 5, 40, 300, 1199])
+def test_the_bezier_matches_de_casteljau_even_where_bpoly_overflows(degree):
+    """The single Bezier (every waypoint a control point) against de Casteljau's construction, which is
+    slow (O(n^2) a point) but stable at any degree; BPoly gives NaN above a few hundred."""
+    from hybridplan.smoothing.bezier import Bezier
+
+    rng = np.random.default_rng(degree)
+    ctrl = np.cumsum(rng.normal(size=(degree + 1, 2)), axis=0)
+    u = np.r_[0.0, rng.random(6), 0.5, 1.0]
+    ref = np.repeat(ctrl[None], len(u), axis=0)
+    while ref.shape[1] > 1:
+        ref = (1 - u)[:, None, None] * ref[:, :-1] + u[:, None, None] * ref[:, 1:]
+    got = Bezier(ctrl)(u)
+    assert np.allclose(got, ref[:, 0], rtol=0, atol=1e-9 * np.abs(ctrl).max())
+    assert (got[0] == ctrl[0]).all() and (got[-1] == ctrl[-1]).all()  # the ends exactly
+    # derivative: the hodograph, n (P_i+1 - P_i), at u = 0 is the first leg scaled by n
+    assert np.allclose(Bezier(ctrl).derivative(1)(np.array([0.0]))[0], degree * (ctrl[1] - ctrl[0]))

@@ -21,7 +21,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
 
 from ..checks import number, whole
 from ..exceptions import ParameterError
@@ -77,5 +76,7 @@ def success_rate(successes, trials: int | None = None, *, confidence: float = 0.
     if successes > trials:
         raise ParameterError(f"successes ({successes}) cannot exceed trials ({trials})")
     confidence = number(confidence, "confidence", low=0, high=1, low_open=True, high_open=True)
+    from scipy import stats  # here, not at import: scipy.stats alone costs a second of every start-up
+
     ci = stats.binomtest(successes, trials).proportion_ci(confidence_level=confidence, method="wilson")
     return SuccessRate(successes, trials, successes / trials, float(ci.low), float(ci.high), confidence)

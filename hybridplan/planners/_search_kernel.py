@@ -55,40 +55,50 @@ _BIT_LIST = np.array([[d for d in range(8) if m >> d & 1] + [0] * (8 - bin(m).co
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _jump_straight(moves_ok, off, cell, d, goal):
+def _jump_straight(moves_ok, off, cell, d, goal, scanned):
     """Walk straight in direction ``d`` from ``cell``; the first jump point, or -1.
 
     A cell is a jump point when it is the goal or has a forced neighbour: a
     side cell that is free here but blocked beside the previous cell, so the
     corner rule kept the diagonal from reaching it more cheaply.
+    ``scanned[0]`` counts the cells walked (the search's work besides
+    expansions).
     """
     left = (d + 2) & 7
     right = (d + 6) & 7
+    n = 0
+    found = -1
     while (moves_ok[cell] >> d) & 1:
         back = cell
         cell += off[d]
+        n += 1
         if cell == goal:
-            return cell
+            found = cell
+            break
         m = moves_ok[cell]
         mb = moves_ok[back]
         if ((m >> left) & 1 and not (mb >> left) & 1) or ((m >> right) & 1 and not (mb >> right) & 1):
-            return cell
-    return -1
+            found = cell
+            break
+    scanned[0] += n
+    return found
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _jump(moves_ok, off, cell, d, goal):
+def _jump(moves_ok, off, cell, d, goal, scanned):
     """The first jump point from ``cell`` in direction ``d`` (straight or diagonal), or -1."""
     if d & 1 == 0:
-        return _jump_straight(moves_ok, off, cell, d, goal)
+        return _jump_straight(moves_ok, off, cell, d, goal, scanned)
     a = (d + 7) & 7
     b = (d + 1) & 7
     while (moves_ok[cell] >> d) & 1:
         cell += off[d]
+        scanned[0] += 1
         if cell == goal:
             return cell
         # a diagonal step stops where one of its straight components finds something
-        if _jump_straight(moves_ok, off, cell, a, goal) >= 0 or _jump_straight(moves_ok, off, cell, b, goal) >= 0:
+        if (_jump_straight(moves_ok, off, cell, a, goal, scanned) >= 0
+                or _jump_straight(moves_ok, off, cell, b, goal, scanned) >= 0):
             return cell
     return -1
 
@@ -113,7 +123,7 @@ def _jps_directions(moves_ok, off, cell, d_in):
 @nb.njit(cache=True, error_model="numpy")
 def astar_kernel(moves_ok, width, start, goal, n_head, start_heading, dir_mask, turn_mask,
                   hcode, h_weight, f_bias, cell_cost, jump_points, g, parent, stamp, came,
-                  heap_key, heap_state, cur, size, expanded):
+                  heap_key, heap_state, cur, size, expanded, scanned):
     """A* over states ``cell * n_head + heading`` (``n_head`` 1: cells only; 9: with heading).
 
     ``moves_ok[cell]`` has bit ``d`` set where move ``d`` (``DIRECTIONS``) from
@@ -132,7 +142,8 @@ def astar_kernel(moves_ok, width, start, goal, n_head, start_heading, dir_mask, 
     point search, Harabor and Grastien): straight on, plus each forced side
     and its diagonal, after a straight arrival; the diagonal and its two
     components after a diagonal one.  ``came[cell]`` keeps the arrival
-    direction; ``n_head`` must be 1 and the heuristic octile.
+    direction; ``n_head`` must be 1 and the heuristic octile, and
+    ``scanned[0]`` adds up the cells the jumps walk.
     """
     off = DIR_R * width + DIR_C
     gr = goal // width
@@ -204,7 +215,7 @@ def astar_kernel(moves_ok, width, start, goal, n_head, start_heading, dir_mask, 
         for k in range(_BIT_COUNT[m]):
             d = _BIT_LIST[m, k]
             if jump_points:
-                ncell = _jump(moves_ok, off, cell, d, goal)
+                ncell = _jump(moves_ok, off, cell, d, goal, scanned)
                 if ncell < 0:
                     continue
                 n_steps = (ncell - cell) // off[d]
@@ -247,6 +258,136 @@ def astar_kernel(moves_ok, width, start, goal, n_head, start_heading, dir_mask, 
     return -1, expanded, size
 
 
+#: The bucketed open list (:func:`bucket_astar_kernel`): buckets ``BUCKET_WIDTH`` wide in ``f``, in a ring of
+#: ``N_BUCKETS``.  With a consistent heuristic a successor's ``f`` exceeds its parent's by at most twice the
+#: step (2 sqrt 2), so every open entry lies within 2.83 of the lowest: 32 buckets of 1/8 span 4.
+BUCKET_WIDTH = 0.125
+N_BUCKETS = 32
+#: Tags of :func:`bucket_astar_kernel`: ``tag[cell] - base`` is the arrival move (8 at the start), plus this bit
+#: once the cell has been expanded.  A tag below ``base`` is left over from an earlier query.
+EXPANDED = 16
+TAG_STRIDE = 32
+
+
+@nb.njit(cache=True, error_model="numpy")
+def bucket_astar_kernel(moves_ok, width, start, goal, dir_mask, hcode, h_weight, g, tag,
+                        e_state, e_g, e_next, head, base):
+    """Exact A* over cells with a bucketed open list instead of a heap.
+
+    The open list is a ring of buckets by ``f = g + h``, each a LIFO stack
+    (linked entries ``e_state``, ``e_g``, ``e_next``; ``head`` the ring): a
+    push and a pop cost O(1) where a heap pays O(log n), and LIFO order
+    breaks ties towards the deepest entry.  Inside the lowest bucket the
+    entries are not sorted, so a cell may be expanded before its cheapest
+    path is known; a later cheaper path reopens it (label correcting).
+    Every path cheaper than the best found so far is kept open, and the
+    search stops once the lowest bucket starts at or above that best, so
+    the result is the shortest path (to within 1e-9 relative, the tolerance
+    against rounding of equal sums) whenever ``h_weight * h`` is consistent.
+
+    ``g`` and ``tag`` are per cell; ``tag[c] >= base`` marks a cell reached
+    by this query and says from which move (:data:`EXPANDED` set once
+    expanded), so no per-query clearing is needed.  Returns
+    ``(goal, expanded)``, ``goal`` -1 when unreachable and -2 when the entry
+    pool is full (grow it and search again with a new ``base``).
+    """
+    off = DIR_R * width + DIR_C
+    gr = goal // width
+    gc = goal - gr * width
+    inv_width = 1.0 / width
+    inv_delta = 1.0 / BUCKET_WIDTH
+    ring = head.shape[0] - 1
+    cap = e_state.shape[0]
+    head[:] = -1
+    tag[start] = base + 8
+    g[start] = 0.0
+    if start == goal:
+        return goal, 0
+    sr = start // width
+    cb = int(h_weight * _heuristic(hcode, sr, start - sr * width, gr, gc) * inv_delta)  # the lowest bucket
+    e_state[0] = start
+    e_g[0] = 0.0
+    e_next[0] = -1
+    head[cb & ring] = 0
+    free = -1  # recycled entries
+    top = 1
+    count = 1
+    expanded = 0
+    best = np.inf
+    cut = np.inf  # entries with f >= cut cannot improve on best
+    while count > 0:
+        b = cb & ring
+        e = head[b]
+        if e < 0:
+            cb += 1
+            if cb * BUCKET_WIDTH >= cut:
+                break
+            continue
+        head[b] = e_next[e]
+        count -= 1
+        s = e_state[e]
+        gs = e_g[e]
+        e_next[e] = free
+        free = e
+        if gs != g[s] or s == goal:  # stale (improved since it was pushed), or the goal
+            continue
+        tag[s] |= EXPANDED
+        expanded += 1
+        m = moves_ok[s] & dir_mask
+        r = int((s + 0.5) * inv_width)
+        c = s - r * width
+        for k in range(_BIT_COUNT[m]):
+            d = _BIT_LIST[m, k]
+            ns = s + off[d]
+            ng = gs + _STEP[d]
+            if tag[ns] >= base and ng + 1e-9 * (1.0 + ng) >= g[ns]:
+                continue
+            f = ng + h_weight * _heuristic(hcode, r + DIR_R[d], c + DIR_C[d], gr, gc)
+            if f >= cut:
+                continue
+            if ns == goal:
+                best = ng
+                cut = ng - 1e-9 * (1.0 + ng)
+            t = tag[ns]
+            tag[ns] = base + d + ((t - base) & EXPANDED if t >= base else 0)  # a reopened cell stays searched
+            g[ns] = ng
+            if free >= 0:
+                ne = free
+                free = e_next[free]
+            elif top < cap:
+                ne = top
+                top += 1
+            else:
+                return -2, expanded
+            nb_ = max(int(f * inv_delta), cb) & ring  # never below the lowest bucket (rounding)
+            e_state[ne] = ns
+            e_g[ne] = ng
+            e_next[ne] = head[nb_]
+            head[nb_] = ne
+            count += 1
+    return (goal if best < np.inf else -1), expanded
+
+
+@nb.njit(cache=True)
+def trace_tags(tag, goal, width, base):
+    """The cells ``(row, col)`` from the start to ``goal`` by the arrival moves in ``tag`` (:func:`bucket_astar_kernel`)."""
+    off = DIR_R * width + DIR_C
+    n = 1
+    s = goal
+    while (tag[s] - base) & 15 != 8:
+        s -= off[(tag[s] - base) & 15]
+        n += 1
+    cells = np.empty((n, 2), dtype=np.int64)  # (row, col), so the caller needs no unflattening
+    s = goal
+    for i in range(n - 1, -1, -1):
+        r = s // width
+        cells[i, 0] = r
+        cells[i, 1] = s - r * width
+        if i:
+            s -= off[(tag[s] - base) & 15]
+    return cells
+
+
 @nb.njit(cache=True)
 def trace(parent, goal_state, n_head):
     n = 0
@@ -276,10 +417,31 @@ class Workspace:
         self.heap_key = np.empty(cap, dtype=np.float64)
         self.heap_state = np.empty(cap, dtype=np.int32)
         self.cur = 0
+        self.scanned = np.zeros(1, dtype=np.int64)  # cells walked by jump point search's jumps
+        # the bucketed open list's cell tags and entry pool (bucket_astar_kernel)
+        self.tag = np.zeros(n_states, dtype=np.int32)
+        self.base = 0
+        pool = min(n_states, 1 << 16) + 16
+        self.e_state = np.empty(pool, dtype=np.int32)
+        self.e_g = np.empty(pool, dtype=np.float64)
+        self.e_next = np.empty(pool, dtype=np.int32)
+        self.head = np.empty(N_BUCKETS, dtype=np.int32)
 
     def grow_heap(self):
         self.heap_key = np.concatenate((self.heap_key, np.empty_like(self.heap_key)))
         self.heap_state = np.concatenate((self.heap_state, np.empty_like(self.heap_state)))
+
+    def grow_pool(self):
+        self.e_state = np.concatenate((self.e_state, np.empty_like(self.e_state)))
+        self.e_g = np.concatenate((self.e_g, np.empty_like(self.e_g)))
+        self.e_next = np.concatenate((self.e_next, np.empty_like(self.e_next)))
+
+    def next_base(self):
+        self.base += TAG_STRIDE
+        if self.base >= 2**31 - TAG_STRIDE:
+            self.tag[:] = 0
+            self.base = TAG_STRIDE
+        return self.base
 
     def next_stamp(self):
         self.cur += 1

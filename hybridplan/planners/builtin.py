@@ -13,7 +13,7 @@ import math
 
 from .dstar import dstar
 from .grid_potential import apf_grid
-from .grid_search import HEURISTICS, SIX_MODES, astar, exact_endpoints, jps
+from .grid_search import HEURISTICS, METHODS, OPEN_LISTS, SIX_MODES, astar, exact_endpoints, jps
 from .hybrids import astar_apf, astar_apf_search, iapf_ia_star
 from .potential import MAX_APF_STEPS, apf, iapf
 from .registry import Param, PlannerSpec, register
@@ -94,7 +94,20 @@ GRID_SEARCH_PARAMS = (
 )
 
 
+#: A*'s own choices: which search answers (``method``) and its open list (``open_list``).
+ASTAR_PARAMS = GRID_SEARCH_PARAMS + (
+    Param("method", "astar", "choice", choices=METHODS,
+          doc="astar; jps (the same shortest length by jump point search); auto: the faster of the two on "
+              "this map (plain 8-move octile search only)"),
+    Param("open_list", "auto", "choice", choices=OPEN_LISTS,
+          doc="buckets: the bucketed open list (about twice as fast, exact; consistent weight * h only); heap; "
+              "auto: buckets where they apply"),
+)
+
+
 def _search_unit(p) -> str:
+    if p.get("method") in ("jps", "auto"):
+        return "nodes or jump points"
     return "states" if p.get("moves") == 6 and p.get("six") == "steer" else "nodes"
 
 
@@ -163,7 +176,7 @@ def _run_apf_grid(pb, **p):
     return _exact(pb, apf_grid(pb.grid, pb.start_cell, pb.goal_cell, **p))
 
 
-register(PlannerSpec("astar", "grid search", _run_astar, GRID_SEARCH_PARAMS, effort=_search_unit,
+register(PlannerSpec("astar", "grid search", _run_astar, ASTAR_PARAMS, effort=_search_unit,
                      summary="A* with 4, 6 or 8 moves (paper 000's IA* with moves=6, heuristic=manhattan)"))
 register(PlannerSpec("jps", "grid search", _run_jps,
                      (Param("record_searched", False, "bool", doc="keep the expanded cells for plots"),), effort="jump points",

@@ -45,15 +45,21 @@ import time
 
 import numpy as np
 
-from ..exceptions import InvalidEndpointError, ParameterError
+from ..exceptions import ParameterError
 from ..world.grid import GridMap
-from ..paths import cells_length, polyline_length
+from ..paths import cells_length
 from .result import PlanResult
 from .warmup import register_warmup, warm_up
-from ._search_kernel import (DIRECTIONS, HEURISTICS, SIX_MODES, EMPTY, HEURISTIC_ALIASES, TIE, Workspace,
-                             astar_kernel, trace, workspace)
+from .grid_endpoints import exact_endpoints  # noqa: F401  (re-exported: the grid planners' post-step)
+from ..checks import choice
+from ._search_kernel import (DIRECTIONS, EXPANDED, HEURISTICS, SIX_MODES, EMPTY, HEURISTIC_ALIASES, TIE, Workspace,
+                             astar_kernel, bucket_astar_kernel, trace, trace_tags, workspace)
 
-__all__ = ["astar", "jps", "exact_endpoints", "HEURISTICS", "DIRECTIONS", "SIX_MODES", "move_masks",
+#: What ``astar(method=...)`` runs, and which open list A* uses (``open_list=...``).
+METHODS = ("astar", "jps", "auto")
+OPEN_LISTS = ("auto", "buckets", "heap")
+
+__all__ = ["astar", "jps", "auto_method", "exact_endpoints", "HEURISTICS", "DIRECTIONS", "SIX_MODES", "move_masks",
            "heading_index"]
 
 
@@ -90,7 +96,7 @@ def heading_index(heading: float) -> int:
 
 def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_cutting=False,
           six="steer", allowed_turns=None, start_heading=None, f_bias=None, cell_cost=None,
-          record_searched=False, name="astar") -> PlanResult:
+          method="astar", open_list="auto", record_searched=False, name="astar") -> PlanResult:
     """Shortest grid path from ``start`` to ``goal`` by A*.
 
     Parameters
@@ -126,6 +132,23 @@ def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_
         potential term such as paper 001's ``P(n)``, eq. 12).
     cell_cost : ndarray, shape (H, W), optional
         Non-negative extra cost: entering a cell costs ``step * (1 + cost)``.
+    method : {"astar", "jps", "auto"}
+        ``"jps"`` answers by :func:`jps` (same shortest length, fewer
+        expansions on open maps); ``"auto"`` picks A* or JPS by the map
+        (:func:`auto_method`).  Both need the plain search: eight moves, no
+        corner cutting, the octile heuristic, weight 1, no turn rule, bias
+        or cost; ``"auto"`` falls back to A* otherwise.  ``info["method"]``
+        says which ran.
+    open_list : {"auto", "buckets", "heap"}
+        ``"buckets"``: the bucketed open list
+        (:func:`~hybridplan.planners._search_kernel.bucket_astar_kernel`),
+        two to three times faster than the binary-heap-like ``"heap"`` and
+        as exact, but it needs a consistent ``weight * h``: ``weight <= 1``,
+        one state per cell (no heading rule), no ``f_bias`` or ``cell_cost``
+        and not Manhattan with diagonal moves.  ``"auto"`` (default) takes
+        buckets where they apply.  The two may return different paths of the
+        same length, and count expansions slightly differently (buckets
+        count a reopened cell again).
     record_searched : bool
         Keep the cells the search expanded, as ``result.arrays["searched"]``
         (``(K, 2)`` of ``(row, col)``), for plots.
@@ -192,16 +215,39 @@ def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_
     cost = _cell_array(cell_cost, grid.shape, "cell_cost")
     if cost.size and (cost < 0).any():
         raise ParameterError("cell_cost must be >= 0 everywhere")
+    plain = (n_head == 1 and dir_mask == 0xFF and hname == "octile" and weight == 1.0 and not corner_cutting
+             and not bias.size and not cost.size)
+    method = choice(method, METHODS, "method")
+    if method == "jps" or (method == "auto" and plain and auto_method(grid) == "jps"):
+        if not plain:
+            raise ParameterError("method='jps' needs the plain search: moves=8, the octile heuristic, weight 1, "
+                                 "no corner cutting, turn rule, f_bias or cell_cost")
+        return jps(grid, start, goal, record_searched=record_searched, name=name, _t0=t0, _method=method)
+    open_list = choice(open_list, OPEN_LISTS, "open_list")
+    buckets_apply = (n_head == 1 and weight <= 1.0 and not bias.size and not cost.size
+                     and (hname != "manhattan" or dir_mask == _mask((0, 2, 4, 6))))
+    if open_list == "buckets" and not buckets_apply:
+        raise ParameterError("open_list='buckets' needs a consistent weight * h: weight <= 1, no heading rule "
+                             "(moves 6 'steer', allowed_turns), no f_bias or cell_cost, no Manhattan with diagonals")
+    use_buckets = buckets_apply and open_list != "heap"
     head0 = 8 if (n_head == 1 or start_heading is None) else heading_index(start_heading)
-    ws, goal_state, expanded = _search(grid, start, goal, move_masks(grid, corner_cutting), n_head, head0, dir_mask,
-                                       turn_mask, HEURISTICS[hname], weight + TIE, bias, cost, False)
+    masks = move_masks(grid, corner_cutting)
+    if use_buckets:
+        ws, goal_state, expanded = _bucket_search(grid, start, goal, masks, dir_mask, HEURISTICS[hname], weight)
+    else:
+        ws, goal_state, expanded = _search(grid, start, goal, masks, n_head, head0, dir_mask, turn_mask,
+                                           HEURISTICS[hname], weight + TIE, bias, cost, False)
     w, g_idx = grid.width, goal[0] * grid.width + goal[1]
     info = {"moves": 8 if allowed_turns is not None else moves, "heuristic": hname, "weight": weight,
-            "corner_cutting": bool(corner_cutting)}
+            "corner_cutting": bool(corner_cutting), "method": "astar",
+            "open_list": "buckets" if use_buckets else "heap"}
     if n_head > 1:
         info["six"] = six if allowed_turns is None else "custom"
     arrays = {}
-    if record_searched:
+    if record_searched and use_buckets:
+        searched = np.flatnonzero((ws.tag >= ws.base) & ((ws.tag - ws.base) & EXPANDED > 0))
+        arrays["searched"] = _unflatten(searched, w)
+    elif record_searched:
         # Closed states: stamped by this query and no longer in the heap (the goal is popped, not expanded).
         closed = np.flatnonzero(ws.stamp == -ws.cur)
         cells_closed = np.unique(closed // n_head)
@@ -211,7 +257,8 @@ def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_
     if goal_state < 0:
         return PlanResult(name, False, "no_path", expanded=int(expanded),
                           time_ms=(time.perf_counter() - t0) * 1e3, info=info, arrays=arrays)
-    cells = _unflatten(trace(ws.parent, goal_state, n_head), w)
+    cells = (trace_tags(ws.tag, goal_state, w, ws.base) if use_buckets
+             else _unflatten(trace(ws.parent, goal_state, n_head), w))
     points = grid.cell_to_world(cells)
     # g is the path's step sum unless cell costs were added to it
     length = (cells_length(cells) if cost.size else float(ws.g[goal_state])) * grid.resolution
@@ -220,7 +267,7 @@ def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_
                       arrays=arrays)
 
 
-def jps(grid, start, goal, *, record_searched=False, name="jps") -> PlanResult:
+def jps(grid, start, goal, *, record_searched=False, name="jps", _t0=None, _method="jps") -> PlanResult:
     """Shortest eight-direction path by jump point search (no corner cutting).
 
     Jump point search (D. Harabor and A. Grastien, AAAI 2011; the
@@ -241,14 +288,17 @@ def jps(grid, start, goal, *, record_searched=False, name="jps") -> PlanResult:
     (True, True)
     """
     warm_up("grid search")
-    t0 = time.perf_counter()
+    t0 = time.perf_counter() if _t0 is None else _t0
     grid = _as_grid(grid)
     start = grid.check_free(start, "start")
     goal = grid.check_free(goal, "goal")
     ws, goal_state, expanded = _search(grid, start, goal, move_masks(grid, False), 1, 8, 0xFF, 0xFF,
                                        HEURISTICS["octile"], 1.0 + TIE, EMPTY, EMPTY, True)
     w, g_idx = grid.width, goal[0] * grid.width + goal[1]
-    info = {"moves": 8, "heuristic": "octile", "weight": 1.0, "corner_cutting": False, "method": "jps"}
+    info = {"moves": 8, "heuristic": "octile", "weight": 1.0, "corner_cutting": False, "method": "jps",
+            "scanned": int(ws.scanned[0])}
+    if _method == "auto":
+        info["method_asked"] = "auto"
     arrays = {}
     if record_searched:
         closed = np.flatnonzero(ws.stamp == -ws.cur)
@@ -263,116 +313,6 @@ def jps(grid, start, goal, *, record_searched=False, name="jps") -> PlanResult:
                       time_ms=(time.perf_counter() - t0) * 1e3, info=info, arrays=arrays)
 
 
-def exact_endpoints(result: PlanResult, grid, start_xy, goal_xy) -> PlanResult:
-    """The grid path of ``result`` made to start and end at the exact poses instead of their cells' centres.
-
-    A grid search runs from cell to cell, so its path starts at the centre
-    of the start pose's cell and ends at the centre of the goal's; on
-    paper 003's 5 cm grid that shortens the 0.3 m optimum by 2.5 %.  Here
-    the path's first straight run (the cells up to its first turning
-    point) is replaced by the straight segment from the start pose to that
-    turning point's centre, and likewise its last run by the segment to the
-    goal pose.  The run's cells keep one vertex each, spread evenly on the
-    segment, so ``points`` stays aligned with ``cells``; the segment bends
-    only at a vertex that was a turning point already, so no turn and no
-    zig-zag is added (joining the pose to its cell's centre would add a
-    hook back to the centre; replacing only the first centre would add a
-    bend of up to 45 degrees at the second cell).
-
-    The segment crosses free cells only: along a row or a column it stays
-    in the run's own cells; along a diagonal, in the run's cells and the
-    cells beside each diagonal step, which are checked free (the
-    no-corner-cutting rule guarantees them).  When they are not (corner
-    cutting), only the end centre is replaced if the step to the next cell
-    is safe, else the pose is joined in front of the centre (always free:
-    the pose lies in its cell), and ``points`` then has one vertex more
-    than ``cells``.
-
-    The cells are left as the search gave them; ``length`` becomes the
-    length of the new polyline (metres) and ``info["grid_length"]`` keeps
-    the search's cell-centre length, the number that oracles (Dijkstra,
-    MovingAI optima, all cell to cell) compare with.  A result without a
-    path is returned unchanged.
-
-    Parameters
-    ----------
-    result : PlanResult
-        A grid planner's result (``cells`` and ``points``).
-    grid : GridMap
-        The map it was planned on.
-    start_xy, goal_xy : (float, float)
-        The exact start and goal positions (world metres), inside the first
-        and last cells.
-
-    Returns
-    -------
-    PlanResult
-        The same object, its ``points`` and ``length`` updated.
-
-    Raises
-    ------
-    InvalidEndpointError
-        A pose not in its path end's cell.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from hybridplan.world.grid import GridMap
-    >>> from hybridplan.planners.grid_search import astar, exact_endpoints
-    >>> g = GridMap(np.zeros((3, 6), dtype=bool))
-    >>> r = exact_endpoints(astar(g, (0, 0), (2, 5)), g, (0.1, 0.2), (5.9, 2.5))
-    >>> r.points[[0, -1]].tolist(), round(r.length, 3), round(r.info["grid_length"], 3)
-    ([[0.1, 0.2], [5.9, 2.5]], 6.724, 5.828)
-    """
-    if not result.reached or not len(result.cells):
-        return result
-    grid = _as_grid(grid)
-    cells = np.asarray(result.cells, dtype=np.int64)
-    s, g = (np.asarray(p, dtype=float).reshape(2) for p in (start_xy, goal_xy))
-    for p, cell, what in ((s, cells[0], "start"), (g, cells[-1], "goal")):
-        if tuple(grid.world_to_cell(p)) != tuple(int(v) for v in cell):
-            raise InvalidEndpointError(f"{what} {tuple(p)} is not in the path's {what} cell {tuple(cell)}")
-    centres = np.asarray(grid.cell_to_world(cells), dtype=float).reshape(-1, 2)
-    if len(cells) == 1:  # start and goal share a cell, which is convex and free
-        pts = np.array([s, g])
-    else:
-        pts = _taut_end(grid, cells, centres, s)
-        pts = _taut_end(grid, cells[::-1], pts[::-1], g)[::-1]
-    result.info["grid_length"] = float(result.length)
-    result.points = np.ascontiguousarray(pts, dtype=float)
-    result.length = polyline_length(result.points)
-    return result
-
-
-def _taut_end(grid: GridMap, cells: np.ndarray, pts: np.ndarray, pose: np.ndarray) -> np.ndarray:
-    """``pts`` with its first straight run replaced by the segment from ``pose`` (see :func:`exact_endpoints`)."""
-    steps = np.diff(cells[: len(pts)], axis=0)
-    same = np.all(steps == steps[0], axis=1)
-    k = int(np.argmin(same)) if not same.all() else len(steps)  # cells[k] ends the first run
-    dr, dc = (int(v) for v in steps[0])
-    if max(abs(dr), abs(dc)) == 1 and (not (dr and dc) or all(
-            grid.is_free((int(r) + dr, int(c))) and grid.is_free((int(r), int(c) + dc)) for r, c in cells[:k])):
-        out = pts.copy()
-        end = pts[k]
-        out[: k + 1] = pose + (end - pose) * (np.arange(k + 1) / k)[:, None]
-        return out
-    if _safe_step(grid, cells[0], cells[1]):
-        out = pts.copy()
-        out[0] = pose
-        return out
-    return np.vstack([pose[None, :], pts])
-
-
-def _safe_step(grid: GridMap, a, b) -> bool:
-    """Every segment from a point of cell ``a`` to the centre of neighbour ``b`` crosses free cells only."""
-    dr, dc = int(b[0] - a[0]), int(b[1] - a[1])
-    if max(abs(dr), abs(dc)) != 1:
-        return False
-    if dr and dc:
-        return grid.is_free((int(a[0]) + dr, int(a[1]))) and grid.is_free((int(a[0]), int(a[1]) + dc))
-    return True
-
-
 def _search(grid, start, goal, moves_ok, n_head, head0, dir_mask, turn_mask, hcode, weight, bias, cost, jump):
     """Run the compiled search in this thread's workspace, growing its heap when full; (workspace, goal state, expanded)."""
     w = grid.width
@@ -380,13 +320,27 @@ def _search(grid, start, goal, moves_ok, n_head, head0, dir_mask, turn_mask, hco
     s_idx, g_idx = start[0] * w + start[1], goal[0] * w + goal[1]
     cur = ws.next_stamp()
     size = expanded = 0
+    ws.scanned[0] = 0
     while True:
         goal_state, expanded, size = astar_kernel(
             moves_ok, w, s_idx, g_idx, n_head, head0, dir_mask, turn_mask, hcode, weight, bias, cost, jump,
-            ws.g, ws.parent, ws.stamp, ws.came, ws.heap_key, ws.heap_state, cur, size, expanded)
+            ws.g, ws.parent, ws.stamp, ws.came, ws.heap_key, ws.heap_state, cur, size, expanded, ws.scanned)
         if goal_state != -2:  # -2: the heap is full; grow it and resume where the search stopped
             return ws, goal_state, expanded
         ws.grow_heap()
+
+
+def _bucket_search(grid, start, goal, moves_ok, dir_mask, hcode, weight):
+    """Run the bucketed kernel in this thread's workspace, growing its entry pool when full."""
+    w = grid.width
+    ws = workspace(grid.height * w)
+    s_idx, g_idx = start[0] * w + start[1], goal[0] * w + goal[1]
+    while True:
+        goal_state, expanded = bucket_astar_kernel(moves_ok, w, s_idx, g_idx, dir_mask, hcode, weight, ws.g,
+                                                   ws.tag, ws.e_state, ws.e_g, ws.e_next, ws.head, ws.next_base())
+        if goal_state != -2:
+            return ws, goal_state, expanded
+        ws.grow_pool()  # and search again from the start: rare, the pool only doubles
 
 
 def _fill_rays(points: np.ndarray) -> np.ndarray:
@@ -408,8 +362,12 @@ def _warm_kernels():
     for jump_points in (False, True):
         gs, _, _ = astar_kernel(moves_ok, 2, 0, 1, 1, 8, 0xFF, 0xFF, 3, 1.0, EMPTY, EMPTY, jump_points,
                                  ws.g, ws.parent, ws.stamp, ws.came, ws.heap_key, ws.heap_state,
-                                 ws.next_stamp(), 0, 0)
+                                 ws.next_stamp(), 0, 0, ws.scanned)
     trace(ws.parent, gs, 1)
+    base = ws.next_base()
+    gs, _ = bucket_astar_kernel(moves_ok, 2, 0, 1, 0xFF, 3, 1.0, ws.g, ws.tag, ws.e_state, ws.e_g, ws.e_next,
+                                ws.head, base)
+    trace_tags(ws.tag, gs, 2, base)
 
 
 def move_masks(grid: GridMap, corner_cutting: bool = False) -> np.ndarray:
@@ -458,3 +416,53 @@ def _cell_array(a, shape, what):
     if not np.isfinite(arr).all():
         raise ParameterError(f"{what} must be finite everywhere")
     return np.ascontiguousarray(arr).ravel()
+
+
+#: The work model of :func:`auto_method`, in units of one A* expansion (bucketed open list): a jump point
+#: expanded by JPS (its heap operations and up to eight jumps started) and one cell a jump walks.  Fitted
+#: by ``benchmarks/bench_astar.py --families`` to the per-query times of both methods over every family.
+JPS_COST_PER_JUMP_POINT = 7.5
+JPS_COST_PER_SCANNED_CELL = 0.4
+AUTO_SAMPLE_QUERIES = 8
+
+
+def auto_method(grid) -> str:
+    """The faster exact eight-direction search on this map: ``"jps"`` or ``"astar"``.
+
+    Which one wins depends on the map, not on the query's length alone: on
+    randomly blocked maps JPS is three to four times slower than A* (every
+    cell is near an obstacle corner, so jumps stop after a step or two and
+    each costs a heap operation), on rooms with straight walls it is about
+    twice as fast (long jumps replace thousands of expansions).  So a few
+    random queries (:data:`AUTO_SAMPLE_QUERIES`, a fixed seed, so the choice
+    is reproducible) are solved both ways once per map, their work is
+    counted (A* expansions; JPS jump points and cells walked, weighted by
+    :data:`JPS_COST_PER_JUMP_POINT` and :data:`JPS_COST_PER_SCANNED_CELL`),
+    and the cheaper method is kept on the map.  Work is counted, not time,
+    so the choice (and so the returned path among equally short ones) does
+    not depend on the machine or its load.
+
+    Examples
+    --------
+    >>> from hybridplan.planners.grid_search import auto_method
+    >>> from hybridplan.world.map_families import random_blocking_map, room_map
+    >>> auto_method(room_map((256, 256), 32, seed=1)), auto_method(random_blocking_map((256, 256), 0.3))
+    ('jps', 'astar')
+    """
+    grid = _as_grid(grid)
+
+    def decide():
+        free = int((~grid.occupancy).sum())
+        if free < 2:
+            return "astar"
+        from ..world.grid import random_free_pairs
+
+        astar_work = jps_work = 0.0
+        for a, b in random_free_pairs(grid, AUTO_SAMPLE_QUERIES, seed=0):
+            a, b = (int(a[0]), int(a[1])), (int(b[0]), int(b[1]))
+            astar_work += astar(grid, a, b).expanded
+            j = jps(grid, a, b)
+            jps_work += JPS_COST_PER_JUMP_POINT * j.expanded + JPS_COST_PER_SCANNED_CELL * j.info["scanned"]
+        return "jps" if jps_work < astar_work else "astar"
+
+    return grid.cached("auto_method", decide)

@@ -78,6 +78,9 @@ def iapf_ia_star(grid: GridMap, start, goal, *, collision_grid=None, moves=6, he
         (the largest heading change from it into IA*'s path)
         with ``info["joint_drivable"]``: false when the joint is a corner and
         the robot is a car (``max_curvature`` given), which cannot drive one.
+        IA* starts from the robot's heading; where no path under the
+        six-direction steering rule leaves from it, it starts from the cell
+        alone (a turn on the spot) and ``info["switch_heading_kept"]`` is false.
         ``reached`` only if the joined path ends at the goal.
     """
     warm_up("grid search", "potential field")
@@ -96,11 +99,18 @@ def iapf_ia_star(grid: GridMap, start, goal, *, collision_grid=None, moves=6, he
     heading = _last_heading(part1, start)
     goal_cell = grid.world_to_cell(goal[:2])
     part2 = None
+    heading_kept = True
     if cell is not None:
         part2 = astar(grid, cell, goal_cell, moves=moves, heuristic=heuristic, six=six, start_heading=heading)
+        if not part2.reached and moves == 6 and six == "steer":
+            # No path under the steering rule from that heading (a dead end the robot faces at a slant, where
+            # neither a turn of at most 90 degrees nor backing up is free): plan from the cell alone, so the
+            # robot turns on the spot first; info and the joint's drivability say so.
+            heading_kept = False
+            part2 = astar(grid, cell, goal_cell, moves=moves, heuristic=heuristic, six=six)
     info.update(switched=True, switch_point=[float(here[0]), float(here[1])], switch_step=part1.info["steps"],
-                switch_reason=part1.outcome, astar_expanded=part2.expanded if part2 else 0,
-                astar_moves=moves, astar_heuristic=heuristic)
+                switch_reason=part1.outcome, astar_expanded=part2.expanded if part2 is not None else 0,
+                astar_moves=moves, astar_heuristic=heuristic, switch_heading_kept=heading_kept)
     if part2 is None or not part2.reached:
         return PlanResult("iapf-ia*", False, "no_path", points=part1.points, length=part1.length,
                           expanded=part1.expanded, time_ms=(time.perf_counter() - t0) * 1e3, info=info)

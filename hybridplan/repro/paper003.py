@@ -250,7 +250,7 @@ def astar_2m(resolution: float = 0.05, dilation: float = 0.3, *, shape: str = "d
     >>> from hybridplan.repro.paper003 import astar_2m
     >>> row = astar_2m(0.05, 0.3)
     >>> row["outcome"], round(row["length"], 3), row["min_clearance"] >= 0.3
-    ('reached', 1.862, True)
+    ('reached', 1.841, True)
     """
     scene = world_2m(resolution, scene_file=scene_file)
     return _astar_rows([scene], [_radius(dilation)], choice(shape, SHAPES, "shape"), moves, heuristic, smoothing,
@@ -285,7 +285,7 @@ def astar_lengths(dilations, resolutions, *, shape: str = "disc", moves: int = 8
     >>> from hybridplan.repro.paper003 import astar_lengths
     >>> df = astar_lengths([0.0, 0.3], [0.05, 0.025])
     >>> df[["dilation", "resolution", "length", "exact"]].round(3).values.tolist()
-    [[0.0, 0.05, 1.591, 1.459], [0.3, 0.05, 1.862, 1.731], [0.0, 0.025, 1.576, 1.459], [0.3, 0.025, 1.828, 1.731]]
+    [[0.0, 0.05, 1.57, 1.459], [0.3, 0.05, 1.841, 1.731], [0.0, 0.025, 1.565, 1.459], [0.3, 0.025, 1.816, 1.731]]
     """
     shape = choice(shape, SHAPES, "shape")
     radii = number_list(dilations, "dilations", _radius)

@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import json
 import os
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
+from ..checks import whole
 from ..repro.report import collect_verdicts, write_report
 from ..optional import require
 
@@ -59,8 +62,19 @@ def tidy_notebook(path) -> None:
     path.write_text(nbformat.writes(nbformat.from_dict(nb)))  # as papermill writes it
 
 
+def _run_notebook(nb: str, out: str, figures_rel: str) -> None:
+    """Execute one notebook with papermill in this process, then tidy it (a worker of :func:`reproduce`)."""
+    pm = require("papermill", "notebooks", "hybridplan reproduce")
+
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    pm.execute_notebook(nb, out, cwd=str(Path(nb).parent), progress_bar=False,
+                        parameters={"figures_dir": figures_rel},
+                        store_widget_state=False)  # an explorer's widget state is large and changes every run
+    tidy_notebook(Path(out))
+
+
 def reproduce(notebooks=None, notebooks_dir=None, figures_dir=None, output_dir=None,
-              progress=True) -> Path:
+              progress=True, jobs=None) -> Path:
     """Run every notebook with papermill and write ``REPRODUCTION.md``.
 
     Parameters
@@ -73,12 +87,16 @@ def reproduce(notebooks=None, notebooks_dir=None, figures_dir=None, output_dir=N
     output_dir : path, optional
         Write the executed notebooks here; by default they replace the inputs,
         so the committed notebooks carry the fresh outputs.
+    jobs : int, optional
+        Notebooks run at once, each in its own kernel (default: one per
+        core).  Every notebook is seeded and self-contained, so the order and
+        the overlap change no output.
 
     Returns
     -------
     Path of the report.
     """
-    pm = require("papermill", "notebooks", "hybridplan reproduce")
+    require("papermill", "notebooks", "hybridplan reproduce")  # the one-line error, before any work
 
     from ..progress import progress_bar
 
@@ -88,17 +106,21 @@ def reproduce(notebooks=None, notebooks_dir=None, figures_dir=None, output_dir=N
     if not paths:
         raise FileNotFoundError(f"no notebooks found in {nb_dir}")
     fig_dir.mkdir(parents=True, exist_ok=True)
-    records = []
-    for nb in progress_bar(iterable=paths, desc="notebooks", unit="nb", disable=not progress):
-        out = Path(output_dir).resolve() / nb.name if output_dir else nb
-        out.parent.mkdir(parents=True, exist_ok=True)
-        pm.execute_notebook(
-            str(nb), str(out), cwd=str(nb.parent), progress_bar=progress,
-            parameters={"figures_dir": os.path.relpath(fig_dir, nb.parent)},
-            store_widget_state=False,  # an explorer's widget state is large and changes every run
-        )
-        tidy_notebook(out)
-        records += collect_verdicts(out)
+    jobs = whole(jobs if jobs is not None else (os.cpu_count() or 1), "jobs", low=1, high=256)
+
+    outs = [Path(output_dir).resolve() / nb.name if output_dir else nb for nb in paths]
+    rel = [os.path.relpath(fig_dir, nb.parent) for nb in paths]
+    # One process per running notebook: papermill changes the working directory of its process
+    # (``cwd=``), so two notebooks in threads of one process would race for it.
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=min(jobs, len(paths)), mp_context=ctx) as pool, \
+            progress_bar(total=len(paths), desc="notebooks", unit="nb", disable=not progress) as bar:
+        futures = [pool.submit(_run_notebook, str(nb), str(out), r) for nb, out, r in zip(paths, outs, rel)]
+        for _ in as_completed(futures):
+            bar.update(1)
+        for f in futures:
+            f.result()  # the first failure, in the notebooks' order
+    records = [rec for out in outs for rec in collect_verdicts(out)]
     shared = shared_dir()
     targets = shared / "REPRODUCTION-TARGETS.md" if shared else None
     return write_report(records, fig_dir / "REPRODUCTION.md", targets)

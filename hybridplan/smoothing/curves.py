@@ -12,10 +12,11 @@ reported as such, never as safe.
 * :func:`polyline` drops the redundant collinear nodes (paper 001's
   "inflection points" are what remains).  Its corners have no finite
   curvature, and the report says so (``max_curvature = inf``).
-* :func:`bezier_curve`: one Bezier curve with the waypoints as control points,
-  through ``scipy.interpolate.BPoly`` (Bernstein basis), or with
+* :func:`bezier_curve`: one Bezier curve with the waypoints as control points
+  (:class:`Bezier`, its Bernstein basis evaluated directly), or with
   ``segment=m`` a chain of Bezier pieces of degree ``m`` that share their end
-  points (only C0 where pieces meet: a corner there stays a corner).
+  points, through ``scipy.interpolate.BPoly`` (only C0 where pieces meet: a
+  corner there stays a corner).
 * :func:`bspline_curve`: a quasi-uniform (clamped) B-spline of order ``k``
   (paper 000, eqs. 13-15: ``B_{i,1}`` is piecewise constant, so the degree is
   ``k - 1``) through ``scipy.interpolate.BSpline``, with the waypoints as
@@ -42,6 +43,7 @@ from scipy.interpolate import BPoly, BSpline, make_lsq_spline
 from ..checks import whole
 from ..exceptions import ParameterError
 from ..paths import menger_curvature, polyline_length, signed_turn_angles
+from .bezier import Bezier, elevate
 
 __all__ = ["Curve", "polyline", "bezier_curve", "bspline_curve", "polynomial_curve", "fit_curve", "normal_equations",
            "least_squares_fit", "chord_parameter", "curvature", "waypoint_influence", "waypoints", "SMOOTHERS"]
@@ -68,7 +70,7 @@ class Curve:
     ----------
     fn : callable, optional
         ``u -> (len(u), 2)`` points with a ``derivative(nu)`` method
-        (``BPoly``, ``BSpline`` or a polynomial pair).  ``None`` makes the
+        (:class:`Bezier`, ``BPoly``, ``BSpline`` or a polynomial pair).  ``None`` makes the
         curve the polyline through ``vertices``.
     vertices : (N, 2) array, optional
         The polyline's vertices when ``fn`` is ``None``.
@@ -187,26 +189,16 @@ def chord_parameter(points) -> np.ndarray:
     return s / s[-1]
 
 
-def _elevate(ctrl: np.ndarray, degree: int) -> np.ndarray:
-    """Bezier control points raised to ``degree`` (same curve): Q_i = i/(n+1) P_{i-1} + (1 - i/(n+1)) P_i."""
-    q = ctrl
-    while len(q) - 1 < degree:
-        n1 = len(q)
-        a = (np.arange(1, n1) / n1)[:, None]
-        q = np.vstack([q[:1], a * q[:-1] + (1 - a) * q[1:], q[-1:]])
-    return q
-
-
 def _bezier(points, segment: int | None = None) -> Curve:
     """One Bezier curve through the waypoints as control points, or a chain of degree-``segment`` pieces."""
     p = waypoints(points)
     if segment is None or segment >= len(p) - 1:
-        return Curve(BPoly(p[:, None, :], [0.0, 1.0]))
+        return Curve(Bezier(p))
     if int(segment) != segment or segment < 1:
         raise ParameterError(f"Bezier segment degree must be a whole number >= 1, got {segment!r}")
     m = int(segment)
     starts = list(range(0, len(p) - 1, m))
-    pieces = [_elevate(p[i:min(i + m, len(p) - 1) + 1], m) for i in starts]
+    pieces = [elevate(p[i:min(i + m, len(p) - 1) + 1], m) for i in starts]
     kinks = []
     for a, b in zip(pieces[:-1], pieces[1:]):  # tangent out of one piece against into the next
         ta, tb = a[-1] - a[-2], b[1] - b[0]

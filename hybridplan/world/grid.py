@@ -246,10 +246,13 @@ class GridMap:
         ...
         hybridplan.exceptions.ParameterError: start cell must be (row, col), two whole numbers, got (0.9, 1)
         """
-        if isinstance(cell, (str, bytes, dict)) or not hasattr(cell, "__len__") or len(cell) != 2 \
+        if type(cell) is tuple and len(cell) == 2 and type(cell[0]) is int and type(cell[1]) is int:
+            r, c = cell  # the common case, checked without the generic tests below (a query's set-up cost)
+        elif isinstance(cell, (str, bytes, dict)) or not hasattr(cell, "__len__") or len(cell) != 2 \
                 or not all(is_number(v) and np.isfinite(v) and float(v).is_integer() for v in cell):
             raise ParameterError(f"{what} cell must be (row, col), two whole numbers, got {cell!r}")
-        r, c = (int(v) for v in cell)
+        else:
+            r, c = (int(v) for v in cell)
         if not self.in_bounds((r, c)):
             raise InvalidEndpointError(
                 f"{what} cell (row={r}, col={c}) is off the map (rows 0..{self.height - 1}, cols 0..{self.width - 1})"
