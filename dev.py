@@ -93,6 +93,20 @@ def setup_bench() -> None:
     stamp.write_text(digest)
 
 
+# numba compiles a kernel on its first call and caches it beside its source (``cache=True``).  On a fresh clone
+# every test worker and notebook kernel would compile the same kernels at the same time; compiling them first,
+# once, in two processes (the Hybrid A* kernels alone take half), leaves them all a cache to load.
+KERNEL_GROUPS = (("hybrid astar",), ("grid search", "grid descent", "potential field"))
+
+
+def compile_kernels(env) -> int:
+    code = ("import sys, hybridplan.planners; from hybridplan.planners.warmup import warm_up; "
+            "warm_up(*sys.argv[1:])")
+    print("+ compiling the numba kernels (loaded from the cache when they are there)", flush=True)
+    procs = [subprocess.Popen([str(PY), "-c", code, *group], cwd=ROOT, env=env) for group in KERNEL_GROUPS]
+    return max(p.wait() for p in procs)
+
+
 def main(argv) -> int:
     task, rest = (argv[0], argv[1:]) if argv else ("help", [])
     if task in ("help", "-h", "--help"):
@@ -103,6 +117,8 @@ def main(argv) -> int:
         return 2
     setup()
     env = dict(os.environ, MPLBACKEND="Agg", PYTHONHASHSEED="0")
+    if task in ("test", "reproduce") and compile_kernels(env) != 0:
+        return 1
     if task == "test":
         code = run([PY, *PYTEST_ARGS, *rest], env=env)
         return 0 if code in (0,) else code

@@ -139,24 +139,21 @@ def family_rows(name, grid, queries, peer_cls):
 
 
 def print_family_summary(per_family):
-    """Per family: each way's median time over pyastar2d's (per query, then the median), auto over best."""
-    print("\nper family: median over queries of (time / pyastar2d's time); auto / min(A*, JPS)")
+    """Per family (every instance's queries pooled): each way's median time over pyastar2d's median time, the
+    median of the per-query ratios beside it, and auto's median over the better median of A* and JPS."""
+    print("\nper family, all its queries pooled: median time / pyastar2d's median time "
+          "(in brackets: the median of the per-query ratios); auto / min(A*, JPS), medians")
     ways = list(HYBRIDPLAN_WAYS)
-    print(f"{'family':<14}" + "".join(f"{w.replace('hybridplan', 'hp'):>12}" for w in ways) + f"{'auto/best':>11}")
+    print(f"{'family':<14}" + "".join(f"{w.replace('hybridplan', 'hp'):>18}" for w in ways) + f"{'auto/best':>11}")
     summary = {}
     for fam, runs in per_family.items():
-        ratio = {w: [] for w in ways}
-        auto_best = []
-        for r in runs:
-            peer = np.array(r["pyastar2d"]["times"])
-            t = {w: np.array(r[w]["times"]) for w in ways}
-            for w in ways:
-                ratio[w].extend((t[w] / peer).tolist())
-            best = min(statistics.median(t["hybridplan"]), statistics.median(t["hybridplan-jps"]))
-            auto_best.append(statistics.median(t["hybridplan-auto"]) / best)
-        summary[fam] = {w: round(float(np.median(ratio[w])), 3) for w in ways}
-        summary[fam]["auto_over_best"] = round(float(np.median(auto_best)), 3)
-        print(f"{fam:<14}" + "".join(f"{summary[fam][w]:>12.2f}" for w in ways)
+        t = {w: np.concatenate([r[w]["times"] for r in runs]) for w in (*ways, "pyastar2d")}
+        med = {w: float(np.median(v)) for w, v in t.items()}
+        summary[fam] = {w: round(med[w] / med["pyastar2d"], 3) for w in ways}
+        summary[fam].update({f"{w} per-query": round(float(np.median(t[w] / t["pyastar2d"])), 3) for w in ways})
+        summary[fam]["auto_over_best"] = round(med["hybridplan-auto"] / min(med["hybridplan"], med["hybridplan-jps"]), 3)
+        summary[fam]["queries"] = len(t["pyastar2d"])
+        print(f"{fam:<14}" + "".join(f"{summary[fam][w]:>10.2f} ({summary[fam][w + ' per-query']:.2f})" for w in ways)
               + f"{summary[fam]['auto_over_best']:>11.2f}")
     return summary
 

@@ -21,19 +21,28 @@ from .world import (GridMap, Scene, clearance_field, dilate, load_scene, point_c
                     read_movingai_map, read_movingai_scen, read_ros_map, scene_from_dict)
 from .planners import (PLANNERS, Param, PathMetrics, PlannerSpec, PlanResult, Pose, Problem, astar, get_spec, plan,
                        register)
-from .smoothing import smooth
-from .analysis import compare, run_experiment, summarise, sweep
 from .world.catalog import data_path
 
 __version__ = "0.1.0"
 
-def __getattr__(name):
-    # the explorer pulls in ipywidgets and ipympl: only when asked for
-    if name == "explore":
-        from .viz.explorer import explore
+# Imported when first asked for: the smoothers pull in scipy.interpolate, the analysis pandas, the explorer
+# ipywidgets and ipympl; a command that needs none of them starts a second or more sooner.
+_LAZY = {"smooth": ".smoothing", "compare": ".analysis", "run_experiment": ".analysis", "summarise": ".analysis",
+         "sweep": ".analysis", "explore": ".viz.explorer"}
 
-        return explore
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(_LAZY[name], __name__), name)
+        globals()[name] = value
+        return value
     raise AttributeError(f"module 'hybridplan' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
 
 
 __all__ = [

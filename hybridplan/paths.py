@@ -255,16 +255,14 @@ def point_to_polyline_distance(points, polyline) -> np.ndarray:
     >>> point_to_polyline_distance([(1, 1), (3, 0)], [(0, 0), (2, 0)]).tolist()
     [1.0, 1.0]
     """
+    from ._paths_kernel import point_to_segments
+
     p = np.atleast_2d(np.asarray(points, dtype=float))
     line = np.asarray(polyline, dtype=float)
     if len(line) == 1:
         return np.hypot(*(p - line[0]).T)
-    a, b = line[:-1], line[1:]
-    ab = b - a
-    den = np.maximum((ab * ab).sum(axis=1), 1e-300)
-    t = np.clip(((p[:, None, :] - a) * ab).sum(axis=2) / den, 0.0, 1.0)
-    near = a + t[..., None] * ab
-    return np.linalg.norm(p[:, None, :] - near, axis=2).min(axis=1)
+    c = np.ascontiguousarray
+    return point_to_segments(c(p[:, 0]), c(p[:, 1]), c(line[:-1, 0]), c(line[:-1, 1]), c(line[1:, 0]), c(line[1:, 1]))
 
 
 def segment_free(grid, a, b) -> bool:

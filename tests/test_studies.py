@@ -48,15 +48,31 @@ def _enters_open_polygon(p, q, poly, eps=1e-9) -> bool:
     return t1 - t0 > 1e-12
 
 
+def _blocked_pairs(nodes, poly, eps=1e-9) -> np.ndarray:
+    """``_enters_open_polygon`` for every pair of ``nodes`` at once (the same Cyrus-Beck clip, in arrays)."""
+    e = np.roll(poly, -1, axis=0) - poly
+    n = np.stack([e[:, 1], -e[:, 0]], axis=1) / np.hypot(e[:, 0], e[:, 1])[:, None]
+    num = (np.einsum("ij,ij->i", n, poly) - eps)[None, :] - nodes @ n.T          # (node i, edge)
+    den = (nodes @ n.T)[None, :, :] - (nodes @ n.T)[:, None, :]                 # (i, j, edge): n.(q - p)
+    num = np.broadcast_to(num[:, None, :], den.shape)
+    flat = np.abs(den) < 1e-15
+    outside = (flat & (num <= 0)).any(axis=2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(flat, np.nan, num / den)
+    t1 = np.minimum(1.0, np.where(~flat & (den > 0), t, np.inf).min(axis=2))
+    t0 = np.maximum(0.0, np.where(~flat & (den < 0), t, -np.inf).max(axis=2))
+    return ~outside & (t1 - t0 > 1e-12)
+
+
 def _vg_length(start, goal, poly, metric) -> float:
     nodes = np.vstack([start, goal, poly])
-    norm = (lambda v: float(np.hypot(*v))) if metric == "euclidean" else octile_norm
-    n = len(nodes)
-    w = np.zeros((n, n))
-    for i in range(n):
-        for j in range(i + 1, n):
-            if not _enters_open_polygon(nodes[i], nodes[j], poly):
-                w[i, j] = w[j, i] = max(norm(nodes[j] - nodes[i]), 1e-300)
+    d = nodes[None, :, :] - nodes[:, None, :]
+    if metric == "euclidean":
+        length = np.hypot(d[..., 0], d[..., 1])
+    else:
+        length = np.array([[octile_norm(v) for v in row] for row in d])
+    blocked = _blocked_pairs(nodes, poly)
+    w = np.where(blocked | np.eye(len(nodes), dtype=bool), 0.0, np.maximum(length, 1e-300))
     return float(dijkstra(csr_matrix(w), indices=0)[1])
 
 
@@ -344,3 +360,15 @@ def test_endpoint_inside_the_grown_obstacle_raises():
 def test_missing_scene_file_raises_scene_error(tmp_path):
     with pytest.raises(SceneError, match="not found"):
         world_2m(0.05, scene_file=tmp_path / "nope.yaml")
+
+
+def test_the_pairwise_visibility_oracle_agrees_with_the_segment_by_segment_clip():
+    rng = np.random.default_rng(4)
+    for p, q, rect, rho in [c for c in CASES if c[3] > 0][:4]:
+        _, outer = _rounded_rect_polygons(rect, rho)
+        nodes = np.vstack([p, q, outer, rng.uniform(-2, 3, size=(10, 2))])
+        blocked = _blocked_pairs(nodes, outer)
+        i, j = rng.integers(0, len(nodes), size=(2, 600))
+        i, j = i[i != j], j[i != j]  # a node to itself is no segment (_vg_length leaves it out)
+        one_by_one = np.array([_enters_open_polygon(nodes[a], nodes[b], outer) for a, b in zip(i, j)])
+        assert (blocked[i, j] == one_by_one).all() and one_by_one.any() and not one_by_one.all()
