@@ -18,6 +18,7 @@ import hashlib
 import os
 import subprocess
 import sys
+import time
 import venv
 from pathlib import Path
 
@@ -100,11 +101,18 @@ KERNEL_GROUPS = (("hybrid astar",), ("grid search", "grid descent", "potential f
 
 
 def compile_kernels(env) -> int:
+    # the second process also builds matplotlib's font cache, which every fresh kernel would otherwise start on
     code = ("import sys, hybridplan.planners; from hybridplan.planners.warmup import warm_up; "
-            "warm_up(*sys.argv[1:])")
+            "warm_up(*sys.argv[1:])\n"
+            "if len(sys.argv) > 2:\n"
+            "    import matplotlib.pyplot; from hybridplan.paths import point_to_polyline_distance\n"
+            "    point_to_polyline_distance([[0.0, 1.0]], [[0.0, 0.0], [1.0, 0.0]])")
     print("+ compiling the numba kernels (loaded from the cache when they are there)", flush=True)
+    t0 = time.monotonic()
     procs = [subprocess.Popen([str(PY), "-c", code, *group], cwd=ROOT, env=env) for group in KERNEL_GROUPS]
-    return max(p.wait() for p in procs)
+    code = max(p.wait() for p in procs)
+    print(f"  kernels ready in {time.monotonic() - t0:.0f} s", flush=True)
+    return code
 
 
 def main(argv) -> int:
