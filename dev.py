@@ -71,12 +71,15 @@ def setup() -> None:
 def _installer(req: Path) -> list:
     """``uv pip install`` into the venv, uv itself pinned in ``req``; plain pip where uv cannot be had.
 
-    uv fetches and unpacks in parallel: a fresh environment takes about 30 s instead of pip's three minutes.
+    uv fetches, unpacks and byte-compiles in parallel: a fresh environment takes about a minute instead of pip's
+    three.
     """
     pin = next((line.split("#")[0].strip() for line in req.read_text().splitlines()
                 if line.replace(" ", "").lower().startswith("uv==")), None)
     if pin and run([PY, "-m", "pip", "install", "--disable-pip-version-check", "-q", pin]) == 0:
-        return [PY, "-m", "uv", "pip", "install", "--python", PY, "-q"]
+        # byte-compiled at install, as pip does: with PYTHONDONTWRITEBYTECODE set (as on CI) nothing is cached
+        # later, and every process would compile pandas, scipy and Jupyter from source again (10 s each)
+        return [PY, "-m", "uv", "pip", "install", "--python", PY, "-q", "--compile-bytecode"]
     print("uv is not available here: installing with pip", flush=True)
     return [PY, "-m", "pip", "install", "--disable-pip-version-check", "-q"]
 
