@@ -100,19 +100,21 @@ def setup_bench() -> None:
 # numba compiles a kernel on its first call and caches it beside its source (``cache=True``).  On a fresh clone
 # every test worker and notebook kernel would compile the same kernels at the same time; compiling them first,
 # once, in two processes (the Hybrid A* kernels alone take half), leaves them all a cache to load.
-KERNEL_GROUPS = (("hybrid astar",), ("grid search", "grid descent", "potential field"))
+_WARM = "import hybridplan.planners; from hybridplan.planners.warmup import warm_up; warm_up({groups})"
+KERNEL_JOBS = (
+    _WARM.format(groups='"hybrid astar"'),
+    # with the other searches: the paths kernel, and matplotlib's font cache, which every fresh kernel would
+    # otherwise start on
+    _WARM.format(groups='"grid search", "grid descent", "potential field"')
+    + "; import matplotlib.pyplot; from hybridplan.paths import point_to_polyline_distance; "
+      "point_to_polyline_distance([[0.0, 1.0]], [[0.0, 0.0], [1.0, 0.0]])",
+)
 
 
 def compile_kernels(env) -> int:
-    # the second process also builds matplotlib's font cache, which every fresh kernel would otherwise start on
-    code = ("import sys, hybridplan.planners; from hybridplan.planners.warmup import warm_up; "
-            "warm_up(*sys.argv[1:])\n"
-            "if len(sys.argv) > 2:\n"
-            "    import matplotlib.pyplot; from hybridplan.paths import point_to_polyline_distance\n"
-            "    point_to_polyline_distance([[0.0, 1.0]], [[0.0, 0.0], [1.0, 0.0]])")
     print("+ compiling the numba kernels (loaded from the cache when they are there)", flush=True)
     t0 = time.monotonic()
-    procs = [subprocess.Popen([str(PY), "-c", code, *group], cwd=ROOT, env=env) for group in KERNEL_GROUPS]
+    procs = [subprocess.Popen([str(PY), "-c", code], cwd=ROOT, env=env) for code in KERNEL_JOBS]
     code = max(p.wait() for p in procs)
     print(f"  kernels ready in {time.monotonic() - t0:.0f} s", flush=True)
     return code

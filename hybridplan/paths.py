@@ -13,6 +13,8 @@ import math
 
 import numpy as np
 
+from ._paths_kernel import point_to_segments
+
 __all__ = ["polyline_length", "cells_length", "signed_turn_angles", "turn_angles", "turning_point_indices",
            "count_turns", "menger_curvature", "max_turn_deg", "heading_reversals", "turn_stats", "start_turn_deg", "sample_polyline", "min_clearance",
            "point_to_polyline_distance", "moving_segments", "sign_reversals", "segment_free", "redundant_turning_points"]
@@ -255,8 +257,6 @@ def point_to_polyline_distance(points, polyline) -> np.ndarray:
     >>> point_to_polyline_distance([(1, 1), (3, 0)], [(0, 0), (2, 0)]).tolist()
     [1.0, 1.0]
     """
-    from ._paths_kernel import point_to_segments
-
     p = np.atleast_2d(np.asarray(points, dtype=float))
     line = np.asarray(polyline, dtype=float)
     if len(line) == 1:

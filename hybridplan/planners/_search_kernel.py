@@ -313,8 +313,7 @@ def bucket_astar_kernel(moves_ok, width, start, goal, dir_mask, hcode, h_weight,
     top = 1
     count = 1
     expanded = 0
-    best = np.inf
-    cut = np.inf  # entries with f >= cut cannot improve on best
+    cut = np.inf  # entries with f >= cut cannot improve on the best path to the goal found so far
     while count > 0:
         b = cb & ring
         e = head[b]
@@ -346,7 +345,6 @@ def bucket_astar_kernel(moves_ok, width, start, goal, dir_mask, hcode, h_weight,
             if f >= cut:
                 continue
             if ns == goal:
-                best = ng
                 cut = ng - 1e-9 * (1.0 + ng)
             t = tag[ns]
             tag[ns] = base + d + ((t - base) & EXPANDED if t >= base else 0)  # a reopened cell stays searched
@@ -365,7 +363,7 @@ def bucket_astar_kernel(moves_ok, width, start, goal, dir_mask, hcode, h_weight,
             e_next[ne] = head[nb_]
             head[nb_] = ne
             count += 1
-    return (goal if best < np.inf else -1), expanded
+    return (goal if cut < np.inf else -1), expanded
 
 
 @nb.njit(cache=True)

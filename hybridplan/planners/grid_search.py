@@ -222,7 +222,9 @@ def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_
         if not plain:
             raise ParameterError("method='jps' needs the plain search: moves=8, the octile heuristic, weight 1, "
                                  "no corner cutting, turn rule, f_bias or cell_cost")
-        return jps(grid, start, goal, record_searched=record_searched, name=name, _t0=t0, _method=method)
+        res = jps(grid, start, goal, record_searched=record_searched, name=name)
+        res.info["method_asked"] = method
+        return res
     open_list = choice(open_list, OPEN_LISTS, "open_list")
     buckets_apply = (n_head == 1 and weight <= 1.0 and not bias.size and not cost.size
                      and (hname != "manhattan" or dir_mask == _mask((0, 2, 4, 6))))
@@ -267,7 +269,7 @@ def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_
                       arrays=arrays)
 
 
-def jps(grid, start, goal, *, record_searched=False, name="jps", _t0=None, _method="jps") -> PlanResult:
+def jps(grid, start, goal, *, record_searched=False, name="jps") -> PlanResult:
     """Shortest eight-direction path by jump point search (no corner cutting).
 
     Jump point search (D. Harabor and A. Grastien, AAAI 2011; the
@@ -288,7 +290,7 @@ def jps(grid, start, goal, *, record_searched=False, name="jps", _t0=None, _meth
     (True, True)
     """
     warm_up("grid search")
-    t0 = time.perf_counter() if _t0 is None else _t0
+    t0 = time.perf_counter()
     grid = _as_grid(grid)
     start = grid.check_free(start, "start")
     goal = grid.check_free(goal, "goal")
@@ -297,8 +299,6 @@ def jps(grid, start, goal, *, record_searched=False, name="jps", _t0=None, _meth
     w, g_idx = grid.width, goal[0] * grid.width + goal[1]
     info = {"moves": 8, "heuristic": "octile", "weight": 1.0, "corner_cutting": False, "method": "jps",
             "scanned": int(ws.scanned[0])}
-    if _method == "auto":
-        info["method_asked"] = "auto"
     arrays = {}
     if record_searched:
         closed = np.flatnonzero(ws.stamp == -ws.cur)
