@@ -126,6 +126,35 @@ def test_the_footprint_disc_and_rectangle_against_the_obstacles():
     assert unknown["footprint_collides"] is None and unknown["feasible"]
 
 
+def test_the_rectangle_check_skips_only_poses_that_cannot_touch_an_obstacle():
+    """Against probing the body at every pose: the same verdict and the same first collision."""
+    rng = np.random.default_rng(21)
+    car = Vehicle.from_dict({"model": "ackermann", "min_turning_radius": 3.0, "length": 3.0, "width": 1.6,
+                             "rear_overhang": 0.5}, radius=1.8)
+    body = car.footprint_points(0.5 / 2)   # as the report probes it on cells of 0.5 m
+    seen = set()
+    for trial in range(25):
+        occ = rng.random((40, 60)) < 0.01
+        grid = GridMap(occ, resolution=0.5)
+        t = np.linspace(0, 1, 60)
+        a, b = rng.uniform([2, 2], [28, 18], (2, 2))
+        pts = a + np.outer(t, b - a) + np.outer(np.sin(np.pi * t), rng.normal(0, 3, 2))
+        heading = np.r_[np.arctan2(*np.diff(pts, axis=0)[:, ::-1].T), 0.0]
+        heading[-1] = heading[-2]
+        rep = feasibility(pts, car, kind="samples", headings=heading, collision_grid=grid)
+        # brute force: every dense pose, every body point
+        from hybridplan.driving.feasibility import _dense_poses
+        xy, h = _dense_poses(pts, heading, grid.resolution / 10)
+        c, s_ = np.cos(h), np.sin(h)
+        wx = xy[:, None, 0] + c[:, None] * body[None, :, 0] - s_[:, None] * body[None, :, 1]
+        wy = xy[:, None, 1] + s_[:, None] * body[None, :, 0] + c[:, None] * body[None, :, 1]
+        hit = np.flatnonzero(grid.blocked(np.column_stack([wx.ravel(), wy.ravel()])).reshape(wx.shape).any(axis=1))
+        assert rep["footprint_collides"] == bool(len(hit))
+        assert rep["first_collision"] == (xy[hit[0]].tolist() if len(hit) else None)
+        seen.add(bool(len(hit)))
+    assert seen == {True, False}
+
+
 def test_a_fitted_curve_is_measured_exactly():
     pts = np.array([(0, 0), (6, 0), (6, 6), (12, 6)], dtype=float)
     spline = fit_curve(pts, "bspline", order=4)

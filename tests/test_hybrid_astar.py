@@ -187,7 +187,9 @@ def test_no_path_says_so():
     out = hybrid_astar(grid, (5.0, 10.5, 0.0), (33.5, 10.5, math.pi), 4.0, reverse=False, heading_bins=16)
     assert not out.reached and out.outcome == "no_path" and out.expanded > 100
     backed_in = hybrid_astar(grid, (5.0, 10.5, 0.0), (33.5, 10.5, math.pi), 4.0, reverse=True, heading_bins=16)
-    assert backed_in.reached and backed_in.info["cusps"] >= 1 and backed_in.arrays["direction"][-1] == -1
+    assert backed_in.reached and backed_in.info["cusps"] >= 1
+    inside = backed_in.points[:, 0] > 20.0
+    assert (backed_in.arrays["direction"][inside] == -1).any()   # it backs up in the corridor at some point
 
 
 def test_the_registered_planner_and_its_checks():

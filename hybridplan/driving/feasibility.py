@@ -128,13 +128,21 @@ def _footprint(pts, poses_heading, vehicle: Vehicle, clearance_fn, collision_gri
         raise ParameterError("a rectangular footprint is checked against a collision grid; pass collision_grid")
     body = vehicle.footprint_points(res / 2)
     xy, h = _dense_poses(pts, poses_heading, res / 10)
-    c, s = np.cos(h), np.sin(h)
-    world_x = xy[:, None, 0] + c[:, None] * body[None, :, 0] - s[:, None] * body[None, :, 1]
-    world_y = xy[:, None, 1] + s[:, None] * body[None, :, 0] + c[:, None] * body[None, :, 1]
+    # a pose whose rear axle is farther from every obstacle than the body reaches holds no obstacle: only the
+    # others are probed point by point (a lower bound of the axle's distance: its cell centre's, less half a
+    # cell diagonal)
+    reach = math.hypot(max(vehicle.rear_overhang, vehicle.length - vehicle.rear_overhang), vehicle.width / 2)
+    rc = collision_grid.world_to_cell(xy)
+    inside = (rc[:, 0] >= 0) & (rc[:, 0] < collision_grid.height) & (rc[:, 1] >= 0) & (rc[:, 1] < collision_grid.width)
+    lower = np.full(len(xy), -np.inf)
+    lower[inside] = collision_grid.clearance[rc[inside, 0], rc[inside, 1]] - res * math.sqrt(0.5)
+    near = np.flatnonzero(lower <= reach)
+    c, s = np.cos(h[near]), np.sin(h[near])
+    world_x = xy[near, None, 0] + c[:, None] * body[None, :, 0] - s[:, None] * body[None, :, 1]
+    world_y = xy[near, None, 1] + s[:, None] * body[None, :, 0] + c[:, None] * body[None, :, 1]
     blocked = collision_grid.blocked(np.column_stack([world_x.ravel(), world_y.ravel()])).reshape(world_x.shape)
-    dense = xy
-    hit = np.flatnonzero(blocked.any(axis=1))
-    return bool(len(hit)), clearance, (dense[hit[0]].tolist() if len(hit) else None)
+    hit = near[blocked.any(axis=1)]
+    return bool(len(hit)), clearance, (xy[hit[0]].tolist() if len(hit) else None)
 
 
 def feasibility(path, vehicle: Vehicle, *, kind: str = "polyline", headings=None, clearance_fn=None,

@@ -29,26 +29,49 @@ def _free(occ, r, c):
     return 0 <= r < occ.shape[0] and 0 <= c < occ.shape[1] and not occ[r, c]
 
 
+DIJKSTRA_DONE, DIJKSTRA_RUNNING, DIJKSTRA_FULL = range(3)
+
+
 @nb.njit(cache=True)
-def grid_distance(occ, gr, gc, res):
-    """Metres from every free cell centre to the goal cell's over 16 moves (inf where unreachable)."""
+def grid_distance_start(occ, gr, gc):
+    """The state of a 16-move Dijkstra search from the goal cell: distances (inf), heap keys, heap cells, size."""
     h, w = occ.shape
     dist = np.full((h, w), np.inf)
-    cap = h * w * 4 + 16
+    cap = h * w // 4 + 64  # the caller grows the heap when it fills
     hk = np.empty(cap)
     hs = np.empty(cap, dtype=np.int64)
-    size = 0
     dist[gr, gc] = 0.0
     hk[0], hs[0] = 0.0, gr * w + gc
-    size = 1
+    size = np.ones(1, dtype=np.int64)
+    return dist, hk, hs, size
+
+
+@nb.njit(cache=True)
+def grid_distance_run(occ, res, dist, hk, hs, size, budget):
+    """Settle up to ``budget`` cells of the search :func:`grid_distance_start` began.
+
+    Returns ``DIJKSTRA_DONE``, ``DIJKSTRA_RUNNING`` (the budget ran out) or
+    ``DIJKSTRA_FULL`` (the heap needs more room for one cell's 16 pushes).
+
+    ``dist`` ends as the metres from every free cell centre to the goal cell's
+    over 16 moves (inf where unreachable); a diagonal or knight move needs the
+    cells its segment crosses free as well.
+    """
+    h, w = occ.shape
     costs = np.empty(16)
     for m in range(16):
         costs[m] = math.sqrt(float(MOVES16[m, 0] ** 2 + MOVES16[m, 1] ** 2)) * res
-    while size > 0:
-        key, s, size = heap_pop(hk, hs, size)
+    n = size[0]
+    done = 0
+    while n > 0 and done < budget:
+        if n + 16 > hk.shape[0]:
+            size[0] = n
+            return DIJKSTRA_FULL
+        key, s, n = heap_pop(hk, hs, n)
         r, c = s // w, s % w
         if key > dist[r, c]:
             continue
+        done += 1
         for m in range(16):
             dr, dc = MOVES16[m, 0], MOVES16[m, 1]
             nr, nc = r + dr, c + dc
@@ -66,10 +89,9 @@ def grid_distance(occ, gr, gc, res):
             nd = key + costs[m]
             if nd < dist[nr, nc]:
                 dist[nr, nc] = nd
-                if size >= cap:
-                    continue  # cannot happen: each cell is pushed at most 16 times
-                size = heap_push(hk, hs, size, nd, nr * w + nc)
-    return dist
+                n = heap_push(hk, hs, n, nd, nr * w + nc)
+    size[0] = n
+    return DIJKSTRA_DONE if n == 0 else DIJKSTRA_RUNNING
 
 
 # -- collision checks -------------------------------------------------------------------------------
@@ -90,35 +112,54 @@ def square_free(occ, x, y, half, res, ox, oy):
 
 
 @nb.njit(cache=True)
-def segment_free(occ, x, y, th, ty, l, radius, step, res, ox, oy):
-    """Samples at most ``step`` apart along one segment (not its start) each have a free square of half-width
-    ``step / 2``: together the squares cover every point of the segment."""
-    n = max(1, int(math.ceil(abs(l) / step)))
-    for j in range(1, n + 1):
-        px, py, _ = advance(x, y, th, ty, l * j / n, radius)
-        if not square_free(occ, px, py, 0.5 * step, res, ox, oy):
+def segment_free(occ, clr, x, y, th, ty, l, radius, step, res, ox, oy, end_point):
+    """Every point of one segment after its start lies in free cells (the start is known to).
+
+    The walk keeps ``s``, the arc length up to which the segment is known
+    free.  Where the cell of the point at ``s`` has clearance ``d >= step``,
+    every point less than ``d`` further along lies within ``d`` of it (an arc
+    is never shorter than its chord), so ``s`` jumps by ``d``; elsewhere the
+    square of half-width ``step / 2`` centred half a step on must be free,
+    which covers the next full step.  With ``end_point`` the last half step is
+    not swept: the end itself (the goal, which may lie closer than half a step
+    to an obstacle) is checked as a point.
+    """
+    L = abs(l)
+    sg = 1.0 if l >= 0 else -1.0
+    half = 0.5 * step
+    s = 0.0
+    while s < L:
+        if end_point and L - s <= half:
+            ex, ey, _ = advance(x, y, th, ty, l, radius)
+            return square_free(occ, ex, ey, 0.0, res, ox, oy)
+        px, py, _ = advance(x, y, th, ty, sg * s, radius)
+        c = int(math.floor((px - ox) / res))
+        r = int(math.floor((py - oy) / res))
+        if r < 0 or c < 0 or r >= clr.shape[0] or c >= clr.shape[1]:
             return False
+        d = clr[r, c]
+        if d >= step:
+            s += d
+            continue
+        t = min(s + half, L)
+        qx, qy, _ = advance(x, y, th, ty, sg * t, radius)
+        if not square_free(occ, qx, qy, half, res, ox, oy):
+            return False
+        s = t + half
     return True
 
 
 @nb.njit(cache=True)
-def word_free(occ, x, y, th, types, lens, n, radius, step, res, ox, oy, gx, gy):
+def word_free(occ, clr, x, y, th, types, lens, n, radius, step, res, ox, oy):
     """A whole word from ``(x, y, th)`` is collision-free; its very end (the goal) is checked as a point."""
+    last = -1
     for k in range(n):
+        if abs(lens[k]) >= EMPTY_SEGMENT * radius:
+            last = k
+    for k in range(last + 1):
         if abs(lens[k]) < EMPTY_SEGMENT * radius:
             continue
-        last = True
-        for j in range(k + 1, n):
-            if abs(lens[j]) >= EMPTY_SEGMENT * radius:
-                last = False
-        if last:  # all but the final sample as squares, the goal itself as a point
-            m = max(1, int(math.ceil(abs(lens[k]) / step)))
-            for j in range(1, m):
-                px, py, _ = advance(x, y, th, types[k], lens[k] * j / m, radius)
-                if not square_free(occ, px, py, 0.5 * step, res, ox, oy):
-                    return False
-            return square_free(occ, gx, gy, 0.0, res, ox, oy)
-        if not segment_free(occ, x, y, th, types[k], lens[k], radius, step, res, ox, oy):
+        if not segment_free(occ, clr, x, y, th, types[k], lens[k], radius, step, res, ox, oy, k == last):
             return False
         x, y, th = advance(x, y, th, types[k], lens[k], radius)
     return True
@@ -126,12 +167,26 @@ def word_free(occ, x, y, th, types, lens, n, radius, step, res, ox, oy, gx, gy):
 
 # -- the search -----------------------------------------------------------------------------------
 # fp: float parameters; ip: integer parameters; nf / ni: node records; cnt: counters (see hybrid_astar.py)
-F_RES, F_OX, F_OY, F_R, F_BIN, F_TH0, F_REV, F_CUSP, F_ARC, F_PRIM, F_STEP, F_GX, F_GY, F_GTH, F_BOUND = range(15)
+F_RES, F_OX, F_OY, F_R, F_BIN, F_TH0, F_REV, F_CUSP, F_ARC, F_PRIM, F_STEP, F_GX, F_GY, F_GTH, F_BOUND, F_HW, F_SHOT = range(17)
 I_B, I_REVERSE, I_GOAL_HEADING, I_GR, I_GC, I_GBIN, I_EVERY, I_NPRIM = range(8)
 N_X, N_Y, N_TH, N_G, N_H = range(5)
-N_PARENT, N_PRIM, N_DIR, N_STATE = range(4)
-C_NODES, C_HEAP, C_EXPANDED, C_SINCE, C_TRIES, C_FOUND = range(6)
+N_PARENT, N_PRIM, N_DIR, N_STATE, N_LAZY = range(5)
+C_NODES, C_HEAP, C_EXPANDED, C_SINCE, C_TRIES, C_FOUND, C_AT_BEST = range(7)
+#: A shot in hand ends the search once the search has run PATIENCE times as long as it took to find it, and at
+#: least PATIENCE_MIN expansions more.
+PATIENCE, PATIENCE_MIN = 2, 1000
 RUNNING, FOUND_LATTICE, FOUND_ANALYTIC, EXHAUSTED, FULL = range(5)
+
+
+@nb.njit(cache=True)
+def cheap_heuristic(x, y, fp, ip, hol):
+    """A lower bound of :func:`heuristic` without the car's length, and whether that length could exceed it."""
+    res = fp[F_RES]
+    d2 = hol[int(math.floor((y - fp[F_OY]) / res)), int(math.floor((x - fp[F_OX]) / res))]
+    if d2 == np.inf:
+        return np.inf, False
+    e = math.hypot(fp[F_GX] - x, fp[F_GY] - y)
+    return max(d2, e), ip[I_GOAL_HEADING] != 0 and d2 < e + fp[F_BOUND]
 
 
 @nb.njit(cache=True)
@@ -190,24 +245,51 @@ def heap_pop(hf, hn, size):
 
 
 @nb.njit(cache=True)
-def try_analytic(node, nf, ni, fp, ip, occ, cand, wt, wl, an_t, an_l):
-    """The cheapest collision-free Reeds-Shepp / Dubins word from ``node`` to the goal; its cost, or inf.
+def free_goal_headings(x, y, th, gx, gy, R, reverse, heads):
+    """Goal headings worth a shot when the goal's heading is free; fills ``heads``, returns how many.
 
-    Without a goal heading three goal headings are tried: the bearing from the
-    node to the goal, its reverse (when reversing is allowed), and the node's
-    own heading.
+    The bearing from the pose to the goal and the pose's own heading, and the
+    headings at which a turn on either of the car's two turning circles leaves
+    on the tangent through the goal (the end headings of the arc-then-straight
+    paths that are shortest to a point); with reverse, the same backwards.
+    """
+    b = math.atan2(gy - y, gx - x)
+    heads[0], heads[1] = b, th
+    n = 2
+    for side in (1.0, -1.0):  # left circle, right circle
+        cx, cy = x - side * R * math.sin(th), y + side * R * math.cos(th)
+        d = math.hypot(gx - cx, gy - cy)
+        if d <= R:
+            continue
+        beta, tilt = math.atan2(gy - cy, gx - cx), math.asin(R / d)
+        heads[n] = beta + side * tilt  # forward: the centre stays on the side of the turn
+        n += 1
+        if reverse:  # backwards round the same circle: the motion turns the other way, the car faces back
+            heads[n] = beta - side * tilt + math.pi
+            n += 1
+    if reverse:
+        heads[n] = b + math.pi
+        n += 1
+    return n
+
+
+@nb.njit(cache=True)
+def try_analytic(node, nf, ni, fp, ip, occ, clr, cand, wt, wl, an_t, an_l, bound):
+    """The cheapest collision-free Reeds-Shepp / Dubins word from ``node`` to the goal that costs less than
+    ``bound``: its cost (the word in ``an_t``, ``an_l``), or ``bound`` when there is none.
+
+    Without a goal heading the shots aim at the headings of
+    :func:`free_goal_headings`, and the cheapest that is free wins.
     """
     x, y, th = nf[node, N_X], nf[node, N_Y], nf[node, N_TH]
     R = fp[F_R]
-    best = np.inf
+    best = bound
     n_try = 1
-    heads = np.empty(3)
+    heads = np.empty(7)
     if ip[I_GOAL_HEADING]:
         heads[0] = fp[F_GTH]
     else:
-        b = math.atan2(fp[F_GY] - y, fp[F_GX] - x)
-        heads[0], heads[1], heads[2] = b, th, b + math.pi
-        n_try = 3 if ip[I_REVERSE] else 2
+        n_try = free_goal_headings(x, y, th, fp[F_GX], fp[F_GY], R, ip[I_REVERSE] != 0, heads)
     for k in range(n_try):
         gx, gy, gphi = relative_goal(x, y, th, fp[F_GX], fp[F_GY], heads[k], R)
         cost, _, n = shortest_word(gx, gy, gphi, ip[I_REVERSE] != 0, fp[F_REV], fp[F_ARC], fp[F_CUSP] / R, wt,
@@ -225,7 +307,7 @@ def try_analytic(node, nf, ni, fp, ip, occ, cand, wt, wl, an_t, an_l):
         extra = fp[F_CUSP] if (ni[node, N_DIR] != 0 and first != 0.0 and first != ni[node, N_DIR]) else 0.0
         if cost * R + extra >= best:
             continue
-        if word_free(occ, x, y, th, wt, wl, n, R, fp[F_STEP], fp[F_RES], fp[F_OX], fp[F_OY], fp[F_GX], fp[F_GY]):
+        if word_free(occ, clr, x, y, th, wt, wl, n, R, fp[F_STEP], fp[F_RES], fp[F_OX], fp[F_OY]):
             best = cost * R + extra
             for j in range(MAX_SEGMENTS):
                 an_t[j] = wt[j] if j < n else STRAIGHT
@@ -234,7 +316,7 @@ def try_analytic(node, nf, ni, fp, ip, occ, cand, wt, wl, an_t, an_l):
 
 
 @nb.njit(cache=True)
-def search(occ, hol, fp, ip, ptype, plen, pshift, nf, ni, closed, hf, hn, slot, cnt, an_t, an_l, budget):
+def search(occ, clr, hol, fp, ip, ptype, plen, pshift, nf, ni, closed, hf, hn, slot, cnt, best, an_t, an_l, budget):
     """Run up to ``budget`` expansions; returns a status (``RUNNING``, ``FOUND_*``, ``EXHAUSTED``, ``FULL``)."""
     cand = np.zeros((4, MAX_SEGMENTS))
     wt = np.zeros(MAX_SEGMENTS, dtype=np.int64)
@@ -248,10 +330,22 @@ def search(occ, hol, fp, ip, ptype, plen, pshift, nf, ni, closed, hf, hn, slot, 
         if cnt[C_NODES] + n_prim >= nf.shape[0] or cnt[C_HEAP] + n_prim >= hf.shape[0]:
             return FULL
         if cnt[C_HEAP] == 0:
-            return EXHAUSTED
+            return EXHAUSTED if best[0] == np.inf else FOUND_ANALYTIC
         key, node, cnt[C_HEAP] = heap_pop(hf, hn, cnt[C_HEAP])
-        if closed[node] or key > nf[node, N_G] + nf[node, N_H] + 1e-9:
+        if closed[node] or key > nf[node, N_G] + fp[F_HW] * nf[node, N_H] + 1e-9:
             continue  # stale entry: the state was reached more cheaply after it was pushed
+        if ni[node, N_LAZY]:  # its car length was put off until it came up: add it now, and queue it again
+            ni[node, N_LAZY] = 0
+            h = heuristic(nf[node, N_X], nf[node, N_Y], nf[node, N_TH], fp, ip, hol, cand, wt, wl)
+            nf[node, N_H] = h
+            full = nf[node, N_G] + fp[F_HW] * h
+            if full > key + 1e-12:
+                cnt[C_HEAP] = heap_push(hf, hn, cnt[C_HEAP], full, node)
+                continue
+        if best[0] <= fp[F_SHOT] * key or (best[0] < np.inf and cnt[C_EXPANDED] >= max(
+                PATIENCE * cnt[C_AT_BEST], cnt[C_AT_BEST] + PATIENCE_MIN)):
+            return FOUND_ANALYTIC  # the shot in hand is within the tolerance of every path still open, or
+            # the search has tried long enough to beat it
         closed[node] = True
         cnt[C_EXPANDED] += 1
         done += 1
@@ -266,20 +360,27 @@ def search(occ, hol, fp, ip, ptype, plen, pshift, nf, ni, closed, hf, hn, slot, 
             if cnt[C_EXPANDED] == 1 or cnt[C_SINCE] >= interval or at_goal:
                 cnt[C_SINCE] = 0
                 cnt[C_TRIES] += 1
-                if try_analytic(node, nf, ni, fp, ip, occ, cand, wt, wl, an_t, an_l) < np.inf:
+                bound = best[0] - g
+                word = try_analytic(node, nf, ni, fp, ip, occ, clr, cand, wt, wl, an_t, an_l, bound)
+                if word < bound:
+                    best[0] = g + word
                     cnt[C_FOUND] = node
-                    return FOUND_ANALYTIC
-        if at_goal:
+                    cnt[C_AT_BEST] = cnt[C_EXPANDED]
+                    if best[0] <= fp[F_SHOT] * key:
+                        return FOUND_ANALYTIC
+        if at_goal and best[0] == np.inf:
             cnt[C_FOUND] = node
             return FOUND_LATTICE
         b0 = state % B
+        d0 = clr[cell // W, cell % W]
         for p in range(n_prim):
             ty, l, ty2, l2 = ptype[p, 0], plen[p, 0], ptype[p, 1], plen[p, 1]
-            if not segment_free(occ, x, y, th, ty, l, R, fp[F_STEP], res, ox, oy):
+            clear = d0 > abs(l) + abs(l2)  # the whole primitive lies within the node's clearance
+            if not (clear or segment_free(occ, clr, x, y, th, ty, l, R, fp[F_STEP], res, ox, oy, False)):
                 continue
             nx, ny, mth = advance(x, y, th, ty, l, R)
             if l2 != 0.0:
-                if not segment_free(occ, nx, ny, mth, ty2, l2, R, fp[F_STEP], res, ox, oy):
+                if not (clear or segment_free(occ, clr, nx, ny, mth, ty2, l2, R, fp[F_STEP], res, ox, oy, False)):
                     continue
                 nx, ny, _ = advance(nx, ny, mth, ty2, l2, R)
             nbin = (b0 + pshift[p]) % B
@@ -294,19 +395,18 @@ def search(occ, hol, fp, ip, ptype, plen, pshift, nf, ni, closed, hf, hn, slot, 
             if ni[node, N_DIR] != 0 and ni[node, N_DIR] != d:
                 cost += fp[F_CUSP]
             ng = g + cost
-            k = slot[nstate]
-            if k >= 0:
-                if closed[k] or ng >= nf[k, N_G] - 1e-12:
-                    continue
-            else:
-                k = cnt[C_NODES]
+            k = slot[nstate] - 1  # slots hold record + 1: 0 is a state never reached
+            if k >= 0 and ng >= nf[k, N_G] - 1e-12:
+                continue
+            if k < 0 or closed[k]:  # a new state, or a cheaper way into an expanded one: a new record (the old
+                k = cnt[C_NODES]    # one's children keep the pose they were driven from)
                 cnt[C_NODES] += 1
-                slot[nstate] = k
+                slot[nstate] = k + 1
                 closed[k] = False
                 ni[k, N_STATE] = nstate
-            h = heuristic(nx, ny, nth, fp, ip, hol, cand, wt, wl)
+            h, lazy = cheap_heuristic(nx, ny, fp, ip, hol)  # the car's length only when the node comes up
             nf[k, N_X], nf[k, N_Y], nf[k, N_TH], nf[k, N_G], nf[k, N_H] = nx, ny, nth, ng, h
-            ni[k, N_PARENT], ni[k, N_PRIM], ni[k, N_DIR] = node, p, d
+            ni[k, N_PARENT], ni[k, N_PRIM], ni[k, N_DIR], ni[k, N_LAZY] = node, p, d, lazy
             if h < np.inf:
-                cnt[C_HEAP] = heap_push(hf, hn, cnt[C_HEAP], ng + h, k)
+                cnt[C_HEAP] = heap_push(hf, hn, cnt[C_HEAP], ng + fp[F_HW] * h, k)
     return RUNNING

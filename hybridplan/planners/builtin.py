@@ -297,6 +297,11 @@ register(PlannerSpec(
            doc="multiplies the length of arcs (Nav2: 1.2)"),
      Param("analytic_every", _HA["analytic_every"], "int", low=0, high=10**6, typical=(0, 50),
            doc="expansions between Reeds-Shepp / Dubins shots at the goal (0: never; more often near it)"),
+     Param("heuristic_weight", _HA["heuristic_weight"], "float", low=1, high=MAX_GAIN, typical=(1.0, 3.0),
+           doc="weighted A*: f = g + w h; the cost is then at most w times the lattice's best (1: exact)"),
+     Param("shot_tolerance", _HA["shot_tolerance"], "float", low=1, high=MAX_GAIN, typical=(1.0, 2.0),
+           doc="a shot at the goal ends the search once it costs at most this times the smallest open f "
+               "(very large: the first free shot, as Nav2)"),
      _pos("time_budget", _HA["time_budget"], "seconds for the whole search; then outcome 'timeout'", "s",
           high=MAX_TIME, typical=(0.1, 30.0)),
      _step("step", _HA["step"], "spacing of the returned samples (null: a quarter cell)", nullable=True)),

@@ -23,11 +23,17 @@ IJRR 29(5), 2010) as Nav2's Smac Hybrid-A* runs it:
   ``non_straight_penalty`` defaults to 1, so that the cost is the driven length
   when the car does not reverse).  Every penalty is at least 1, so the cost is
   at least the length and the heuristic below stays a lower bound.
-* **Collision.** Each primitive is sampled every eighth of a cell, and each
-  sample's square of half-width a sixteenth of a cell must lie in free cells
-  of the planning grid (obstacles dilated by the robot's radius: the point
-  robot there is the footprint disc in the real map).  Consecutive squares
-  overlap, so the whole continuous curve lies in free cells.
+* **Collision.** A curve must lie in free cells of the planning grid
+  (obstacles dilated by the robot's radius: the point robot there is the
+  footprint disc in the real map).  The check walks along it by arc length:
+  where the cell under the walk has a free radius ``d`` of at least an eighth
+  of a cell (:func:`free_radius`: no obstacle square and no map edge within
+  ``d`` of any point of that cell), the next ``d`` metres of curve are free and
+  the walk jumps there, since an arc is never shorter than its chord; closer
+  to obstacles it moves an eighth of a cell at a time, and the square of
+  half-width a sixteenth of a cell around each sample must be free, which
+  covers the curve between samples.  A primitive that starts in a cell whose
+  free radius exceeds its length needs no walk at all.
 * **Heuristic.** ``max(car, grid)``: ``car`` is the Reeds-Shepp length from the
   node to the goal when the vehicle may reverse, Dubins' otherwise, computed
   per node (no precomputed table; when the 2-D distance already exceeds the
@@ -40,20 +46,38 @@ IJRR 29(5), 2010) as Nav2's Smac Hybrid-A* runs it:
 * **Analytic expansion.** The start is tried first, then a node every
   ``analytic_every`` expansions; within ``2 analytic_every`` primitive lengths
   of the goal (by the heuristic) the interval shrinks in proportion, down to
-  every expansion, and every node in the goal cell is tried.  A try takes the
-  cheapest Reeds-Shepp (or Dubins) word to the goal under the same penalties
-  and accepts it only if every sample of it passes the same check as the
-  primitives (the goal itself as a point); the search then stops.
-* **Goal.** When no analytic expansion succeeds, a node in the goal cell (and
-  heading bin) ends the search; the path then ends within the goal cell and
-  bin, not exactly at the goal (``info["goal_error_m"]``,
-  ``info["goal_error_rad"]``).  Without a goal heading any heading is accepted
-  at the goal: the car heuristic becomes the straight-line distance and the
-  analytic expansion tries the bearing to the goal, its reverse and the node's
-  heading as goal headings.  Without a start heading the car starts facing the
+  every expansion, and every node in the goal cell is tried.  A try (a shot)
+  takes the cheapest Reeds-Shepp (or Dubins) word to the goal under the same
+  penalties as the primitives and counts it only if every point of it passes
+  the same collision check (the goal itself as a point).  The cheapest shot so
+  far, node's cost plus word's, is kept, and it ends the search once it costs
+  at most ``shot_tolerance`` times the smallest ``f`` still open (so, in the
+  weighted-A* sense, at most ``shot_tolerance * heuristic_weight`` times the
+  best path), or once the search has run twice as long as it took to find it
+  (and 1,000 expansions more) without beating it.  Nav2 takes the first free
+  shot (``shot_tolerance`` very large here), which can be a long way round: a
+  shot from the start that skirts an obstacle is free, but not short.
+* **Goal.** When no shot is free, a node in the goal cell (and heading bin)
+  ends the search; the path then ends within the goal cell and bin, not
+  exactly at the goal (``info["goal_error_m"]``, ``info["goal_error_rad"]``).
+  Without a goal heading any heading is accepted at the goal: the car
+  heuristic becomes the straight-line distance, and the shots aim at the
+  bearing to the goal, the node's own heading and the end headings of the
+  arc-then-straight paths through the goal from either turning circle (the
+  shortest paths to a point far enough away), forwards and, for a car that
+  may reverse, backwards.  Without a start heading the car starts facing the
   goal (``info["start_heading"]``).
-* **Time.** ``time_budget`` seconds bound the whole call; when they run out
-  the result is ``reached=False, outcome="timeout"``.
+* **Search order.** ``f = g + w h`` with ``w = heuristic_weight`` (weighted
+  A*; default 1.05).  With ``w = 1`` the lattice part is an A* search in the
+  usual sense, but the heuristic above is loose on long, winding routes (the
+  car's arcs and the penalties are not in it) and the search then expands
+  most of the corridor in every heading; a weight just above 1 settles that
+  (on PythonRobotics' demo world 100,000 expansions become under 1,000, see
+  ``benchmarks/bench_car.py``), and in the weighted A* sense the lattice's cost
+  stays within ``w`` times its best.
+* **Time.** ``time_budget`` seconds bound the whole call, the 2-D Dijkstra
+  search of a new goal included; when they run out the result is
+  ``reached=False, outcome="timeout"``.
 """
 
 from __future__ import annotations
@@ -64,24 +88,26 @@ import time
 from collections import OrderedDict
 
 import numpy as np
+from scipy import ndimage
 
 from ..checks import number, point, whole
 from ..exceptions import ParameterError
 from ..world.grid import GridMap
 from ._hybrid_astar_kernel import (C_EXPANDED, C_FOUND, C_HEAP, C_NODES, C_TRIES, EXHAUSTED, FOUND_ANALYTIC,
-    FULL, F_ARC, F_BIN, F_BOUND, F_CUSP, F_GTH, F_GX, F_GY, F_OX, F_OY, F_PRIM, F_R, F_RES, F_REV, F_STEP,
-    F_TH0, GRID16_EXCESS, N_DIR, N_G, N_H, N_PARENT, N_PRIM, N_STATE, RUNNING, grid_distance,
+    FULL, F_ARC, F_BIN, F_BOUND, F_CUSP, F_HW, F_SHOT, F_GTH, F_GX, F_GY, F_OX, F_OY, F_PRIM, F_R, F_RES, F_REV, F_STEP,
+    F_TH0, GRID16_EXCESS, N_DIR, N_G, N_H, N_PARENT, N_PRIM, N_STATE, RUNNING, DIJKSTRA_DONE, DIJKSTRA_FULL,
+    grid_distance_run as dijkstra_run, grid_distance_start as dijkstra_start,
     heuristic as node_heuristic, search as search_chunk)
 from ._reeds_shepp import (EMPTY_SEGMENT, LEFT, MAX_SEGMENTS, RIGHT, STRAIGHT, sample_word,
     warm as warm_car_kernels)
 from .result import PlanResult
 from .warmup import register_warmup, warm_up
 
-__all__ = ["hybrid_astar", "primitive_set", "holonomic_distance", "run_hybrid_astar", "DEFAULTS"]
+__all__ = ["hybrid_astar", "primitive_set", "holonomic_distance", "free_radius", "run_hybrid_astar", "DEFAULTS"]
 
 #: Defaults of the parameters (Nav2's reverse and change penalties).
 DEFAULTS = {"heading_bins": 72, "reverse_penalty": 2.0, "change_penalty": 2.0, "non_straight_penalty": 1.0,
-            "analytic_every": 10, "time_budget": 5.0, "step": None}
+            "analytic_every": 10, "heuristic_weight": 1.05, "shot_tolerance": 1.1, "time_budget": 5.0, "step": None}
 _LETTER = {LEFT: "L", STRAIGHT: "S", RIGHT: "R"}
 _CACHED_GOALS = 8
 _LOCK = threading.Lock()
@@ -130,15 +156,28 @@ def primitive_set(radius: float, resolution: float, heading_bins: int, reverse: 
             k * w)
 
 
-def holonomic_distance(grid: GridMap, goal_cell) -> np.ndarray:
-    """Metres from each cell to ``goal_cell`` through free cells over 16 moves (inf where cut off); cached per grid."""
+def holonomic_distance(grid: GridMap, goal_cell, deadline: float = math.inf):
+    """Metres from each cell to ``goal_cell`` through free cells over 16 moves (inf where cut off); cached per grid.
+
+    The search runs in slices of cells and stops when ``time.perf_counter()``
+    passes ``deadline``; it then returns None and caches nothing.
+    """
     key = (int(goal_cell[0]), int(goal_cell[1]))
     store = grid.cached("hybrid-astar holonomic distance", OrderedDict)
     with _LOCK:
         if key in store:
             store.move_to_end(key)
             return store[key]
-    d = grid_distance(grid.occupancy, key[0], key[1], grid.resolution)
+    occ = grid.occupancy
+    d, hk, hs, size = dijkstra_start(occ, key[0], key[1])
+    while True:
+        state = dijkstra_run(occ, grid.resolution, d, hk, hs, size, 1 << 14)
+        if state == DIJKSTRA_DONE:
+            break
+        if state == DIJKSTRA_FULL:
+            hk, hs = np.resize(hk, 2 * len(hk)), np.resize(hs, 2 * len(hs))
+        elif time.perf_counter() > deadline:
+            return None
     d.setflags(write=False)
     with _LOCK:
         store[key] = d
@@ -147,17 +186,37 @@ def holonomic_distance(grid: GridMap, goal_cell) -> np.ndarray:
     return d
 
 
+def free_radius(grid: GridMap) -> np.ndarray:
+    """Per cell, metres around any point of it that hold no obstacle square and stay on the map; cached per grid.
+
+    The distance from the cell's centre to the nearest obstacle cell's centre
+    (one ``scipy.ndimage.distance_transform_edt``, with a ring of obstacle
+    cells around the map because the search never leaves it) less a cell
+    diagonal: half of it for the point's offset from its centre, half for the
+    obstacle square's reach beyond its own.  The collision check jumps along a
+    curve by this much.
+    """
+    def build():
+        ring = np.pad(grid.occupancy, 1, constant_values=True)
+        d = ndimage.distance_transform_edt(~ring)[1:-1, 1:-1] * grid.resolution
+        d = np.maximum(d - grid.resolution * math.sqrt(2.0), 0.0)
+        d.setflags(write=False)
+        return d
+
+    return grid.cached("hybrid-astar free radius", build)
+
+
 def _slots(grid: GridMap, bins: int) -> np.ndarray:
     n = grid.height * grid.width * bins
     if n >= 2**31:
         raise ParameterError(f"{grid.height} x {grid.width} cells x {bins} heading bins is {n} states; "
                              f"at most 2**31 - 1 are supported: use fewer heading_bins")
-    return grid.cached(("hybrid-astar slots", bins, threading.get_ident()), lambda: np.full(n, -1, np.int32))
+    return grid.cached(("hybrid-astar slots", bins, threading.get_ident()), lambda: np.zeros(n, np.int32))  # zeroed pages cost nothing until touched
 
 
 def hybrid_astar(grid: GridMap, start, goal, turning_radius: float, *, reverse: bool = True,
                  heading_bins: int = 72, reverse_penalty: float = 2.0, change_penalty: float = 2.0,
-                 non_straight_penalty: float = 1.0, analytic_every: int = 10, time_budget: float = 5.0,
+                 non_straight_penalty: float = 1.0, analytic_every: int = 10, heuristic_weight: float = 1.05, shot_tolerance: float = 1.1, time_budget: float = 5.0,
                  step: float | None = None, name: str = "hybrid-astar") -> PlanResult:
     """Plan a car's path from ``start`` to ``goal`` (world ``(x, y)`` or ``(x, y, heading)``) on ``grid``.
 
@@ -175,6 +234,11 @@ def hybrid_astar(grid: GridMap, start, goal, turning_radius: float, *, reverse: 
         Cost multipliers (>= 1), see the module notes.
     analytic_every : int
         Expansions between analytic-expansion tries (0: never).
+    heuristic_weight : float
+        ``w`` in ``f = g + w h`` (>= 1; 1 is plain A* over the lattice).
+    shot_tolerance : float
+        A shot at the goal ends the search once it costs at most this times
+        the smallest open ``f`` (>= 1; very large: the first free shot).
     time_budget : float
         Seconds for the whole call.
     step : float, optional
@@ -189,6 +253,7 @@ def hybrid_astar(grid: GridMap, start, goal, turning_radius: float, *, reverse: 
         ``expanded``: states expanded; ``info``: ``analytic`` (the path ends
         with an analytic expansion), ``word`` (its segments), ``cusps``,
         ``heading_bins``, ``cost``, ``reverse_length``, ``goal_error_m``,
+        ``timed_out`` (the budget ran out; a shot in hand is then returned),
         ``goal_error_rad``, the primitives' angle and lengths.
 
     Examples
@@ -211,6 +276,8 @@ def hybrid_astar(grid: GridMap, start, goal, turning_radius: float, *, reverse: 
     chg_p = number(change_penalty, "change_penalty", low=1)
     arc_p = number(non_straight_penalty, "non_straight_penalty", low=1)
     every = whole(analytic_every, "analytic_every", low=0)
+    hw = number(heuristic_weight, "heuristic_weight", low=1)
+    shot = number(shot_tolerance, "shot_tolerance", low=1)
     budget = number(time_budget, "time_budget", low=0, low_open=True, unit=" of seconds")
     res_m = grid.resolution
     step = res_m / 4 if step is None else number(step, "step", low=0, low_open=True, unit=" of metres")
@@ -227,35 +294,40 @@ def hybrid_astar(grid: GridMap, start, goal, turning_radius: float, *, reverse: 
             "primitive_length": prim, "primitive_turns_bins": sorted({abs(int(v)) for v in pshift} - {0}),
             "start_heading": th0,
             "goal_heading": g_th, "reverse_penalty": rev_p, "change_penalty": chg_p,
-            "non_straight_penalty": arc_p, "analytic_every": every, "analytic": False, "analytic_tries": 0}
+            "non_straight_penalty": arc_p, "analytic_every": every, "analytic": False, "analytic_tries": 0,
+            "timed_out": False}
 
-    d2 = holonomic_distance(grid, g_cell)
+    d2 = holonomic_distance(grid, g_cell, t0 + budget)
+    if d2 is None:
+        info["timed_out"] = True
+        return PlanResult(name, False, "timeout", expanded=0, time_ms=(time.perf_counter() - t0) * 1e3, info=info)
     if not np.isfinite(d2[s_cell]):
         return PlanResult(name, False, "no_path", expanded=0, time_ms=(time.perf_counter() - t0) * 1e3, info=info)
     hol = np.maximum(d2 / GRID16_EXCESS - math.sqrt(2.0) * res_m, 0.0)
     bound = (2 * math.pi if reverse else 14 * math.pi / 3) * R + 1e-9
-    fp = np.zeros(15)
+    fp = np.zeros(17)
     fp[[F_RES, F_OX, F_OY, F_R, F_BIN, F_TH0, F_REV, F_CUSP, F_ARC, F_PRIM,
-        F_STEP, F_GX, F_GY, F_GTH, F_BOUND]] = (
+        F_STEP, F_GX, F_GY, F_GTH, F_BOUND, F_HW, F_SHOT]] = (
         res_m, grid.origin[0], grid.origin[1], R, w, th0, rev_p, (chg_p - 1.0) * prim, arc_p, prim, res_m / 8,
-        goal[0], goal[1], 0.0 if g_th is None else g_th, bound)
+        goal[0], goal[1], 0.0 if g_th is None else g_th, bound, hw, shot)
     g_bin = 0 if g_th is None else int(round((g_th - th0) / w)) % B
     ip = np.array([B, int(bool(reverse)), int(g_th is not None), g_cell[0], g_cell[1], g_bin, every, len(ptype)],
                   dtype=np.int64)
-    occ = grid.occupancy
+    occ, clr = grid.occupancy, free_radius(grid)
     slot = _slots(grid, B)
     cap = 1 << 14
-    nf, ni = np.empty((cap, 5)), np.empty((cap, 4), dtype=np.int64)
+    nf, ni = np.empty((cap, 5)), np.empty((cap, 5), dtype=np.int64)
     closed = np.zeros(cap, dtype=np.bool_)
     hf, hn = np.empty(cap), np.empty(cap, dtype=np.int64)
-    cnt = np.zeros(6, dtype=np.int64)
+    cnt = np.zeros(7, dtype=np.int64)
+    best = np.full(1, np.inf)  # the cost of the cheapest shot at the goal so far
     an_t, an_l = np.zeros(MAX_SEGMENTS, dtype=np.int64), np.zeros(MAX_SEGMENTS)
     # the start node
     s_state = (s_cell[0] * grid.width + s_cell[1]) * B
     nf[0] = (start[0], start[1], th0, 0.0, 0.0)
     nf[0, N_H] = node_heuristic(start[0], start[1], th0, fp, ip, hol, np.zeros((4, 5)), an_t.copy(), an_l.copy())
-    ni[0] = (-1, -1, 0, s_state)
-    slot[s_state] = 0
+    ni[0] = (-1, -1, 0, s_state, 0)
+    slot[s_state] = 1  # record 0, plus one
     hf[0], hn[0] = nf[0, N_H], 0
     cnt[C_NODES], cnt[C_HEAP] = 1, 1
     status, chunk = RUNNING, 256
@@ -264,12 +336,12 @@ def hybrid_astar(grid: GridMap, start, goal, turning_radius: float, *, reverse: 
             if time.perf_counter() - t0 > budget:
                 status = -1
                 break
-            status = search_chunk(occ, hol, fp, ip, ptype, plen, pshift, nf, ni, closed, hf, hn, slot, cnt, an_t,
+            status = search_chunk(occ, clr, hol, fp, ip, ptype, plen, pshift, nf, ni, closed, hf, hn, slot, cnt, best, an_t,
                                an_l, chunk)
             if status == FULL:
                 n = cnt[C_NODES]
                 if n + len(ptype) >= len(nf):
-                    nf, ni = np.resize(nf, (2 * len(nf), 5)), np.resize(ni, (2 * len(ni), 4))
+                    nf, ni = np.resize(nf, (2 * len(nf), 5)), np.resize(ni, (2 * len(ni), 5))
                     closed = np.resize(closed, 2 * len(closed))
                 if cnt[C_HEAP] + len(ptype) >= len(hf):
                     hf, hn = np.resize(hf, 2 * len(hf)), np.resize(hn, 2 * len(hn))
@@ -277,11 +349,14 @@ def hybrid_astar(grid: GridMap, start, goal, turning_radius: float, *, reverse: 
                 break
             chunk = min(2 * chunk, 1024)  # a few milliseconds: the budget is overrun by no more
     finally:
-        slot[ni[:cnt[C_NODES], N_STATE]] = -1  # leave the shared slot array clean for the next query
+        slot[ni[:cnt[C_NODES], N_STATE]] = 0  # leave the shared slot array clean for the next query
     n_nodes = int(cnt[C_NODES])
     info.update(analytic_tries=int(cnt[C_TRIES]), nodes=n_nodes)
     expanded = int(cnt[C_EXPANDED])
     arrays = {"expanded_poses": nf[:n_nodes][closed[:n_nodes], :3].copy()}
+    info["timed_out"] = status == -1
+    if status == -1 and best[0] < np.inf:  # out of time with a shot in hand: the cheapest one
+        status = FOUND_ANALYTIC
     if status == -1:
         return PlanResult(name, False, "timeout", expanded=expanded, time_ms=(time.perf_counter() - t0) * 1e3,
                           info=info, arrays=arrays)
