@@ -78,6 +78,7 @@ from ..checks import choice, number
 from ..exceptions import ParameterError
 from ..world.dilation import point_clearance
 from ..world.vehicle import Vehicle
+from ._tracking_kernel import TIMEOUT, bicycle_step, drive
 
 __all__ = ["track", "bicycle_model", "bicycle_step", "BicycleModel", "CONTROLLERS", "GAINS",
            "DEFAULT_GOAL_TOLERANCE", "footprint_points", "lateral_errors"]
@@ -95,7 +96,7 @@ GAINS = {
 #: Metres: the default distance from the goal within which crossing the goal line counts as reaching it.
 DEFAULT_GOAL_TOLERANCE = 0.5
 _UNICYCLE_STEER = math.radians(89.0)
-_CHUNK = 40          # steps simulated between batched collision checks
+_CHUNK = 256         # poses checked at once for a collision
 _MAX_STEPS = 2_000_000
 
 
@@ -157,97 +158,19 @@ def bicycle_model(vehicle: Vehicle, *, wheelbase=None, max_turn_rate=None) -> Bi
     return BicycleModel(L, _UNICYCLE_STEER, rate, True, nominal)
 
 
-def bicycle_step(x, y, theta, kappa, speed, dt):
-    """One exact step of the kinematic bicycle model at constant curvature ``kappa = tan(delta) / L``.
-
-    The rear axle runs along the arc of curvature ``kappa`` and length
-    ``speed * dt`` (a straight segment when ``kappa`` is 0): exact for a
-    steering held over the step.
-
-    Examples
-    --------
-    >>> x, y, th = bicycle_step(0.0, 0.0, 0.0, 0.5, 1.0, 2 * math.pi)   # half a circle of radius 2
-    >>> round(x, 9) + 0.0, round(y, 9), round(th, 9)
-    (0.0, 4.0, 3.141592654)
-    """
-    ds = speed * dt
-    dth = kappa * ds
-    if abs(dth) < 1e-9:  # straight (the arc formula loses precision)
-        mid = theta + dth / 2
-        return x + ds * math.cos(mid), y + ds * math.sin(mid), theta + dth
-    return (x + (math.sin(theta + dth) - math.sin(theta)) / kappa,
-            y - (math.cos(theta + dth) - math.cos(theta)) / kappa, theta + dth)
-
-
 def footprint_points(vehicle: Vehicle, step: float) -> np.ndarray:
     """A lattice over the rectangle ``length`` x ``width`` about the rear axle (car frame, boundary included)."""
     return vehicle.footprint_points(step)
 
 
-def _wrap(a):
-    return (a + math.pi) % (2 * math.pi) - math.pi
-
-
-class _Track:
-    """The path's segments (plus a straight extension past the goal) and nearest-point queries.
-
-    The queries look at a few segments near the car, so they loop over plain
-    floats: cheaper than numpy calls on arrays this short.
-    """
-
-    def __init__(self, pts: np.ndarray, extension: float):
-        last = pts[-1] - pts[-2]
-        self.goal_dir = last / np.hypot(*last)
-        self.goal = pts[-1]
-        ext = np.vstack([pts, pts[-1] + extension * self.goal_dir])
-        d = np.diff(ext, axis=0)
-        n = np.hypot(d[:, 0], d[:, 1])
-        self.n_real = len(pts) - 1
-        self.ax, self.ay = ext[:-1, 0].tolist(), ext[:-1, 1].tolist()
-        self.bx, self.by = ext[1:, 0].tolist(), ext[1:, 1].tolist()
-        self.dx, self.dy, self.len = d[:, 0].tolist(), d[:, 1].tolist(), n.tolist()
-        self.s0 = np.r_[0.0, np.cumsum(n)[:-1]].tolist()    # arc length at each segment's start
-        self.heading = np.arctan2(d[:, 1], d[:, 0]).tolist()
-
-    def nearest(self, px: float, py: float, i0: int, ahead: float):
-        """Nearest point to ``p`` on segments ``i0 ..`` up to ``ahead`` m of arc on: (index, qx, qy, dist, arc)."""
-        best = (math.inf, i0, 0.0, 0.0, 0.0)
-        stop = self.s0[i0] + ahead
-        for j in range(i0, len(self.len)):
-            if j > i0 + 1 and self.s0[j] > stop:   # the next segment always, then up to ``ahead``
-                break
-            dx, dy, n = self.dx[j], self.dy[j], self.len[j]
-            u = ((px - self.ax[j]) * dx + (py - self.ay[j]) * dy) / (n * n)
-            u = 0.0 if u < 0.0 else 1.0 if u > 1.0 else u
-            qx, qy = self.ax[j] + u * dx, self.ay[j] + u * dy
-            dist = math.hypot(qx - px, qy - py)
-            if dist <= best[0]:   # a tie at a shared vertex goes to the later segment: progress
-                best = (dist, j, qx, qy, self.s0[j] + u * n)
-        dist, j, qx, qy, s = best
-        return j, qx, qy, dist, s
-
-    def at_arc(self, s: float):
-        j = min(int(np.searchsorted(self.s0, s, side="right")) - 1, len(self.len) - 1)
-        u = min(1.0, (s - self.s0[j]) / self.len[j])
-        return self.ax[j] + u * self.dx[j], self.ay[j] + u * self.dy[j]
-
-    def lookahead_target(self, px, py, i: int, qx, qy, dist: float, s: float, Ld: float):
-        """The first point past the progress point ``q`` (on segment ``i``) at distance ``Ld`` from ``p``."""
-        if dist >= Ld:  # the car is farther off than the look-ahead: aim ``Ld`` down the path
-            return self.at_arc(s + Ld)
-        for j in range(i, len(self.len)):
-            # |point - p| is convex along a segment, so the first segment ending outside holds the crossing
-            if math.hypot(self.bx[j] - px, self.by[j] - py) >= Ld:
-                break
-        else:
-            return self.bx[-1], self.by[-1]
-        ax, ay = (qx, qy) if j == i else (self.ax[j], self.ay[j])
-        dx, dy = self.bx[j] - ax, self.by[j] - ay
-        wx, wy = ax - px, ay - py
-        qa, qb, qc = dx * dx + dy * dy, 2 * (dx * wx + dy * wy), wx * wx + wy * wy - Ld * Ld
-        u = (-qb + math.sqrt(max(qb * qb - 4 * qa * qc, 0.0))) / (2 * qa) if qa > 0 else 1.0
-        u = min(max(u, 0.0), 1.0)
-        return ax + u * dx, ay + u * dy
+def _segments(pts: np.ndarray, extension: float) -> np.ndarray:
+    """The path's segments plus a straight extension past the goal, one row each for the kernel's queries:
+    start x, y; direction x, y (the whole segment); length; arc length at the start."""
+    last = pts[-1] - pts[-2]
+    ext = np.vstack([pts, pts[-1] + extension * last / np.hypot(*last)])
+    d = np.diff(ext, axis=0)
+    n = np.hypot(d[:, 0], d[:, 1])
+    return np.column_stack([ext[:-1], d, n, np.r_[0.0, np.cumsum(n)[:-1]]])
 
 
 def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -423,71 +346,32 @@ def track(path, vehicle: Vehicle, *, controller: str = "pure-pursuit", speed: fl
     L, limit = model.wheelbase, model.max_steer
     Ld = min(g["lookahead_gain"] * v + g["lookahead_min"], g["lookahead_max"]) if controller == "pure-pursuit" \
         else 0.0
-    trk = _Track(pts, extension=2 * (Ld + L) + 4 * v * dt + 1.0)
+    seg = _segments(pts, extension=2 * (Ld + L) + 4 * v * dt + 1.0)
     # arc searched ahead of the last progress point: enough to follow the car, short enough for loops
     window = max(Ld, L, 1.0) + 10 * v * dt
-    x, y, th = float(pts[0, 0]), float(pts[0, 1]), th0
-    gx, gy = float(trk.goal[0]), float(trk.goal[1])
-    ux, uy = float(trk.goal_dir[0]), float(trk.goal_dir[1])
-    traj, steer, curv, upper = [(x, y, th)], [], [], []
-    i_rear = i_front = 0
-    outcome, hit_at, checked, t_last = "timeout", -1, 0, dt
-    for step in range(n_steps + 1):
-        i_rear, qx, qy, dist, s = trk.nearest(x, y, i_rear, window)
-        to_goal = math.hypot(x - gx, y - gy)
-        upper.append(dist if i_rear < trk.n_real else to_goal)   # distance to some point of the real path
-        if i_rear >= trk.n_real - 1 and (x - gx) * ux + (y - gy) * uy >= -1e-9:   # across the goal line
-            if step > 0:  # end the last step on the line: bisect the arc's time
-                x0, y0, h0 = traj[-2]
-                lo, hi = 0.0, 1.0
-                for _ in range(40):
-                    mid = (lo + hi) / 2
-                    xm, ym, _ = bicycle_step(x0, y0, h0, curv[-1], v, mid * dt)
-                    lo, hi = (lo, mid) if (xm - gx) * ux + (ym - gy) * uy >= 0 else (mid, hi)
-                x, y, th = bicycle_step(x0, y0, h0, curv[-1], v, hi * dt)
-                traj[-1], t_last = (x, y, th), hi * dt
-                to_goal = upper[-1] = math.hypot(x - gx, y - gy)
-            outcome = "reached" if to_goal <= tol else "missed"
-        if checker is not None and (outcome != "timeout" or step == n_steps or len(traj) - checked >= _CHUNK):
-            k = checker(np.asarray(traj[checked:], dtype=float))
-            if k >= 0:
-                hit_at, outcome = checked + k, "collided"
-            checked = len(traj)
-        if outcome != "timeout" or step == n_steps:
-            break
-        if controller == "pure-pursuit":
-            tx, ty = trk.lookahead_target(x, y, i_rear, qx, qy, dist, s, Ld)
-            alpha = _wrap(math.atan2(ty - y, tx - x) - th)
-            d = max(math.hypot(tx - x, ty - y), 1e-9)
-            sin_a = math.sin(alpha) if abs(alpha) <= math.pi / 2 else math.copysign(1.0, alpha)
-            delta = math.atan(2 * L * sin_a / d)
-        else:
-            fx, fy = x + L * math.cos(th), y + L * math.sin(th)
-            i_front, qx, qy, _, _ = trk.nearest(fx, fy, i_front, window)
-            n = trk.len[i_front]
-            left = (trk.dx[i_front] * (fy - qy) - trk.dy[i_front] * (fx - qx)) / n   # > 0: front axle left of path
-            delta = _wrap(trk.heading[i_front] - th) + math.atan2(-g["gain"] * left, v + g["softening"])
-        delta = min(max(delta, -limit), limit)
-        kappa = math.tan(delta) / L
-        if abs(kappa) * v > model.max_turn_rate:
-            kappa = math.copysign(model.max_turn_rate / v, kappa)
-            delta = math.atan(kappa * L)
-        x, y, th = bicycle_step(x, y, th, kappa, v, dt)
-        traj.append((x, y, th))
-        steer.append(delta)
-        curv.append(kappa)
-    if hit_at >= 0:  # the controller does not see obstacles: drop the states after the first hit
-        traj, steer, curv, upper = traj[: hit_at + 1], steer[:hit_at], curv[:hit_at], upper[: hit_at + 1]
-    traj = np.asarray(traj, dtype=float)
-    lateral = lateral_errors(traj, pts, np.asarray(upper[: len(traj)]) + 1e-9)
+    goal = np.r_[pts[-1], seg[len(pts) - 2, 2:4] / seg[len(pts) - 2, 4]]
+    traj, steer, curv, upper, end, t_last = drive(
+        seg, len(pts) - 1, goal, np.array([pts[0, 0], pts[0, 1], th0]), controller == "pure-pursuit", Ld,
+        g.get("gain", 0.0), g.get("softening", 0.0), L, limit, model.max_turn_rate, v, dt, window, n_steps)
+    outcome = "timeout" if end == TIMEOUT else "reached" if math.hypot(*(traj[-1, :2] - pts[-1])) <= tol \
+        else "missed"
+    hit_at = -1
+    if checker is not None:  # the controller does not see obstacles: the run ends at the first hit
+        for k in range(0, len(traj), _CHUNK):
+            j = checker(traj[k:k + _CHUNK])
+            if j >= 0:
+                hit_at, outcome = k + j, "collided"
+                traj, steer, curv, upper = traj[: hit_at + 1], steer[:hit_at], curv[:hit_at], upper[: hit_at + 1]
+                break
+    lateral = lateral_errors(traj, pts, upper + 1e-9)
     fp = {"kind": "rectangle", "length": vehicle.length, "width": vehicle.width, "rear_overhang":
           vehicle.rear_overhang} if vehicle.has_rectangle else {"kind": "disc", "radius": vehicle.radius}
     return {
         "reached": outcome == "reached", "collided": outcome == "collided", "outcome": outcome,
         "max_lateral_error": float(lateral.max()), "mean_lateral_error": float(lateral.mean()),
         "time_s": (len(traj) - 2) * dt + t_last if hit_at < 0 and len(traj) > 1 else (len(traj) - 1) * dt,
-        "trajectory": traj, "steering": np.asarray(steer, dtype=float),
-        "curvature": np.asarray(curv, dtype=float), "lateral_error": lateral,
+        "trajectory": traj, "steering": steer,
+        "curvature": curv, "lateral_error": lateral,
         "first_collision": traj[hit_at, :2].tolist() if hit_at >= 0 else None, "path_length": length,
         "controller": controller, "speed": v, "dt": dt, "goal_tolerance": tol,
         "gains": dict(g, lookahead=Ld) if controller == "pure-pursuit" else g,

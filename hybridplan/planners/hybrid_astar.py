@@ -171,7 +171,7 @@ def holonomic_distance(grid: GridMap, goal_cell, deadline: float = math.inf):
     occ = grid.occupancy
     d, hk, hs, size = dijkstra_start(occ, key[0], key[1])
     while True:
-        state = dijkstra_run(occ, grid.resolution, d, hk, hs, size, 1 << 14)
+        state = dijkstra_run(occ, grid.resolution, d, hk, hs, size, 1 << 12)
         if state == DIJKSTRA_DONE:
             break
         if state == DIJKSTRA_FULL:

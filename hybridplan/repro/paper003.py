@@ -35,7 +35,10 @@ centres (:func:`~hybridplan.planners.grid_search.exact_endpoints`).  When
 
 from __future__ import annotations
 
+import copy
+import functools
 import math
+import os
 
 import numpy as np
 import pandas as pd
@@ -67,19 +70,29 @@ def _resolution(value, what="resolution") -> float:
 
 
 def _scene_data(scene_file) -> dict:
-    import yaml
-
     from .. import data_path
 
     path = data_path("ucsd-2m.yaml") if scene_file is None else scene_file
     try:
-        with open(path) as fh:
-            data = yaml.safe_load(fh)
+        stat = os.stat(path)
     except FileNotFoundError:
         raise SceneError(f"scene file not found: {path}") from None
+    # a sweep asks for the same file thousands of times: parse it once per version of it
+    data = _parsed(os.path.abspath(path), stat.st_mtime_ns, stat.st_size)
     if not isinstance(data, dict) or "size" not in data:
         raise SceneError(f"{path}: a 2 m world scene needs at least 'size', 'resolution' and one rect obstacle")
-    return data
+    return copy.deepcopy(data)
+
+
+@functools.lru_cache(maxsize=16)
+def _parsed(path: str, mtime_ns: int, size: int):
+    import yaml
+
+    try:
+        with open(path) as fh:
+            return yaml.safe_load(fh)
+    except FileNotFoundError:
+        raise SceneError(f"scene file not found: {path}") from None
 
 
 def world_2m(resolution: float = 0.05, dilation: float | None = None, *, scene_file=None) -> Scene:

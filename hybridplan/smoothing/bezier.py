@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.special import gammaln
+
+from ._bezier_kernel import bernstein_sum
 
 __all__ = ["Bezier", "elevate"]
 
@@ -22,12 +23,12 @@ class Bezier:
     """One Bezier curve ``p(u) = sum_i C(n, i) u^i (1 - u)^(n - i) P_i``, ``0 <= u <= 1``.
 
     The same curve as ``BPoly(P[:, None, :], [0, 1])``, evaluated from its
-    Bernstein basis matrix instead: a point costs ``O(n)``, not BPoly's
-    ``O(n^2)``, which matters for paper 000's single Bezier with every
-    waypoint a control point (degree 100 and more).  Each basis value is
-    ``exp`` of its logarithm, so no binomial coefficient overflows at high
-    degree; the values are all positive and sum to one, so the sum is as
-    accurate as the control points.  ``derivative(nu)`` is again a Bezier
+    Bernstein weights instead (compiled, :mod:`._bezier_kernel`): a point
+    costs ``O(n)``, not BPoly's ``O(n^2)``, which matters for paper 000's
+    single Bezier with every waypoint a control point (degree 100 and more).
+    The weights are summed as ratios of one another and the sum divided by
+    theirs, so no binomial coefficient or power overflows at high degree; they
+    are all positive, so the sum is as accurate as the control points.  ``derivative(nu)`` is again a Bezier
     (control points ``n (P_{i+1} - P_i)``).
 
     Examples
@@ -42,29 +43,20 @@ class Bezier:
     True
     """
 
-    _CHUNK = 1 << 22  # basis entries evaluated at once
-
     def __init__(self, control):
         self.c = np.asarray(control, dtype=float)
         self.x = np.array([0.0, 1.0])  # one piece, as BPoly's breakpoints
 
     def __call__(self, u) -> np.ndarray:
         u = np.asarray(u, dtype=float).ravel()
-        n = len(self.c) - 1
-        if n == 0:
+        if len(self.c) == 1:
             return np.repeat(self.c, len(u), axis=0)
-        i = np.arange(n + 1)
-        log_binom = gammaln(n + 1) - gammaln(i + 1) - gammaln(n - i + 1)
         out = np.empty((len(u), self.c.shape[1]))
-        rows = max(1, self._CHUNK // (n + 1))
-        # B_i(u) = B_(n-i)(1 - u): the half u > 1/2 is evaluated mirrored, so 1 - u never rounds to 0 and
-        # u = 1 gives P_n exactly, as u = 0 gives P_0 (log u clipped at 1e-300: its weights are below 1e-297)
-        for half, t_of, ctrl in ((u <= 0.5, lambda v: v, self.c), (u > 0.5, lambda v: 1.0 - v, self.c[::-1])):
-            idx = np.flatnonzero(half)
-            for a in range(0, len(idx), rows):
-                sel = idx[a:a + rows]
-                t = np.maximum(t_of(u[sel]), 1e-300)[:, None]
-                out[sel] = np.exp(log_binom + i * np.log(t) + (n - i) * np.log1p(-t)) @ ctrl
+        # B_i(u) = B_(n-i)(1 - u): the half u > 1/2 is evaluated mirrored, so its weights shrink along the sum
+        # and u = 1 gives P_n exactly, as u = 0 gives P_0
+        low = u <= 0.5
+        out[low] = bernstein_sum(self.c, u[low])
+        out[~low] = bernstein_sum(self.c[::-1].copy(), 1.0 - u[~low])
         return out
 
     def derivative(self, nu: int = 1) -> "Bezier":

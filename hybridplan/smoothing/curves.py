@@ -171,12 +171,15 @@ def polyline(points, tol: float = 1e-9) -> np.ndarray:
     p = waypoints(points)
     if len(p) < 3:
         return p
+    xs, ys = p[:, 0].tolist(), p[:, 1].tolist()  # plain floats: a loop over numpy scalars costs ten times more
     keep = [0]
     for i in range(1, len(p) - 1):
-        a, b, c = p[keep[-1]], p[i], p[i + 1]
-        cross = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-        forward = np.dot(b - a, c - b) > 0
-        if abs(cross) > tol * max(np.hypot(*(c - a)), 1.0) or not forward:
+        a = keep[-1]
+        abx, aby = xs[i] - xs[a], ys[i] - ys[a]
+        acx, acy = xs[i + 1] - xs[a], ys[i + 1] - ys[a]
+        cross = abx * acy - aby * acx
+        forward = abx * (xs[i + 1] - xs[i]) + aby * (ys[i + 1] - ys[i]) > 0
+        if abs(cross) > tol * max(math.hypot(acx, acy), 1.0) or not forward:
             keep.append(i)
     keep.append(len(p) - 1)
     return p[keep]

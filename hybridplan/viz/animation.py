@@ -1,10 +1,12 @@
 """Animations: a tracked run (:func:`hybridplan.driving.tracking.track`) as a GIF.
 
-Written with matplotlib's :class:`~matplotlib.animation.PillowWriter`, as the
-moving-obstacle animation of notebook T001-E12 (each frame redraws the figure:
-about a tenth of a second a frame).  The frames hold no timestamp
-or other varying data, so the same run gives the same bytes; a few dozen
-frames at a low resolution keep the file to a few hundred kilobytes.
+:func:`write_gif` draws the figure's still part once and then, frame by
+frame, only the artists that move, on a copy of it (matplotlib's blitting),
+and hands the frames to Pillow as matplotlib's ``PillowWriter`` does; redrawing
+the whole figure each frame, scene, dilation layer and force field included,
+cost a tenth of a second or more a frame.  The frames hold no timestamp or
+other varying data, so the same run gives the same bytes; a few dozen frames
+at a low resolution keep the file to a few hundred kilobytes.
 """
 
 from __future__ import annotations
@@ -14,13 +16,14 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.animation import PillowWriter
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from PIL import Image
 
 from ..checks import whole
 from ..exceptions import ParameterError
 from .plotting import plot_path, plot_scene
 
-__all__ = ["animate_tracking", "footprint_outline"]
+__all__ = ["animate_tracking", "footprint_outline", "write_gif"]
 
 _CAR = "#d7301f"
 
@@ -49,6 +52,53 @@ def footprint_outline(pose, footprint: dict) -> np.ndarray:
         body = np.column_stack([r * np.cos(a), r * np.sin(a)])
     c, s = math.cos(th), math.sin(th)
     return np.column_stack([x + c * body[:, 0] - s * body[:, 1], y + s * body[:, 0] + c * body[:, 1]])
+
+
+def write_gif(fig, moving, update, frames, out, *, fps: int = 10, dpi: int = 80) -> Path:
+    """Write the GIF of ``update(k)`` for each ``k`` in ``frames``, where only the artists ``moving`` change.
+
+    The rest of ``fig`` is drawn once at ``dpi``; each frame restores it and
+    draws ``moving`` (which must hold every artist ``update`` changes: a title
+    that changes is ``ax.title``) over it.  ``fps`` frames a second, looping.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt, tempfile, os
+    >>> from PIL import Image
+    >>> fig, ax = plt.subplots(figsize=(2, 2))
+    >>> dot, = ax.plot([0], [0], "o"); _ = ax.set_xlim(0, 3)
+    >>> out = write_gif(fig, [dot], lambda k: dot.set_data([k], [0]), range(3), tempfile.mkdtemp() + "/d.gif",
+    ...                 dpi=40)
+    >>> Image.open(out).n_frames, Image.open(out).size
+    (3, (80, 80))
+    >>> plt.close(fig)
+    """
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    old_dpi, old_canvas = fig.dpi, fig.canvas
+    canvas = old_canvas if isinstance(old_canvas, FigureCanvasAgg) else FigureCanvasAgg(fig)
+    fig.set_dpi(dpi)
+    for a in moving:
+        a.set_animated(True)  # left out of the still part
+    try:
+        canvas.draw()
+        still = canvas.copy_from_bbox(fig.bbox)
+        images = []
+        for k in frames:
+            update(k)
+            canvas.restore_region(still)
+            for a in moving:
+                fig.draw_artist(a)
+            im = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba(), "raw", "RGBA", 0, 1)
+            images.append(im.convert("RGB") if im.getextrema()[3][0] == 255 else im.copy())
+    finally:
+        for a in moving:
+            a.set_animated(False)
+        fig.set_dpi(old_dpi)
+        if canvas is not old_canvas:
+            fig.set_canvas(old_canvas)
+    images[0].save(out, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
+    return out
 
 
 def _frame_indices(n: int, max_frames: int) -> list[int]:
@@ -118,16 +168,9 @@ def animate_tracking(scene, path, tracked: dict, filename: str, figures_dir="../
         nose.set_data([x, x + arm * math.cos(th)], [y, y + arm * math.sin(th)])
         end = f" - {tracked.get('outcome', '')}" if k == len(traj) - 1 else ""
         ax.set_title(f"{name}  t = {k * dt:.1f} s{end}", fontsize=9)
-        return [trail, body, nose]
 
-    out = Path(figures_dir) / filename
-    out.parent.mkdir(parents=True, exist_ok=True)
-    writer = PillowWriter(fps=fps)
-    try:  # the writer's own loop: FuncAnimation.save would draw every frame twice
-        with writer.saving(fig, str(out), dpi):
-            for k in frames:
-                show(k)
-                writer.grab_frame()
+    try:
+        return write_gif(fig, [trail, body, nose, ax.title], show, frames, Path(figures_dir) / filename, fps=fps,
+                         dpi=dpi)
     finally:
         plt.close(fig)
-    return out
