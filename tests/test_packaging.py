@@ -117,18 +117,21 @@ def test_the_wheel_installs_from_the_pins_and_runs_outside_the_checkout(tmp_path
     assert r.returncode == 0, r.stderr
     wheel = next((tmp_path / "dist").glob("hybridplan-*.whl"))
     venv = tmp_path / "venv"
-    assert subprocess.run([sys.executable, "-m", "venv", venv], **run).returncode == 0
-    py, exe = venv / "bin" / "python", venv / "bin" / "hybridplan"
     # uv (environment.txt pins it; dev.py installs with it, so its cache holds every pinned wheel) where it is
     # there, else pip: either resolves the wheel's declared requirements and extras against the pins
+    uv = importlib.util.find_spec("uv") is not None
+    # with uv the venv needs no pip of its own (ensurepip takes 8 s)
+    assert subprocess.run([sys.executable, "-m", "venv", *(["--without-pip"] if uv else []), venv],
+                          **run).returncode == 0
+    py, exe = venv / "bin" / "python", venv / "bin" / "hybridplan"
     installer = ([sys.executable, "-m", "uv", "pip", "install", "--python", py, "-q"]  # uv compiles nothing
-                 if importlib.util.find_spec("uv") else
-                 [py, "-m", "pip", "install", "-q", "--disable-pip-version-check", "--no-compile"])
+                 if uv else [py, "-m", "pip", "install", "-q", "--disable-pip-version-check", "--no-compile"])
     r = subprocess.run([*installer, f"{wheel}[ompl]", "-c", ROOT / "environment.txt"], **run)
     assert r.returncode == 0, r.stderr
     work = tmp_path / "elsewhere"
     work.mkdir()
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+    # without PYTHONDONTWRITEBYTECODE (this image sets it) the first call leaves the bytecode the next ones load
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV", "PYTHONDONTWRITEBYTECODE")}
 
     def call(*args):
         r = subprocess.run([*map(str, args)], cwd=work, env=env, **run)
