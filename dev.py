@@ -103,14 +103,15 @@ def setup_bench() -> None:
 _WARM = "import hybridplan.planners; from hybridplan.planners.warmup import warm_up; warm_up({groups})"
 KERNEL_JOBS = (
     _WARM.format(groups='"hybrid astar"'),
-    # with the other searches: the paths, tracking and Bezier kernels, and matplotlib's font cache, which every fresh
-    # kernel would otherwise start on
+    # with the other searches: the paths, tracking, Bezier and shape-distance kernels, and matplotlib's font
+    # cache, which every fresh kernel would otherwise start on
     _WARM.format(groups='"grid search", "grid descent", "potential field"')
     + "; import matplotlib.pyplot; from hybridplan.paths import point_to_polyline_distance; "
       "point_to_polyline_distance([[0.0, 1.0]], [[0.0, 0.0], [1.0, 0.0]]); "
       "from hybridplan.driving import track; from hybridplan.world.vehicle import Vehicle; "
       "track([[0.0, 0.0], [3.0, 0.0]], Vehicle(radius=0.5)); "
-      "from hybridplan.smoothing.bezier import Bezier; Bezier([[0.0, 0.0], [1.0, 1.0]])([0.2, 0.8])",
+      "from hybridplan.smoothing.bezier import Bezier; Bezier([[0.0, 0.0], [1.0, 1.0]])([0.2, 0.8]); "
+      "from hybridplan.world.shapes import Rect, shapes_distance; shapes_distance([Rect(0, 0, 1, 1)], [[2.0, 2.0]])",
 )
 
 

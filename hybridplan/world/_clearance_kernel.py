@@ -14,7 +14,7 @@ import math
 import numba as nb
 import numpy as np
 
-__all__ = ["Buckets", "nearest_square_distance"]
+__all__ = ["Buckets", "nearest_square_distance", "rect_circle_distance"]
 
 
 class Buckets:
@@ -74,4 +74,22 @@ def nearest_square_distance(pts, centres, start, ox, oy, size, nx, ny, half):
                     bx += step
             r += 1
         out[i] = best
+    return out
+
+
+@nb.njit(cache=True)
+def rect_circle_distance(pts, rects, circles):
+    """For each point, the exact distance to the nearest of the rectangles (rows: centre x, y, half width,
+    half height) and discs (rows: centre x, y, radius); 0 inside one, inf with none."""
+    out = np.empty(pts.shape[0])
+    for k in range(pts.shape[0]):
+        px, py = pts[k, 0], pts[k, 1]
+        best = np.inf
+        for j in range(rects.shape[0]):
+            dx = max(abs(px - rects[j, 0]) - rects[j, 2], 0.0)
+            dy = max(abs(py - rects[j, 1]) - rects[j, 3], 0.0)
+            best = min(best, math.hypot(dx, dy))
+        for j in range(circles.shape[0]):
+            best = min(best, max(math.hypot(px - circles[j, 0], py - circles[j, 1]) - circles[j, 2], 0.0))
+        out[k] = best
     return out

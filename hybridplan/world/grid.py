@@ -30,6 +30,7 @@ square (paper 000, section 2 and eq. 1).
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass, field
 
@@ -186,8 +187,12 @@ class GridMap:
         (returns an ``(N, 2)`` int array of ``[row, col]``).  Points off the map
         give indices outside ``[0, H) x [0, W)``; use :meth:`in_bounds`.
         """
-        p = np.asarray(point, dtype=float)
         ox, oy = self.origin
+        if isinstance(point, tuple) and len(point) == 2:  # one point, the common call: no arrays
+            x, y = float(point[0]), float(point[1])
+            if math.isfinite(x) and math.isfinite(y) and abs(x) < 1e15 and abs(y) < 1e15:
+                return (int(math.floor((y - oy) / self.resolution)), int(math.floor((x - ox) / self.resolution)))
+        p = np.asarray(point, dtype=float)
         # clipped before the cast: a far point (1e308) is off the map, not an int64 overflow
         col = np.clip(np.floor((p[..., 0] - ox) / self.resolution), -2**62, 2**62).astype(np.int64)
         row = np.clip(np.floor((p[..., 1] - oy) / self.resolution), -2**62, 2**62).astype(np.int64)

@@ -53,7 +53,7 @@ from ..exceptions import InvalidEndpointError, MapError, ParameterError, SceneEr
 from .dilation import dilate, point_clearance
 from .formats import load_yaml, read_map, read_text
 from .grid import BORDERS, GridMap, check_cells
-from .shapes import MAX_MOVING, moving_from_dict, shape_from_dict
+from .shapes import MAX_MOVING, moving_from_dict, shape_from_dict, shapes_distance
 from .vehicle import Vehicle
 
 __all__ = ["Scene", "load_scene", "scene_from_dict", "endpoint_cell"]
@@ -180,8 +180,8 @@ class Scene:
         d = self.grid.edge_distance(pts) if self.border == "wall" else np.full(len(pts), np.inf)
         if self.base is not None:
             d = np.minimum(d, point_clearance(self.base, pts))
-        for s in self.shapes:
-            d = np.minimum(d, s.distance(pts))
+        if self.shapes:
+            d = np.minimum(d, shapes_distance(self.shapes, pts))
         return d
 
 

@@ -16,7 +16,8 @@ from ..checks import number, numbers
 from ..exceptions import SceneError
 from .grid import GridMap
 
-__all__ = ["Rect", "Circle", "Polygon", "MovingDisc", "shape_from_dict", "moving_from_dict", "MAX_POLYGON_VERTICES",
+__all__ = ["Rect", "Circle", "Polygon", "MovingDisc", "shape_from_dict", "moving_from_dict", "shapes_distance",
+           "MAX_POLYGON_VERTICES",
            "MAX_MOVING", "MAX_SPEED", "moving_gaps", "min_moving_clearance"]
 
 _EPS = 1e-9
@@ -280,6 +281,32 @@ class MovingDisc:
 MAX_MOVING = 32
 #: The fastest a moving obstacle may go, m/s.
 MAX_SPEED = 100.0
+
+
+def shapes_distance(shapes, pts: np.ndarray) -> np.ndarray:
+    """Exact distance from each point of ``(N, 2)`` ``pts`` to the nearest of ``shapes`` (0 inside; inf with none).
+
+    Rectangles and discs go to one compiled loop (the same formulas as their
+    ``distance``); polygons use their own.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from hybridplan.world.shapes import Circle, Rect, shapes_distance
+    >>> shapes_distance([Rect(0, 0, 2, 1), Circle(5, 0, 1)], np.array([[3.0, 0.5], [1.0, 0.5]])).tolist()
+    [1.0, 0.0]
+    """
+    from ._clearance_kernel import rect_circle_distance
+
+    pts = np.ascontiguousarray(pts, dtype=float)
+    rects = np.array([(s.x + s.width / 2, s.y + s.height / 2, s.width / 2, s.height / 2) for s in shapes
+                      if isinstance(s, Rect)], dtype=float).reshape(-1, 4)
+    circles = np.array([(s.cx, s.cy, s.radius) for s in shapes if isinstance(s, Circle)], dtype=float).reshape(-1, 3)
+    d = rect_circle_distance(pts, rects, circles)
+    for s in shapes:
+        if not isinstance(s, (Rect, Circle)):
+            d = np.minimum(d, s.distance(pts))
+    return d
 
 
 def moving_from_dict(item) -> MovingDisc:
