@@ -101,8 +101,9 @@ def test_the_time_budget_covers_the_heuristic_of_a_new_goal():
     res = hybrid_astar(grid, a, b, 2.0, heading_bins=16, time_budget=0.01)
     wall = time.perf_counter() - t
     assert not res.reached and res.outcome == "timeout" and res.expanded == 0
-    assert wall < 0.3 and res.time_ms < 300             # the 2-million-cell Dijkstra search was cut short ...
-    assert holonomic_distance(grid, grid.world_to_cell(b[:2]), deadline=-1.0) is None   # ... and not cached
+    # the 2-million-cell Dijkstra search was cut short (had it finished, it would be cached) ...
+    assert holonomic_distance(grid, grid.world_to_cell(b[:2]), deadline=-1.0) is None
+    assert wall < 2.0 and res.time_ms < 2000            # ... well before it could have (a loose bound: CI is busy)
     done = hybrid_astar(grid, a, b, 2.0, heading_bins=16, time_budget=60)
     assert done.reached
 

@@ -318,3 +318,21 @@ def test_cli_notebook_sweep_defaults_its_folder(tmp_path, monkeypatch, capsys):
     assert "2 runs (2 computed, 0 already done), 1 failed" in out
     t = pd.read_csv(tmp_path / "sweeps" / "tiny" / "results.csv")
     assert list(t.status) == ["ok", "error"] and t["T000-F2: square"][0] == 4
+
+
+def test_loaded_scenes_are_kept_within_a_cell_budget(monkeypatch):
+    """A worker keeps the scenes it loaded for the next planner, but never more cells of them than the budget."""
+    from hybridplan.analysis import runner
+    from hybridplan.analysis.journal import canonical
+
+    monkeypatch.setattr(runner, "SCENE_CACHE_CELLS", 3 * 40 * 20)
+    monkeypatch.setattr(runner, "_SCENES", type(runner._SCENES)())
+    payload = lambda i: canonical([[5, i], {"size": [40, 20]}])  # noqa: E731
+    first = runner._cached_scene("random", payload(0))
+    assert runner._cached_scene("random", payload(0)) is first           # kept
+    for i in range(1, 6):
+        runner._cached_scene("random", payload(i))
+    cells = sum(s.grid.height * s.grid.width for s in runner._SCENES.values())
+    assert len(runner._SCENES) == 3 and cells <= runner.SCENE_CACHE_CELLS
+    again = runner._cached_scene("random", payload(0))                   # evicted, rebuilt the same
+    assert again is not first and (again.grid.occupancy == first.grid.occupancy).all()

@@ -21,12 +21,13 @@ into memory or a resumable journal (:mod:`.backends`, :mod:`.journal`).
 
 from __future__ import annotations
 
-import functools
 import hashlib
 import itertools
 import json
 import math
+import threading
 import time
+from collections import OrderedDict
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -211,17 +212,36 @@ def experiment_tasks(planners, scenes=None, *, params=None, queries=None, runs: 
     return tasks
 
 
-@functools.lru_cache(maxsize=64)
+#: Cells of the scenes a worker keeps loaded (with their dilated grids and fields): a sweep of a few hundred
+#: small scenes stays loaded from one planner to the next, a few large maps do too, and memory stays bounded.
+SCENE_CACHE_CELLS = 4_000_000
+_SCENES: OrderedDict = OrderedDict()
+_SCENES_LOCK = threading.Lock()
+
+
 def _cached_scene(kind, payload_json) -> Scene:
     from ..world.random_scenes import random_scene
 
+    key = (kind, payload_json)
+    with _SCENES_LOCK:
+        if key in _SCENES:
+            _SCENES.move_to_end(key)
+            return _SCENES[key]
     payload = json.loads(payload_json)
     if kind == "file":
-        return load_scene(payload)
-    if kind == "dict":
-        return scene_from_dict(payload)
-    seed, opts = payload
-    return random_scene(seed, **opts)
+        scene = load_scene(payload)
+    elif kind == "dict":
+        scene = scene_from_dict(payload)
+    else:
+        seed, opts = payload
+        scene = random_scene(seed, **opts)
+    with _SCENES_LOCK:
+        _SCENES[key] = scene
+        cells = sum(s.grid.height * s.grid.width for s in _SCENES.values())
+        while len(_SCENES) > 1 and cells > SCENE_CACHE_CELLS:
+            _, old = _SCENES.popitem(last=False)
+            cells -= old.grid.height * old.grid.width
+    return scene
 
 
 def task_problem(task) -> Problem:
