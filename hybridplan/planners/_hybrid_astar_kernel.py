@@ -192,22 +192,12 @@ def cheap_heuristic(x, y, fp, ip, hol):
 @nb.njit(cache=True)
 def heuristic(x, y, th, fp, ip, hol, cand, wt, wl):
     """max(car length without obstacles, 2-D distance with obstacles); inf where the goal cannot be reached."""
-    res = fp[F_RES]
-    c = int(math.floor((x - fp[F_OX]) / res))
-    r = int(math.floor((y - fp[F_OY]) / res))
-    d2 = hol[r, c]
-    if d2 == np.inf:
-        return np.inf
-    dx, dy = fp[F_GX] - x, fp[F_GY] - y
-    e = math.sqrt(dx * dx + dy * dy)
-    if ip[I_GOAL_HEADING] == 0:
-        return max(d2, e)
-    if d2 >= e + fp[F_BOUND]:  # the car's length is at most e + bound: the 2-D distance is the max
-        return d2
+    h, pending = cheap_heuristic(x, y, fp, ip, hol)
+    if not pending:  # no goal heading, or the 2-D distance exceeds any car path without obstacles
+        return h
     R = fp[F_R]
     gx, gy, gphi = relative_goal(x, y, th, fp[F_GX], fp[F_GY], fp[F_GTH], R)
-    car = shortest_word(gx, gy, gphi, ip[I_REVERSE] != 0, 1.0, 1.0, 0.0, wt, wl, cand)[1] * R
-    return max(d2, car)
+    return max(h, shortest_word(gx, gy, gphi, ip[I_REVERSE] != 0, 1.0, 1.0, 0.0, wt, wl, cand)[1] * R)
 
 
 @nb.njit(cache=True)
