@@ -28,9 +28,11 @@ BIN = VENV / ("Scripts" if os.name == "nt" else "bin")
 PY = BIN / ("python.exe" if os.name == "nt" else "python")
 
 # The test command: unit tests and doctests, then the committed notebooks re-executed by nbval.
-# Two or more workers (pytest-xdist); each test file and each notebook stays on one worker, in order.
+# Two or more workers (pytest-xdist); each test file and each notebook stays on one worker, in order, and the files
+# start longest first (tests/conftest.py, LONGEST_FIRST).
 PYTEST_ARGS = [
-    "-m", "pytest", "-p", "no:cacheprovider", "-n", "auto", "--dist", "loadscope", "tests", "hybridplan",
+    "-m", "pytest", "-p", "no:cacheprovider", "-n", "auto", "--dist", "loadscope", "--no-loadscope-reorder",
+    "tests", "hybridplan",
     "--nbval", "notebooks", "--nbval-current-env",
     "--nbval-sanitize-with", "tests/nbval_sanitize.cfg",
     "--durations=25",  # the slowest tests and notebooks, for keeping the suite within its time
@@ -105,7 +107,7 @@ KERNEL_JOBS = (
     _WARM.format(groups='"hybrid astar"'),
     # with the other searches: the paths, tracking, Bezier and shape-distance kernels, and matplotlib's font
     # cache, which every fresh kernel would otherwise start on
-    _WARM.format(groups='"grid search", "grid descent", "potential field"')
+    _WARM.format(groups='"grid search", "grid descent", "potential field", "dstar"')
     + "; import matplotlib.pyplot; from hybridplan.paths import point_to_polyline_distance; "
       "point_to_polyline_distance([[0.0, 1.0]], [[0.0, 0.0], [1.0, 0.0]]); "
       "from hybridplan.driving import track; from hybridplan.world.vehicle import Vehicle; "

@@ -27,7 +27,7 @@ astar
     :func:`hybridplan.planners.grid_search.astar`, eight directions, octile heuristic,
     compiled with numba.
 dstar
-    :class:`hybridplan.planners.dstar.DStarLite`, one plan from scratch; plain Python.
+    :class:`hybridplan.planners.dstar.DStarLite`, one plan from scratch; compiled with numba.
 
 Notes
 -----
@@ -131,7 +131,7 @@ def main(argv=None) -> int:
         f"{args.prm_time:g} s (its runs do not repeat: the roadmap grows in a thread).",
         "work: OMPL's validity checks (motion checks included), or the search's expanded nodes x 8 neighbour tests; "
         "us/work = median ms / work, in microseconds: OMPL's per-check cost is a call into Python.",
-        "x A* time: median ms over hybridplan A*'s (8 directions, octile, numba-compiled); D* Lite is plain Python.",
+        "x A* time: median ms over hybridplan A*'s (8 directions, octile, numba-compiled).",
     ]
     print("\nNotes")
     for n in notes:

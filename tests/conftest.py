@@ -57,7 +57,27 @@ def pytest_configure(config):
     config.addinivalue_line("markers", "slow: long-running test, skipped unless --runslow (or -m slow)")
 
 
+#: Files and notebooks by how long they ran (``--durations=0`` summed per file, 2 workers), longest first.  xdist
+#: (``--dist loadscope --no-loadscope-reorder``, as dev.py runs it) hands each file whole to the next free worker in
+#: collection order: starting the long ones first keeps a worker from being left with one at the end (on its own
+#: order, by item count, the browser and wheel tests came last, and one worker idled for half a minute).  A stale
+#: list costs only balance.
+LONGEST_FIRST = ("tests/test_sweep.py", "tests/test_search.py", "tests/test_browser.py", "tests/test_packaging.py",
+                 "notebooks/T003_2m_world.ipynb", "notebooks/T000-T1_comparison.ipynb", "notebooks/drivability.ipynb",
+                 "notebooks/sweeps.ipynb", "notebooks/T001-F2_astar_directions.ipynb",
+                 "notebooks/T000-F7_baselines.ipynb", "notebooks/T004-F1_polynomial.ipynb",
+                 "notebooks/T001-E12_fusion.ipynb", "notebooks/T000-F2_apf_traps.ipynb",
+                 "notebooks/T000-F13_curve_fitting.ipynb", "notebooks/T000-F4_improved_apf.ipynb",
+                 "notebooks/T000-F1_dilation.ipynb", "tests/test_report.py", "tests/test_car_sampling.py")
+
+
+def _run_order(item) -> int:
+    path = item.nodeid.split("::")[0]
+    return LONGEST_FIRST.index(path) if path in LONGEST_FIRST else len(LONGEST_FIRST)
+
+
 def pytest_collection_modifyitems(config, items):
+    items.sort(key=_run_order)  # stable: a file's own items keep their order
     if config.getoption("--runslow") or os.environ.get("HYBRIDPLAN_RUN_SLOW") == "1":
         return
     if "slow" in (config.getoption("-m") or "") and "not slow" not in config.getoption("-m"):

@@ -128,3 +128,16 @@ def test_obstacle_ahead_checks_its_arguments():
     occ[:, 4] = True
     with pytest.raises(ValueError, match="no path"):
         replan_with_obstacle_ahead(occ, (2, 0), (2, 8))
+
+
+def test_the_open_list_grows_and_the_search_resumes():
+    # an open 150 x 150 map keeps thousands of vertices open at once: the heap starts at 1,024 entries, so
+    # the compiled search stops with FULL, the heap is doubled and the search goes on where it stopped
+    occ = np.zeros((150, 150), dtype=bool)
+    occ[20:130, 75] = True
+    d = DStarLite(occ, (75, 0), (75, 149))
+    res = d.plan()
+    assert len(d._q[2]) > 1024
+    assert res.reached and res.length == pytest.approx(astar(occ, (75, 0), (75, 149)).length, abs=1e-9)
+    d.set_blocked([(r, 74) for r in range(10, 20)])
+    assert d.plan().length == pytest.approx(astar(d.blocked, d.start, (75, 149)).length, abs=1e-9)

@@ -109,3 +109,28 @@ def test_tidy_notebook_drops_what_changes_on_every_run(tmp_path):
     assert out.cells[0].metadata["papermill"] == {"status": "completed"}
     tidy_notebook(path)
     assert path.read_text() == once
+
+
+def test_save_figure_shows_the_saved_image_once_under_the_inline_backend(tmp_path, monkeypatch):
+    import IPython.display
+    import matplotlib
+    import matplotlib.pyplot as plt
+    from PIL import Image
+
+    from hybridplan.viz import save_figure
+
+    shown = []
+    monkeypatch.setattr(IPython.display, "display", lambda data, **kw: shown.append((data, kw)))
+    fig, ax = plt.subplots(figsize=(4, 3), dpi=100)
+    ax.plot([0, 1], [0, 1])
+    path = save_figure(fig, "a.png", tmp_path, dpi=150)
+    assert not shown and plt.fignum_exists(fig.number)  # Agg: saved only, the figure stays open
+    monkeypatch.setattr(matplotlib, "get_backend", lambda: "inline")
+    path = save_figure(fig, "b.png", tmp_path, dpi=150)
+    assert len(shown) == 1 and not plt.fignum_exists(fig.number)  # closed: plt.show() draws it no more
+    data, kw = shown[0]
+    assert data["image/png"] == path.read_bytes() and data["text/plain"] == repr(fig)
+    size = Image.open(path).size
+    meta = kw["metadata"]["image/png"]
+    assert (meta["width"], meta["height"]) == (round(size[0] * 100 / 150), round(size[1] * 100 / 150))
+    assert size[0] > 4 * 150 * 0.8  # the file keeps its own resolution

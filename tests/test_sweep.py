@@ -1,5 +1,6 @@
 """Sweeps: the parameter grid, random scenes, resumable storage (kill -9), Dask, notebooks."""
 
+import functools
 import json
 import math
 import os
@@ -199,7 +200,7 @@ def _journal_rows(path):
 
 
 @pytest.mark.parametrize("kill_after", [1, 40, 150])
-def test_kill_9_then_resume_is_lossless(tmp_path, kill_after):
+def test_kill_9_then_resume_is_lossless(tmp_path, kill_after, capsys):
     """Kill the sweep with SIGKILL mid-run; the rerun computes exactly the missing runs."""
     out = tmp_path / "sw"
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
@@ -217,13 +218,18 @@ def test_kill_9_then_resume_is_lossless(tmp_path, kill_after):
     if (out / "results.csv").exists():  # whatever table was written is whole and has no duplicate
         t = pd.read_csv(out / "results.csv")
         assert t.key.is_unique and t.notna()["reached"].all()
-    res = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0, res.stderr
-    assert f"240 runs ({240 - kept} computed, {kept} already done)" in res.stdout
+    # the resume in this process: the killed one left only its files behind
+    assert main([*SWEEP_ARGS, "--out", str(out)]) == 0
+    assert f"240 runs ({240 - kept} computed, {kept} already done)" in capsys.readouterr().out
     table = pd.read_csv(out / "results.csv")
     assert len(table) == 240 and table.key.is_unique
-    ref = sweep("iapf", random=40, seed=11, params={"k_rep": [50, 100, 200], "m_d": [0.3, 0.6]}, progress=False)
-    assert_same_runs(table, ref)
+    assert_same_runs(table, _uninterrupted_sweep())
+
+
+@functools.lru_cache(maxsize=1)
+def _uninterrupted_sweep():
+    """The kill tests' reference: the same sweep run straight through (once for all of them)."""
+    return sweep("iapf", random=40, seed=11, params={"k_rep": [50, 100, 200], "m_d": [0.3, 0.6]}, progress=False)
 
 
 def test_dask_local_cluster_gives_the_serial_rows(tmp_path):

@@ -48,7 +48,8 @@ def repulsive_potential(grid: GridMap, k_rep: float, d0: float) -> np.ndarray:
 @nb.njit(cache=True)
 def _descend(u, start, goal, max_steps):
     h, w = u.shape
-    r, c = start
+    r = start[0]
+    c = start[1]
     # the path grows as it is walked (doubling), never allocated by max_steps
     path = np.empty((min(max_steps, 1023) + 1, 2), dtype=np.int64)
     path[0, 0] = r
@@ -75,7 +76,9 @@ def _descend(u, start, goal, max_steps):
         c = bc
         if it == len(path):
             bigger = np.empty((min(2 * len(path), max_steps + 1), 2), dtype=np.int64)
-            bigger[:it] = path
+            for i in range(it):  # a loop, not a slice assignment: that one alone took 5 s to compile
+                bigger[i, 0] = path[i, 0]
+                bigger[i, 1] = path[i, 1]
             path = bigger
         path[it, 0] = r
         path[it, 1] = c

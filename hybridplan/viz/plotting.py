@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
+import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.colors import ListedColormap
 
+from ..optional import require
 from ..world.grid import GridMap
 from ..planners.result import PlanResult
 from ..world.shapes import Circle, Polygon, Rect
@@ -82,10 +85,25 @@ def plot_cells(cells, grid: GridMap, ax=None, **kw):
 
 
 def save_figure(fig, name: str, figures_dir="../figures", dpi=120) -> Path:
-    """Save ``fig`` as ``figures_dir/name`` (PNG, without a timestamp) and return the path."""
+    """Save ``fig`` as ``figures_dir/name`` (PNG, without a timestamp) and return the path.
+
+    Under Jupyter's inline backend the saved image is also shown, at the size the inline backend would give
+    the figure, and the figure is closed, so a ``plt.show()`` after it draws nothing: a notebook's figure is
+    drawn once, not once for the file and again for the page, and the page shows what the file holds.
+    """
     out = Path(figures_dir) / name
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=dpi, bbox_inches="tight", metadata={"Software": None})
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight", metadata={"Software": None})
+    png = buf.getvalue()
+    out.write_bytes(png)
+    if "inline" in matplotlib.get_backend():  # "inline", or "module://matplotlib_inline.backend_inline"
+        display = require("IPython.display", "notebooks", "showing a figure inline").display
+        # the PNG header's width and height, scaled from the file's dpi to the figure's (the inline one)
+        width, height = (round(int.from_bytes(png[k:k + 4], "big") * fig.dpi / dpi) for k in (16, 20))
+        display({"image/png": png, "text/plain": repr(fig)}, raw=True,
+                metadata={"image/png": {"width": width, "height": height}})
+        plt.close(fig)
     return out
 
 
