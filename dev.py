@@ -101,13 +101,14 @@ def setup_bench() -> None:
 
 # numba compiles a kernel on its first call and caches it beside its source (``cache=True``).  On a fresh clone
 # every test worker and notebook kernel would compile the same kernels at the same time; compiling them first,
-# once, in two processes (the Hybrid A* kernels alone take half), leaves them all a cache to load.
+# once, in two processes of about equal work (the Hybrid A* kernels take 20 s, D* Lite's 5 s; the rest the other 25 s),
+# leaves them all a cache to load.
 _WARM = "import hybridplan.planners; from hybridplan.planners.warmup import warm_up; warm_up({groups})"
 KERNEL_JOBS = (
-    _WARM.format(groups='"hybrid astar"'),
+    _WARM.format(groups='"hybrid astar", "dstar"'),
     # with the other searches: the paths, tracking, Bezier and shape-distance kernels, and matplotlib's font
     # cache, which every fresh kernel would otherwise start on
-    _WARM.format(groups='"grid search", "grid descent", "potential field", "dstar"')
+    _WARM.format(groups='"grid search", "grid descent", "potential field"')
     + "; import matplotlib.pyplot; from hybridplan.paths import point_to_polyline_distance; "
       "point_to_polyline_distance([[0.0, 1.0]], [[0.0, 0.0], [1.0, 0.0]]); "
       "from hybridplan.driving import track; from hybridplan.world.vehicle import Vehicle; "

@@ -167,13 +167,6 @@ def update_vertex(u, g, rhs, blocked, w, h, s, goal, km, q_k1, q_k2, q_u, q_size
 
 
 @nb.njit(cache=True)
-def update_vertices(cells, g, rhs, blocked, w, h, s, goal, km, q_k1, q_k2, q_u, q_size, open_, open_k1, open_k2):
-    """:func:`update_vertex` on each of ``cells`` in turn (the heap holds room for one push each)."""
-    for u in cells:
-        update_vertex(u, g, rhs, blocked, w, h, s, goal, km, q_k1, q_k2, q_u, q_size, open_, open_k1, open_k2)
-
-
-@nb.njit(cache=True)
 def compute(g, rhs, blocked, w, h, s, goal, km, q_k1, q_k2, q_u, q_size, open_, open_k1, open_k2, expanded):
     """``ComputeShortestPath``: expand until ``s`` is consistent and no open key is below its own.
 

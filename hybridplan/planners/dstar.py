@@ -22,7 +22,7 @@ from ..world.grid import GridMap
 from ..paths import cells_length
 from .result import PlanResult
 from .warmup import register_warmup, warm_up
-from ._dstar_kernel import FULL, UNIT, compute, extract_path, heuristic, update_vertices
+from ._dstar_kernel import FULL, UNIT, compute, extract_path, heuristic, update_vertex
 
 __all__ = ["DStarLite", "dstar", ]
 
@@ -108,7 +108,9 @@ class DStarLite:
 
     def _update(self, cells):
         self._grow(len(cells) + 1)
-        update_vertices(np.asarray(cells, dtype=np.int64), *self._state())
+        state = self._state()
+        for u in cells:  # a few cells an edit: called one by one, and one kernel fewer to compile
+            update_vertex(int(u), *state)
 
     def _compute(self):
         while compute(*self._state(), self._count) == FULL:
