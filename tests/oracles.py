@@ -17,16 +17,16 @@ def ompl_car_distance(reverse: bool, radius: float, a, b) -> float:
     return space.distance(s, g)
 
 
-def movingai_disagreements(map_path, scen_path, planner_name: str, start: int, stop: int, step: int = 1) -> list:
-    """Rows ``start:stop:step`` of a MovingAI scenario file solved by hybridplan's ``astar`` or ``jps``; the rows
+def movingai_disagreements(map_path, rows, planner_name: str) -> list:
+    """MovingAI scenario ``rows`` solved by hybridplan's ``astar`` or ``jps`` on the map at ``map_path``; the rows
     whose length is off the file's optimum by more than its printed precision (run in worker processes)."""
     from hybridplan.planners.grid_search import astar, jps
-    from hybridplan.world.formats import read_movingai_map, read_movingai_scen
+    from hybridplan.world.formats import read_movingai_map
 
     planner = {"astar": astar, "jps": jps}[planner_name]
     grid = read_movingai_map(map_path)
     bad = []
-    for s in read_movingai_scen(scen_path)[start:stop:step]:
+    for s in rows:
         assert (s.width, s.height) == (grid.width, grid.height)
         assert s.map_name.replace("\\", "/").split("/")[-1] == map_path.name
         res = planner(grid, s.start, s.goal)

@@ -584,18 +584,18 @@ def test_movingai_every_row(movingai_pair, planner, request):
     from oracles import movingai_disagreements
 
     map_path, scen_path = movingai_pair
-    n = len(read_movingai_scen(scen_path))
+    rows = read_movingai_scen(scen_path)  # read once here, not in every worker
+    n = len(rows)
     assert n, f"{scen_path} has no scenario rows"
     every = request.config.getoption("--runslow") or os.environ.get("HYBRIDPLAN_RUN_SLOW") == "1"
     step = 1 if every else max(1, math.ceil(n / MOVINGAI_ROWS))
+    rows = rows[::step]
     workers = max(1, min(os.cpu_count() or 1, 4))
-    bounds = (np.linspace(0, n // step, workers * 4 + 1).astype(int) * step)
-    bounds[-1] = n
+    chunks = [rows[k::workers * 4] for k in range(workers * 4)]  # interleaved: each takes long and short rows
     with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
-        parts = pool.map(movingai_disagreements, *zip(*[(map_path, scen_path, planner, a, b, step)
-                                                         for a, b in zip(bounds[:-1], bounds[1:])]))
+        parts = pool.map(movingai_disagreements, [map_path] * len(chunks), chunks, [planner] * len(chunks))
         bad = [row for part in parts for row in part]
-    assert not bad, f"{len(bad)} of {len(range(0, n, step))} rows (every {step}) disagree, e.g. {bad[:5]}"
+    assert not bad, f"{len(bad)} of {len(rows)} rows (every {step}) disagree, e.g. {bad[:5]}"
 
 
 # ---------------------------------------------------------------------------
