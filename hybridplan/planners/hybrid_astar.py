@@ -88,7 +88,6 @@ import time
 from collections import OrderedDict
 
 import numpy as np
-from scipy import ndimage
 
 from ..checks import number, point, whole
 from ..exceptions import ParameterError
@@ -198,6 +197,7 @@ def free_radius(grid: GridMap) -> np.ndarray:
     """
     def build():
         ring = np.pad(grid.occupancy, 1, constant_values=True)
+        from scipy import ndimage  # imported when used: half a second of every start
         d = ndimage.distance_transform_edt(~ring)[1:-1, 1:-1] * grid.resolution
         d = np.maximum(d - grid.resolution * math.sqrt(2.0), 0.0)
         d.setflags(write=False)

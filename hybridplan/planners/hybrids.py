@@ -16,7 +16,6 @@ import math
 import time
 
 import numpy as np
-from scipy import ndimage
 
 from ..world.grid import GridMap
 from ..paths import sample_polyline
@@ -37,6 +36,7 @@ def nearest_free_cell(grid: GridMap, point) -> tuple[int, int] | None:
     r, c = grid.world_to_cell(point)
     if grid.in_bounds((r, c)) and free[r, c]:
         return (r, c)
+    from scipy import ndimage  # imported when used: half a second of every start
     _, idx = ndimage.distance_transform_edt(grid.occupancy, return_indices=True)
     r = min(max(r, 0), grid.height - 1)
     c = min(max(c, 0), grid.width - 1)

@@ -10,7 +10,6 @@ from every real obstacle square (paper 000, section 2 and eq. 1).
 from __future__ import annotations
 
 import numpy as np
-from scipy import ndimage
 
 from ..checks import number
 from ..exceptions import ParameterError
@@ -35,6 +34,7 @@ def _fine_obstacles(occupancy: np.ndarray) -> np.ndarray:
     h, w = occupancy.shape
     fine = np.zeros((2 * h + 1, 2 * w + 1), dtype=bool)
     fine[1::2, 1::2] = occupancy
+    from scipy import ndimage  # imported when used: half a second of every start
     return ndimage.binary_dilation(fine, structure=np.ones((3, 3), dtype=bool))
 
 
@@ -65,6 +65,7 @@ def clearance_field(grid: GridMap) -> np.ndarray:
         out = np.full(occ.shape, np.inf)
     else:
         fine = _fine_obstacles(occ)
+        from scipy import ndimage  # imported when used: half a second of every start
         dist = ndimage.distance_transform_edt(~fine, sampling=grid.resolution / 2.0)
         out = dist[1::2, 1::2].copy()
         out[occ] = 0.0
@@ -250,6 +251,7 @@ def dilate_square(grid: GridMap, radius: float) -> GridMap:
         return grid
     if occ.any():
         # chessboard distance k between cell centres: the centre is k*res - res/2 from the obstacle square
+        from scipy import ndimage  # imported when used: half a second of every start
         k = ndimage.distance_transform_cdt(~occ, metric="chessboard")
         near = (k * grid.resolution - grid.resolution / 2.0) < r
     else:

@@ -35,7 +35,6 @@ import os
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import ndimage
 
 from ..checks import is_number, whole
 from ..exceptions import InvalidEndpointError, MapError, ParameterError
@@ -351,6 +350,7 @@ def random_free_pairs(grid: GridMap, n: int, seed=None, connected: bool = True) 
     rng = np.random.default_rng(seed)
     free = ~grid.occupancy
     if connected:
+        from scipy import ndimage  # imported when used: half a second of every start
         labels, count = ndimage.label(free)
     else:
         labels, count = free.astype(np.int32), 1
