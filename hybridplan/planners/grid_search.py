@@ -179,7 +179,6 @@ def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_
     >>> astar(occ, (2, 0), (2, 4), moves=4).length
     8.0
     """
-    warm_up("grid search")
     t0 = time.perf_counter()
     grid = _as_grid(grid)
     start = grid.check_free(start, "start")
@@ -232,6 +231,10 @@ def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_
         raise ParameterError("open_list='buckets' needs a consistent weight * h: weight <= 1, no heading rule "
                              "(moves 6 'steer', allowed_turns), no f_bias or cell_cost, no Manhattan with diagonals")
     use_buckets = buckets_apply and open_list != "heap"
+    # only the kernel this query runs, and not on its clock: a first call's compile is not the query's time
+    w0 = time.perf_counter()
+    warm_up("grid search" if use_buckets else "grid search heap")
+    t0 += time.perf_counter() - w0
     head0 = 8 if (n_head == 1 or start_heading is None) else heading_index(start_heading)
     masks = move_masks(grid, corner_cutting)
     if use_buckets:
@@ -289,7 +292,7 @@ def jps(grid, start, goal, *, record_searched=False, name="jps") -> PlanResult:
     >>> round(a.length, 6) == round(j.length, 6), j.expanded < a.expanded
     (True, True)
     """
-    warm_up("grid search")
+    warm_up("grid search heap")
     t0 = time.perf_counter()
     grid = _as_grid(grid)
     start = grid.check_free(start, "start")
@@ -354,20 +357,30 @@ def _fill_rays(points: np.ndarray) -> np.ndarray:
     return np.vstack(legs).astype(np.int64)
 
 
+def _tiny_search():
+    return move_masks(GridMap(np.zeros((1, 2), dtype=bool)), False), Workspace(2)
+
+
 @register_warmup("grid search")
 def _warm_kernels():
-    """Load (or compile) the A* and JPS kernels, so no query's time includes the JIT."""
-    moves_ok = move_masks(GridMap(np.zeros((1, 2), dtype=bool)), False)
-    ws = Workspace(2)
+    """Load (or compile) the kernels of A*'s default, bucketed search, so no query's time includes the JIT."""
+    moves_ok, ws = _tiny_search()
+    base = ws.next_base()
+    gs, _ = bucket_astar_kernel(moves_ok, 2, 0, 1, 0xFF, 3, 1.0, ws.g, ws.tag, ws.e_state, ws.e_g, ws.e_next,
+                                ws.head, base)
+    trace_tags(ws.tag, gs, 2, base)
+
+
+@register_warmup("grid search heap")
+def _warm_heap_kernels():
+    """The same for the heap search: A* with a heading rule, bias, cost or ``open_list="heap"``, and JPS (its
+    compile takes twice the bucketed one's, so a process that plans only plain A* never pays it)."""
+    moves_ok, ws = _tiny_search()
     for jump_points in (False, True):
         gs, _, _ = astar_kernel(moves_ok, 2, 0, 1, 1, 8, 0xFF, 0xFF, 3, 1.0, EMPTY, EMPTY, jump_points,
                                  ws.g, ws.parent, ws.stamp, ws.came, ws.heap_key, ws.heap_state,
                                  ws.next_stamp(), 0, 0, ws.scanned)
     trace(ws.parent, gs, 1)
-    base = ws.next_base()
-    gs, _ = bucket_astar_kernel(moves_ok, 2, 0, 1, 0xFF, 3, 1.0, ws.g, ws.tag, ws.e_state, ws.e_g, ws.e_next,
-                                ws.head, base)
-    trace_tags(ws.tag, gs, 2, base)
 
 
 def move_masks(grid: GridMap, corner_cutting: bool = False) -> np.ndarray:

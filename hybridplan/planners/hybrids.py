@@ -83,7 +83,7 @@ def iapf_ia_star(grid: GridMap, start, goal, *, collision_grid=None, moves=6, he
         alone (a turn on the spot) and ``info["switch_heading_kept"]`` is false.
         ``reached`` only if the joined path ends at the goal.
     """
-    warm_up("grid search", "potential field")
+    warm_up("grid search", "grid search heap", "potential field")
     t0 = time.perf_counter()
     params = {"virtual_target": False, **iapf_params}
     collision_grid = grid if collision_grid is None else collision_grid
@@ -210,7 +210,7 @@ def astar_apf(grid: GridMap, start, goal, *, collision_grid=None, k_att=15.0, k_
     repel by their closing speed times ``sigma`` (Table 1: 15).  Running
     into one ends the run as ``"collided"``.
     """
-    warm_up("grid search", "potential field")
+    warm_up("grid search", "grid search heap", "potential field")
     t0 = time.perf_counter()
     from ..planners.potential import apf
 
