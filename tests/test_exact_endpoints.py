@@ -107,11 +107,10 @@ def test_segment_free_agrees_with_dense_sampling():
         exact = segment_free(grid, a, b)
         if exact:
             assert sampled_free          # exact free -> no sample lands in a blocked cell
-        else:                            # blocked: the segment meets a blocked square, samples within a graze
+        elif sampled_free:               # blocked, yet no sample hit: the segment must graze a blocked square
             t = np.linspace(0, 1, 40001)[:, None]
             p = a + t * (b - a)
-            near = [grid.blocked(p + off).any() for off in ((1e-3, 0), (-1e-3, 0), (0, 1e-3), (0, -1e-3))]
-            assert not sampled_free or any(near)
+            assert any(grid.blocked(p + off).any() for off in ((1e-3, 0), (-1e-3, 0), (0, 1e-3), (0, -1e-3)))
 
 
 def test_redundant_turning_points_can_fail_and_can_hold():
