@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 from hybridplan import data_path, load_scene, plan
 from hybridplan.planners._hybrid_astar_kernel import segment_free
-from hybridplan.planners._reeds_shepp import LEFT, RIGHT, STRAIGHT, advance
+from hybridplan.planners._reeds_shepp import LEFT, RIGHT, STRAIGHT
 from hybridplan.planners.car_paths import CarPath
 from hybridplan.planners.hybrid_astar import free_radius, holonomic_distance, hybrid_astar
 from hybridplan.planners.problem import Problem
@@ -41,7 +41,15 @@ def _drivable(pb, res, radius):
 
 
 def _dense(x, y, th, ty, l, radius, n=400):
-    return np.array([advance(x, y, th, ty, l * j / n, radius)[:2] for j in range(n + 1)])
+    """``n + 1`` points along a straight or an arc of signed length ``l`` (the same geometry as the kernel's
+    ``advance``, written again in NumPy: the oracle does not lean on the code it checks)."""
+    s = l * np.arange(n + 1) / n
+    if ty == STRAIGHT:
+        return np.column_stack([x + s * np.cos(th), y + s * np.sin(th)])
+    a = s / radius if ty == LEFT else -s / radius
+    side = 1.0 if ty == LEFT else -1.0
+    return np.column_stack([x + side * radius * (np.sin(th + a) - np.sin(th)),
+                            y - side * radius * (np.cos(th + a) - np.cos(th))])
 
 
 def _true_clearance(grid, pts):
@@ -72,9 +80,8 @@ def test_the_collision_walk_is_sound_and_no_more_cautious_than_a_step():
             if ok:   # sound: every point of the curve is on the map and in a free cell
                 free_seen += 1
                 assert not grid.blocked(pts).any(), (trial, x, y, th, ty, l, radius)
-            # not over-cautious: a curve that keeps a step from every obstacle and the edge passes
-            if _true_clearance(grid, pts).min() > step:
-                assert ok, (trial, x, y, th, ty, l, radius)
+            else:    # not over-cautious: a curve it refuses comes within a step of an obstacle or the edge
+                assert _true_clearance(grid, pts).min() <= step, (trial, x, y, th, ty, l, radius)
     assert checked > 1000 and 0.2 < free_seen / checked < 0.95   # both outcomes were exercised
 
 
