@@ -56,11 +56,11 @@ class DStarLite:
         self.grid = grid
         self.start = grid.check_free(start, "start")
         self.goal = grid.check_free(goal, "goal")
-        #: The edited map (True = blocked); :meth:`set_blocked` keeps it and the kernel's flat view in step.
+        #: The edited map (True = blocked), which :meth:`set_blocked` edits; the kernel reads it through a flat view.
         self.blocked = grid.occupancy.copy()
         h, w = self.blocked.shape
         self._h, self._w = h, w
-        self._b = self.blocked.reshape(-1)  # a view: edits of either show in both
+        self._b = self.blocked.reshape(-1)
         self._g = np.full(h * w, np.inf)
         self._rhs = np.full(h * w, np.inf)
         self._goal = self._flat(self.goal)
@@ -107,7 +107,7 @@ class DStarLite:
         self._q = tuple(np.concatenate((a, np.empty(cap - len(a), dtype=a.dtype))) for a in (k1, k2, u)) + (size,)
 
     def _update(self, cells):
-        self._grow(len(cells) + 1)
+        self._grow(len(cells))  # an update pushes at most once
         state = self._state()
         for u in cells:  # a few cells an edit: called one by one, and one kernel fewer to compile
             update_vertex(int(u), *state)
@@ -127,7 +127,7 @@ class DStarLite:
             if (r, c) in (self.start, self.goal) and blocked:
                 raise ValueError(f"cell (row={r}, col={c}) is the robot's position or the goal")
             if self.blocked[r, c] != blocked:
-                self.blocked[r, c] = blocked  # self._b is a view of it
+                self.blocked[r, c] = blocked
                 changed.append(self._flat((r, c)))
         touched = set(changed)
         for u in changed:

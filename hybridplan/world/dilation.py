@@ -65,7 +65,7 @@ def clearance_field(grid: GridMap) -> np.ndarray:
         out = np.full(occ.shape, np.inf)
     else:
         fine = _fine_obstacles(occ)
-        from scipy import ndimage  # imported when used: half a second of every start
+        from scipy import ndimage
         dist = ndimage.distance_transform_edt(~fine, sampling=grid.resolution / 2.0)
         out = dist[1::2, 1::2].copy()
         out[occ] = 0.0
@@ -251,7 +251,7 @@ def dilate_square(grid: GridMap, radius: float) -> GridMap:
         return grid
     if occ.any():
         # chessboard distance k between cell centres: the centre is k*res - res/2 from the obstacle square
-        from scipy import ndimage  # imported when used: half a second of every start
+        from scipy import ndimage
         k = ndimage.distance_transform_cdt(~occ, metric="chessboard")
         near = (k * grid.resolution - grid.resolution / 2.0) < r
     else:
