@@ -59,10 +59,12 @@ def setup() -> None:
     # pyproject.toml declares but environment.txt lacks is fetched unpinned and `pip check`, or the
     # packaging test, reports it; an import pyproject.toml does not declare fails tests/test_packaging.py
     install = _installer(req)
+    uv = install[1:3] == ["-m", "uv"]
     steps = [
         [*install, "-r", req],
         [*install, "--no-build-isolation", "-c", req, "-e", f"{ROOT}[test]"],
-        [PY, "-m", "pip", "check", "--disable-pip-version-check"],
+        # the same check of every installed distribution's requirements; uv's takes 0.1 s, pip's 4
+        [PY, "-m", "uv", "pip", "check", "--python", PY] if uv else [PY, "-m", "pip", "check", "--disable-pip-version-check"],
     ]
     for cmd in steps:
         if run(cmd) != 0:
@@ -73,17 +75,29 @@ def setup() -> None:
 def _installer(req: Path) -> list:
     """``uv pip install`` into the venv, uv itself pinned in ``req``; plain pip where uv cannot be had.
 
-    uv fetches, unpacks and byte-compiles in parallel: a fresh environment takes about a minute instead of pip's
-    three.
+    uv fetches and unpacks in parallel.  Neither compiles the environment's 9,000 modules to bytecode up front (45 s
+    of a two-core machine): the tasks write the bytecode of each module the first time one of them imports it
+    (:func:`task_env`), and import only a fraction of them.
     """
     pin = next((line.split("#")[0].strip() for line in req.read_text().splitlines()
                 if line.replace(" ", "").lower().startswith("uv==")), None)
     if pin and run([PY, "-m", "pip", "install", "--disable-pip-version-check", "-q", pin]) == 0:
-        # byte-compiled at install, as pip does: with PYTHONDONTWRITEBYTECODE set (as on CI) nothing is cached
-        # later, and every process would compile pandas, scipy and Jupyter from source again (10 s each)
-        return [PY, "-m", "uv", "pip", "install", "--python", PY, "-q", "--compile-bytecode"]
+        return [PY, "-m", "uv", "pip", "install", "--python", PY, "-q"]
     print("uv is not available here: installing with pip", flush=True)
-    return [PY, "-m", "pip", "install", "--disable-pip-version-check", "-q"]
+    return [PY, "-m", "pip", "install", "--disable-pip-version-check", "-q", "--no-compile"]
+
+
+def task_env() -> dict:
+    """The environment of the tasks' processes: Agg, a fixed hash seed, and bytecode written as modules are imported.
+
+    The installation compiles nothing (:func:`_installer`), so PYTHONDONTWRITEBYTECODE (set on CI) is dropped here:
+    with it every process would compile pandas, SciPy and Jupyter from source again (10 s each); without it the
+    first process to import a module leaves its bytecode beside it, as an install-time compile would have, and
+    the others load that.
+    """
+    env = dict(os.environ, MPLBACKEND="Agg", PYTHONHASHSEED="0")
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    return env
 
 
 def setup_bench() -> None:
@@ -136,7 +150,7 @@ def main(argv) -> int:
         print(f"unknown task {task!r}\n{__doc__}", file=sys.stderr)
         return 2
     setup()
-    env = dict(os.environ, MPLBACKEND="Agg", PYTHONHASHSEED="0")
+    env = task_env()
     if task in ("test", "reproduce") and compile_kernels(env) != 0:
         return 1
     if task == "test":

@@ -153,19 +153,18 @@ def test_summarise_counts_and_medians(table):
 @settings(max_examples=40, deadline=None)
 @given(n=st.integers(1, 500), data=st.data(), conf=st.sampled_from([0.8, 0.9, 0.95, 0.99]))
 def test_success_rate_is_the_wilson_interval(n, data, conf):
-    from scipy.stats import norm
+    from scipy.stats import binomtest
 
     from hybridplan.analysis import success_rate
 
     k = data.draw(st.integers(0, n))
     r = success_rate(k, n, confidence=conf)
-    z, p = norm.ppf(0.5 + conf / 2), k / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
-    assert r.rate == pytest.approx(p)
-    assert r.low == pytest.approx(max(0.0, centre - half), abs=1e-9)
-    assert r.high == pytest.approx(min(1.0, centre + half), abs=1e-9)
-    assert r.low <= p <= r.high
+    # the oracle: SciPy's Wilson interval of the binomial test
+    ci = binomtest(k, n).proportion_ci(confidence_level=conf, method="wilson")
+    assert r.rate == pytest.approx(k / n)
+    assert r.low == pytest.approx(max(0.0, ci.low), abs=1e-12)
+    assert r.high == pytest.approx(min(1.0, ci.high), abs=1e-12)
+    assert 0.0 <= r.low <= k / n <= r.high <= 1.0
 
 
 @pytest.mark.parametrize("args", [(3, 2), (1, 0), (-1, 4), (1.5, 4), ([1, 0],), ([],)])

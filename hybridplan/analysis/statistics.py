@@ -2,7 +2,8 @@
 
 A reproduction that says "the planner reaches the goal" after one run says
 little; run over ``n`` perturbed queries it can say "``k`` of ``n``", and the
-Wilson score interval (:func:`scipy.stats.binomtest`) says how sure that is.
+Wilson score interval says how sure that is (the interval
+:func:`scipy.stats.binomtest` gives with ``method="wilson"``; the tests hold the two together).
 
 Examples
 --------
@@ -19,6 +20,7 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass
+from statistics import NormalDist
 
 import numpy as np
 
@@ -76,7 +78,14 @@ def success_rate(successes, trials: int | None = None, *, confidence: float = 0.
     if successes > trials:
         raise ParameterError(f"successes ({successes}) cannot exceed trials ({trials})")
     confidence = number(confidence, "confidence", low=0, high=1, low_open=True, high_open=True)
-    from scipy import stats  # here, not at import: scipy.stats alone costs a second of every start-up
-
-    ci = stats.binomtest(successes, trials).proportion_ci(confidence_level=confidence, method="wilson")
-    return SuccessRate(successes, trials, successes / trials, float(ci.low), float(ci.high), confidence)
+    # Wilson (1927): the p whose normal test against the observed share is not rejected at this level.  The
+    # closed form, not scipy.stats: importing that takes 1.6 s, in every notebook and every sweep run.
+    z = NormalDist().inv_cdf(0.5 + confidence / 2)
+    n, p = trials, successes / trials
+    shrink = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / shrink
+    half = z * np.sqrt(p * (1 - p) / n + (z / (2 * n)) ** 2) / shrink
+    # at no (every) success the lower (upper) end is 0 (1) exactly; the formula leaves an ulp of rounding there
+    low = 0.0 if successes == 0 else max(0.0, centre - half)
+    high = 1.0 if successes == trials else min(1.0, centre + half)
+    return SuccessRate(successes, trials, p, float(low), float(high), confidence)
