@@ -69,41 +69,15 @@ def setup() -> None:
     for cmd in steps:
         if run(cmd) != 0:
             sys.exit("installation failed")
-    write_bytecode()
     stamp.write_text(digest)
-
-
-# What the library, the notebooks, the tests and the explorer import: the bytecode of these modules is written at
-# set-up, in two processes at once (about 17 s each on a fresh two-core machine), so that a Jupyter started from
-# .venv after `dev.py setup` alone does not compile them again in every process where PYTHONDONTWRITEBYTECODE is set.
-BYTECODE_IMPORTS = (
-    ("hybridplan.planners", "hybridplan.viz", "hybridplan.analysis", "hybridplan.smoothing", "hybridplan.repro",
-     "hybridplan.driving", "pandas", "matplotlib.pyplot", "scipy.interpolate", "scipy.spatial", "scipy.stats",
-     "scipy.ndimage"),
-    ("ipykernel.kernelapp", "ipykernel.ipkernel", "nbclient", "papermill", "jupyter_server.serverapp",
-     "jupyterlab.labapp", "ipywidgets", "ipympl", "nbval", "dask.distributed", "pyarrow", "playwright.sync_api"),
-)
-
-
-def write_bytecode() -> None:
-    """Import :data:`BYTECODE_IMPORTS` once with bytecode writing on (:func:`task_env`); a module that is not
-    there is skipped (it fails where it is needed, with its own message)."""
-    code = ("import importlib\nfor m in {!r}:\n    try:\n        importlib.import_module(m)\n"
-            "    except ImportError:\n        pass")
-    t0 = time.monotonic()
-    procs = [subprocess.Popen([str(PY), "-c", code.format(mods)], cwd=ROOT, env=task_env(),
-                              stdout=subprocess.DEVNULL) for mods in BYTECODE_IMPORTS]
-    for p in procs:
-        p.wait()
-    print(f"  bytecode of the imported modules written in {time.monotonic() - t0:.0f} s", flush=True)
 
 
 def _installer(req: Path) -> list:
     """``uv pip install`` into the venv, uv itself pinned in ``req``; plain pip where uv cannot be had.
 
     uv fetches and unpacks in parallel.  Neither compiles the environment's 9,000 modules to bytecode up front (45 s
-    of a two-core machine): :func:`write_bytecode` and then the tasks write the bytecode of each module the first
-    time one of them imports it (:func:`task_env`), and they import only a fraction of them.
+    of a two-core machine): the tasks write the bytecode of each module the first time one of them imports it
+    (:func:`task_env`), and import only a fraction of them.
     """
     pin = next((line.split("#")[0].strip() for line in req.read_text().splitlines()
                 if line.replace(" ", "").lower().startswith("uv==")), None)
