@@ -69,15 +69,24 @@ def setup() -> None:
     for cmd in steps:
         if run(cmd) != 0:
             sys.exit("installation failed")
+    print("+ compiling the environment to bytecode, the installed packages' test suites left out", flush=True)
+    subprocess.run([str(PY), "-c", _COMPILE], cwd=ROOT)
     stamp.write_text(digest)
+
+
+# Bytecode for the environment's modules, the test suites of the installed packages left out (a third of the files;
+# nothing here imports them): about 30 s on two cores where uv's --compile-bytecode of every file takes 45.  Not
+# lazily by the tasks alone: the first processes of a task start at once and would compile the same modules each.
+_COMPILE = ("import compileall, re, sysconfig; "
+            "[compileall.compile_dir(d, quiet=2, workers=0, rx=re.compile(r'[/\\\\](tests?|testing)[/\\\\]')) "
+            "for d in sorted({sysconfig.get_path('purelib'), sysconfig.get_path('platlib')})]")
 
 
 def _installer(req: Path) -> list:
     """``uv pip install`` into the venv, uv itself pinned in ``req``; plain pip where uv cannot be had.
 
-    uv fetches and unpacks in parallel.  Neither compiles the environment's 9,000 modules to bytecode up front (45 s
-    of a two-core machine): the tasks write the bytecode of each module the first time one of them imports it
-    (:func:`task_env`), and import only a fraction of them.
+    uv fetches and unpacks in parallel.  Neither compiles to bytecode: :data:`_COMPILE` does, without the
+    installed packages' own test suites.
     """
     pin = next((line.split("#")[0].strip() for line in req.read_text().splitlines()
                 if line.replace(" ", "").lower().startswith("uv==")), None)
@@ -90,10 +99,9 @@ def _installer(req: Path) -> list:
 def task_env() -> dict:
     """The environment of the tasks' processes: Agg, a fixed hash seed, and bytecode written as modules are imported.
 
-    The installation compiles nothing (:func:`_installer`), so PYTHONDONTWRITEBYTECODE (set on CI) is dropped here:
-    with it every process would compile pandas, SciPy and Jupyter from source again (10 s each); without it the
-    first process to import a module leaves its bytecode beside it, as an install-time compile would have, and
-    the others load that.
+    The set-up compiles the installed packages but not their test suites, nor hybridplan itself (editable), so
+    PYTHONDONTWRITEBYTECODE (set on CI) is dropped here: with it every process would compile those from source
+    again; without it the first process to import one leaves its bytecode beside it and the others load that.
     """
     env = dict(os.environ, MPLBACKEND="Agg", PYTHONHASHSEED="0")
     env.pop("PYTHONDONTWRITEBYTECODE", None)
