@@ -64,7 +64,8 @@ def setup() -> None:
         [*install, "-r", req],
         [*install, "--no-build-isolation", "-c", req, "-e", f"{ROOT}[test]"],
         # the same check of every installed distribution's requirements; uv's takes 0.1 s, pip's 4
-        [PY, "-m", "uv", "pip", "check", "--python", PY] if uv else [PY, "-m", "pip", "check", "--disable-pip-version-check"],
+        ([PY, "-m", "uv", "pip", "check", "--python", PY] if uv
+         else [PY, "-m", "pip", "check", "--disable-pip-version-check"]),
     ]
     for cmd in steps:
         if run(cmd) != 0:
@@ -75,7 +76,7 @@ def setup() -> None:
 
 
 # Bytecode for the environment's modules, the test suites of the installed packages left out (a third of the files;
-# nothing here imports them): about 30 s on two cores where uv's --compile-bytecode of every file takes 45.  Not
+# nothing here imports them): 22-30 s on two cores where uv's --compile-bytecode of every file took 45.  Not
 # lazily by the tasks alone: the first processes of a task start at once and would compile the same modules each.
 _COMPILE = ("import compileall, re, sysconfig; "
             "[compileall.compile_dir(d, quiet=2, workers=0, rx=re.compile(r'[/\\\\](tests?|testing)[/\\\\]')) "

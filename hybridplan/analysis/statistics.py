@@ -19,6 +19,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from statistics import NormalDist
 
@@ -84,7 +85,7 @@ def success_rate(successes, trials: int | None = None, *, confidence: float = 0.
     n, p = trials, successes / trials
     shrink = 1 + z * z / n
     centre = (p + z * z / (2 * n)) / shrink
-    half = z * np.sqrt(p * (1 - p) / n + (z / (2 * n)) ** 2) / shrink
+    half = z * math.sqrt(p * (1 - p) / n + (z / (2 * n)) ** 2) / shrink
     # at no (every) success the lower (upper) end is 0 (1) exactly; the formula leaves an ulp of rounding there
     low = 0.0 if successes == 0 else max(0.0, centre - half)
     high = 1.0 if successes == trials else min(1.0, centre + half)
