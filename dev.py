@@ -70,24 +70,20 @@ def setup() -> None:
     for cmd in steps:
         if run(cmd) != 0:
             sys.exit("installation failed")
-    print("+ compiling the environment to bytecode, the installed packages' test suites left out", flush=True)
-    subprocess.run([str(PY), "-c", _COMPILE], cwd=ROOT)
+    # bytecode for the environment without the installed packages' own test suites (a third of the files; nothing
+    # here imports them): 22-30 s on two cores where uv's --compile-bytecode of every file took 45.  Not lazily by
+    # the tasks alone: their first processes start at once and would compile the same modules each.  The exit
+    # status is not read: a file that does not compile fails where it is imported, with its own message.
+    run([PY, "-m", "compileall", "-q", "-j", "0", "-x", r"[/\\](tests?|testing)[/\\]",
+         VENV / ("Lib" if os.name == "nt" else "lib")])
     stamp.write_text(digest)
-
-
-# Bytecode for the environment's modules, the test suites of the installed packages left out (a third of the files;
-# nothing here imports them): 22-30 s on two cores where uv's --compile-bytecode of every file took 45.  Not
-# lazily by the tasks alone: the first processes of a task start at once and would compile the same modules each.
-_COMPILE = ("import compileall, re, sysconfig; "
-            "[compileall.compile_dir(d, quiet=2, workers=0, rx=re.compile(r'[/\\\\](tests?|testing)[/\\\\]')) "
-            "for d in sorted({sysconfig.get_path('purelib'), sysconfig.get_path('platlib')})]")
 
 
 def _installer(req: Path) -> list:
     """``uv pip install`` into the venv, uv itself pinned in ``req``; plain pip where uv cannot be had.
 
-    uv fetches and unpacks in parallel.  Neither compiles to bytecode: :data:`_COMPILE` does, without the
-    installed packages' own test suites.
+    uv fetches and unpacks in parallel.  Neither compiles to bytecode: :func:`setup` runs compileall afterwards,
+    without the installed packages' own test suites.
     """
     pin = next((line.split("#")[0].strip() for line in req.read_text().splitlines()
                 if line.replace(" ", "").lower().startswith("uv==")), None)
