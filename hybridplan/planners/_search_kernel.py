@@ -54,6 +54,24 @@ _BIT_LIST = np.array([[d for d in range(8) if m >> d & 1] + [0] * (8 - bin(m).co
                      dtype=np.int64)
 
 
+def _parent_reach_table():
+    """``table[a, mp]``: the moves from a cell entered by move ``a`` that lead to its parent or to a neighbour of it.
+
+    The parent ``p`` sits at ``-DIRECTIONS[a]``; ``mp`` is ``p``'s mask of legal moves.  A move ``k`` is in the
+    table when ``DIRECTIONS[a] + DIRECTIONS[k]`` is zero (back to ``p``) or is a move that ``mp`` allows.
+    """
+    total = DIRECTIONS[:, None, :] + DIRECTIONS[None, :, :]  # (a, k, 2): from p to the cell move k reaches
+    same = (total[:, :, None, :] == DIRECTIONS[None, None, :, :]).all(axis=-1)  # (a, k, j): p reaches it by move j
+    back = (total == 0).all(axis=-1)
+    bits = (np.arange(256)[:, None] >> np.arange(8)) & 1  # (mp, j)
+    reach = back[:, None, :] | (same[:, None, :, :] & bits[None, :, None, :].astype(bool)).any(axis=-1)
+    return (reach << np.arange(8)).sum(axis=-1).astype(np.int64)  # (a, mp) as an 8-bit mask over k
+
+
+#: Moves the bucketed A* skips after arriving by move ``a`` (:func:`bucket_astar_kernel`).
+_PARENT_REACH = _parent_reach_table()
+
+
 @nb.njit(cache=True, error_model="numpy")
 def _jump_straight(moves_ok, off, cell, d, goal, scanned):
     """Walk straight in direction ``d`` from ``cell``; the first jump point, or -1.
@@ -285,6 +303,12 @@ def bucket_astar_kernel(moves_ok, width, start, goal, dir_mask, hcode, h_weight,
     the result is the shortest path (to within 1e-9 relative, the tolerance
     against rounding of equal sums) whenever ``h_weight * h`` is consistent.
 
+    A cell entered from parent ``p`` does not try the cells ``p`` itself
+    reaches in one legal move (``p`` and up to four of its neighbours): ``p``
+    was expanded with the ``g`` that ``s`` was reached by, and one move costs
+    less than two (1 or sqrt 2 against at least 2), so those tries would all
+    fail.  The search does the same work with 3-5 fewer tries per expansion.
+
     ``g`` and ``tag`` are per cell; ``tag[c] >= base`` marks a cell reached
     by this query and says from which move (:data:`EXPANDED` set once
     expanded), so no per-query clearing is needed.  Returns
@@ -333,6 +357,9 @@ def bucket_astar_kernel(moves_ok, width, start, goal, dir_mask, hcode, h_weight,
         tag[s] |= EXPANDED
         expanded += 1
         m = moves_ok[s] & dir_mask
+        a = (tag[s] - base) & 15
+        if a < 8:  # skip the cells the parent reaches in one move: via s they cost more (see the docstring)
+            m &= ~_PARENT_REACH[a, moves_ok[s - off[a]] & dir_mask]
         r = int((s + 0.5) * inv_width)
         c = s - r * width
         for k in range(_BIT_COUNT[m]):
