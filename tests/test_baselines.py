@@ -86,6 +86,45 @@ def test_fast_square_check_equals_the_slice_check(half):
         assert fast(float(x), float(y)) == _square_free(grid.occupancy, grid, float(x), float(y), half)
 
 
+@pytest.mark.parametrize("half", [0.0, 0.125, 0.3])
+def test_compiled_motion_check_answers_and_counts_as_ompls_own(half):
+    # Oracle: OMPL's default discrete motion validator over the Python state check, on random segments
+    # (many crossing obstacles, some ending off the map) of a random map, as many states checked each time.
+    ob = pytest.importorskip("ompl.base")
+    from hybridplan.planners.sampling import extent_bounds, segment_validator, square_checker
+
+    rng = np.random.default_rng(5)
+    grid = GridMap(rng.random((37, 29)) < 0.15, resolution=0.5, origin=(-3.0, 2.0))
+    space = ob.RealVectorStateSpace(2)
+    space.setBounds(extent_bounds(grid))
+    si = ob.SpaceInformation(space)
+    free_at, calls = square_checker(grid, half), [0]
+
+    def valid(s):
+        calls[0] += 1
+        return free_at(s[0], s[1])
+
+    si.setStateValidityChecker(valid)
+    si.setStateValidityCheckingResolution(0.3 / space.getMaximumExtent())
+    si.setup()  # OMPL's own discrete validator
+    counted = [0]
+    ours = segment_validator(ob, si, space, grid, half, counted)
+    x0, x1, y0, y1 = grid.extent
+    a, b = space.allocState(), space.allocState()
+    answers = set()
+    for _ in range(600):
+        a[0], a[1] = rng.uniform(x0, x1), rng.uniform(y0, y1)
+        b[0], b[1] = rng.uniform(x0 - 1, x1 + 1), rng.uniform(y0 - 1, y1 + 1)
+        if rng.random() < 0.3:  # short motions too: no interior state, or a few
+            b[0], b[1] = a[0] + rng.normal(0, 0.4), a[1] + rng.normal(0, 0.4)
+        calls[0] = counted[0] = 0
+        expected = si.checkMotion(a, b)
+        assert ours.checkMotion(a, b) == expected
+        assert counted[0] == calls[0]
+        answers.add(expected)
+    assert answers == {True, False}
+
+
 def test_time_leaves_out_the_simplification():
     s = load_scene(data_path("u-trap.yaml"))
     res = plan(s, "rrt", seed=2)

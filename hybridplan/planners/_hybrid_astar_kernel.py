@@ -12,6 +12,7 @@ import math
 import numba as nb
 import numpy as np
 
+from ._motion_kernel import square_free
 from ._reeds_shepp import (EMPTY_SEGMENT, MAX_SEGMENTS, STRAIGHT, advance, relative_goal, shortest_word)
 
 # -- the 2-D heuristic ----------------------------------------------------------------------------
@@ -95,22 +96,6 @@ def grid_distance_run(occ, res, dist, hk, hs, size, budget):
 
 
 # -- collision checks -------------------------------------------------------------------------------
-@nb.njit(cache=True, inline="always")
-def square_free(occ, x, y, half, res, ox, oy):
-    """No obstacle cell (and not off the map) within the square of half-width ``half`` around ``(x, y)``."""
-    c0 = int(math.floor((x - half - ox) / res))
-    c1 = int(math.floor((x + half - ox) / res))
-    r0 = int(math.floor((y - half - oy) / res))
-    r1 = int(math.floor((y + half - oy) / res))
-    if r0 < 0 or c0 < 0 or r1 >= occ.shape[0] or c1 >= occ.shape[1]:
-        return False
-    for r in range(r0, r1 + 1):
-        for c in range(c0, c1 + 1):
-            if occ[r, c]:
-                return False
-    return True
-
-
 @nb.njit(cache=True)
 def segment_free(occ, clr, x, y, th, ty, l, radius, step, res, ox, oy, end_point):
     """Every point of one segment after its start lies in free cells (the start is known to).

@@ -7,6 +7,11 @@ trustworthy and repeatable:
   around a state, where ``d`` is the motion-checking step, so two consecutive
   checked states cover the segment between them and no motion slips through
   an obstacle corner between checks;
+* a straight motion is checked by one compiled call
+  (:func:`~hybridplan.planners._motion_kernel.segment_checks`) that checks the
+  very states OMPL's own discrete motion check would, in its order, instead of
+  a Python call per state: the same answers, paths and counts (RRT* solves
+  about four times faster on the shipped scenes);
 * OMPL's log is set to warnings, so its Info lines do not land in notebooks;
 * the RNG is seeded, and the optimizing planners (RRT*, BIT*) stop after a
   fixed number of termination checks rather than after a time, which makes
@@ -29,6 +34,8 @@ from ..world.grid import GridMap
 from ..paths import sample_polyline
 from ..paths import polyline_length
 from .result import PlanResult
+from .warmup import register_warmup, warm_up
+from ._motion_kernel import segment_checks
 
 __all__ = ["ompl_plan", "OMPL_PLANNERS", "square_free", "square_checker", "extent_bounds", "Budget"]
 
@@ -91,6 +98,36 @@ def square_checker(grid: GridMap, half: float):
 
 # the names the baseline tests import
 _square_free, _square_checker = square_free, square_checker
+
+
+def segment_validator(ob, si, space, grid: GridMap, half: float, checks: list):
+    """An OMPL motion validator for straight motions in ``space`` (2-D real vectors) on ``grid``.
+
+    It answers as OMPL's default discrete validator with the state check
+    :func:`square_free` of half-width ``half`` would, checking the same
+    states in the same order (:func:`~hybridplan.planners._motion_kernel.segment_checks`),
+    and adds the states it checked to ``checks[0]``, as the Python state
+    check counts its calls.
+    """
+    occ = np.ascontiguousarray(grid.occupancy)
+    ox, oy = (float(v) for v in grid.origin)
+    res = float(grid.resolution)
+    count = space.validSegmentCount
+
+    class SegmentValidator(ob.MotionValidator):
+        def checkMotion(self, a, b):  # noqa: N802 (OMPL's name)
+            ok, n = segment_checks(occ, a[0], a[1], b[0], b[1], count(a, b), half, res, ox, oy)
+            checks[0] += n
+            return ok
+
+    return SegmentValidator(si)
+
+
+@register_warmup("motion check")
+def _warm_segment_checks():
+    occ = np.zeros((2, 2), dtype=bool)
+    occ.setflags(write=False)  # as a GridMap's occupancy: numba compiles read-only arrays apart
+    segment_checks(occ, 0.5, 0.5, 1.5, 1.5, 4, 0.1, 1.0, 0.0, 0.0)
 
 
 def _path_valid(grid: GridMap, pts: np.ndarray) -> bool:
@@ -166,6 +203,7 @@ def ompl_plan(grid: GridMap, start, goal, planner: str = "rrt", *, seed: int = 1
     iterations = whole(iterations, "iterations", low=1)
     time_limit = number(time_limit, "time_limit", low=0, low_open=True, unit=" of seconds")
     time_budget = number(time_budget, "time_budget", low=0, low_open=True, unit=" of seconds")
+    warm_up("motion check")
     t0 = time.perf_counter()
     occ = grid.occupancy
     step = grid.resolution / 4 if check_step is None else number(check_step, "check_step", low=0, low_open=True,
@@ -196,6 +234,8 @@ def ompl_plan(grid: GridMap, start, goal, planner: str = "rrt", *, seed: int = 1
     ss.setStartAndGoalStates(a, b)
     si = ss.getSpaceInformation()
     si.setStateValidityCheckingResolution(step / space.getMaximumExtent())
+    validator = segment_validator(ob, si, space, grid, half, checks)
+    si.setMotionValidator(validator)
     p = getattr(og, OMPL_PLANNERS[name])(si)
     if range_ is not None and hasattr(p, "setRange"):
         p.setRange(float(range_))
