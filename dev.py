@@ -130,6 +130,8 @@ KERNEL_JOBS = (
     _WARM.format(groups='"grid search", "grid search heap", "grid descent", "potential field"')
     + "; import matplotlib.pyplot; from hybridplan.paths import point_to_polyline_distance; "
       "point_to_polyline_distance([[0.0, 1.0]], [[0.0, 0.0], [1.0, 0.0]]); "
+      "from hybridplan.paths import sample_polyline; import numpy as np; line = np.zeros((2, 2)); "
+      "sample_polyline(line, 0.5); line.setflags(write=False); sample_polyline(line, 0.5); "
       "from hybridplan.driving import track; from hybridplan.world.vehicle import Vehicle; "
       "track([[0.0, 0.0], [3.0, 0.0]], Vehicle(radius=0.5)); "
       "from hybridplan.smoothing.bezier import Bezier; Bezier([[0.0, 0.0], [1.0, 1.0]])([0.2, 0.8]); "

@@ -1,4 +1,4 @@
-"""The compiled core of :func:`hybridplan.paths.point_to_polyline_distance` (numba)."""
+"""The compiled cores of :func:`hybridplan.paths.point_to_polyline_distance` and :func:`~hybridplan.paths.sample_polyline` (numba)."""
 
 from __future__ import annotations
 
@@ -29,4 +29,23 @@ def point_to_segments(px, py, ax, ay, bx, by):
             if d < best:
                 best = d
         out[i] = best
+    return out
+
+
+@nb.njit(cache=True)
+def fill_polyline(p, seg, n):
+    """The vertex ``p[0]``, then for each segment ``i`` (``seg[i] = p[i + 1] - p[i]``) its points ``(j + 1) / n[i]``
+    of the way along, ``j = 0 .. n[i] - 1``: the samples of :func:`~hybridplan.paths.sample_polyline`."""
+    dims = p.shape[1]
+    out = np.empty((n.sum() + 1, dims))
+    for d in range(dims):
+        out[0, d] = p[0, d]
+    k = 1
+    for i in range(seg.shape[0]):
+        m = n[i]
+        for j in range(m):
+            t = (j + 1) / m
+            for d in range(dims):
+                out[k, d] = p[i, d] + t * seg[i, d]
+            k += 1
     return out

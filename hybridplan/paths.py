@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from ._paths_kernel import point_to_segments
+from ._paths_kernel import fill_polyline, point_to_segments
 
 __all__ = ["polyline_length", "cells_length", "signed_turn_angles", "turn_angles", "turning_point_indices",
            "count_turns", "menger_curvature", "max_turn_deg", "heading_reversals", "turn_stats", "start_turn_deg", "sample_polyline", "min_clearance",
@@ -221,18 +221,16 @@ def start_turn_deg(points, heading) -> float:
 
 def sample_polyline(points, step: float) -> np.ndarray:
     """Points along the polyline no further than ``step`` apart, vertices included."""
-    p = np.asarray(points, dtype=float)
+    p = np.ascontiguousarray(points, dtype=float)
     if step <= 0:
         raise ValueError(f"sampling step must be positive, got {step}")
     if len(p) < 2:
         return p.copy()
     seg = np.diff(p, axis=0)
     n = np.maximum(np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / step).astype(np.int64), 1)
-    # sample j of segment i sits at fraction (j + 1) / n[i] along it: one vectorised pass
-    i = np.repeat(np.arange(len(seg)), n)
-    j = np.arange(len(i)) - np.repeat(np.cumsum(n) - n, n)
-    t = ((j + 1) / n[i])[:, None]
-    return np.vstack([p[:1], p[:-1][i] + t * seg[i]])
+    # sample j of segment i sits at fraction (j + 1) / n[i] along it; compiled, as a vectorised pass of a few
+    # hundred points spent most of its time in NumPy's per-call overhead
+    return fill_polyline(p, seg, n)
 
 
 def min_clearance(points, clearance_fn, step: float) -> float:
