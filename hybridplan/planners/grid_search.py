@@ -348,13 +348,14 @@ def _bucket_search(grid, start, goal, moves_ok, dir_mask, hcode, weight):
 
 def _fill_rays(points: np.ndarray) -> np.ndarray:
     """Cells of a path given by its turning cells, each leg straight or diagonal."""
-    if len(points) < 2:
-        return points.astype(np.int64)
-    legs = [points[:1]]
-    for a, b in zip(points[:-1], points[1:]):
-        n = int(np.abs(b - a).max())
-        legs.append(a + np.arange(1, n + 1)[:, None] * np.sign(b - a))
-    return np.vstack(legs).astype(np.int64)
+    p = np.asarray(points, dtype=np.int64)
+    if len(p) < 2:
+        return p.copy()
+    d = np.diff(p, axis=0)
+    n = np.abs(d).max(axis=1)  # cells a leg advances
+    leg = np.repeat(np.arange(len(d)), n)
+    k = np.arange(1, len(leg) + 1) - np.repeat(np.cumsum(n) - n, n)  # 1 .. n of each leg; one pass, not one a leg
+    return np.vstack([p[:1], p[:-1][leg] + k[:, None] * np.sign(d)[leg]])
 
 
 def _tiny_search():
@@ -432,10 +433,11 @@ def _cell_array(a, shape, what):
 
 
 #: The work model of :func:`auto_method`, in units of one A* expansion (bucketed open list): a jump point
-#: expanded by JPS (its heap operations and up to eight jumps started) and one cell a jump walks.  Fitted
-#: by ``benchmarks/bench_astar.py --families`` to the per-query times of both methods over every family.
-JPS_COST_PER_JUMP_POINT = 7.5
-JPS_COST_PER_SCANNED_CELL = 0.4
+#: expanded by JPS (its heap operations and up to eight jumps started) and one cell a jump walks.  Fitted by
+#: least squares to the per-query times of both methods, 40 random queries on each of the benchmark's families
+#: (``benchmarks/bench_astar.py --families``) and on the four MovingAI maps.
+JPS_COST_PER_JUMP_POINT = 4.8
+JPS_COST_PER_SCANNED_CELL = 0.21
 AUTO_SAMPLE_QUERIES = 8
 
 
