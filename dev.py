@@ -28,10 +28,13 @@ BIN = VENV / ("Scripts" if os.name == "nt" else "bin")
 PY = BIN / ("python.exe" if os.name == "nt" else "python")
 
 # The test command: unit tests and doctests, then the committed notebooks re-executed by nbval.
-# Two or more workers (pytest-xdist); each test file and each notebook stays on one worker, in order, and the files
-# start longest first (tests/conftest.py, LONGEST_FIRST).
+# One pytest-xdist worker per core and one more: the browser, packaging and sweep tests spend part of their time
+# waiting on a browser, an installer or Dask workers, and the extra worker fills it (on two cores, two pairs of
+# runs took 2 and 8 % less time than with one worker per core).  Each test file and each notebook stays on one
+# worker, in order, and the files start longest first (tests/conftest.py, LONGEST_FIRST).
 PYTEST_ARGS = [
-    "-m", "pytest", "-p", "no:cacheprovider", "-n", "auto", "--dist", "loadscope", "--no-loadscope-reorder",
+    "-m", "pytest", "-p", "no:cacheprovider", "-n", str((os.cpu_count() or 1) + 1), "--dist", "loadscope",
+    "--no-loadscope-reorder",
     "tests", "hybridplan",
     "--nbval", "notebooks", "--nbval-current-env",
     "--nbval-sanitize-with", "tests/nbval_sanitize.cfg",

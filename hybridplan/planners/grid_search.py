@@ -445,10 +445,10 @@ def auto_method(grid) -> str:
     """The faster exact eight-direction search on this map: ``"jps"`` or ``"astar"``.
 
     Which one wins depends on the map, not on the query's length alone: on
-    randomly blocked maps JPS is three to four times slower than A* (every
+    randomly blocked maps JPS is two to three times slower than A* (every
     cell is near an obstacle corner, so jumps stop after a step or two and
-    each costs a heap operation), on rooms with straight walls it is about
-    twice as fast (long jumps replace thousands of expansions).  So a few
+    each costs a heap operation), on rooms of 32 cells and on mazes it is
+    about 2.5 times as fast (long jumps replace thousands of expansions).  So a few
     random queries (:data:`AUTO_SAMPLE_QUERIES`, a fixed seed, so the choice
     is reproducible) are solved both ways once per map, their work is
     counted (A* expansions; JPS jump points and cells walked, weighted by
