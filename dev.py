@@ -130,7 +130,7 @@ KERNEL_JOBS = (
     _WARM.format(groups='"hybrid astar", "dstar"'),
     # with the other searches: the paths, tracking, Bezier and shape-distance kernels, and matplotlib's font
     # cache, which every fresh kernel would otherwise start on
-    _WARM.format(groups='"grid search", "grid search heap", "grid descent", "potential field"')
+    _WARM.format(groups='"grid search", "grid search heap", "grid descent", "potential field", "motion check"')
     + "; import matplotlib.pyplot; from hybridplan.paths import point_to_polyline_distance; "
       "point_to_polyline_distance([[0.0, 1.0]], [[0.0, 0.0], [1.0, 0.0]]); "
       "from hybridplan.paths import sample_polyline; import numpy as np; line = np.zeros((2, 2)); "

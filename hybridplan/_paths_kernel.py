@@ -1,4 +1,5 @@
-"""The compiled cores of :func:`hybridplan.paths.point_to_polyline_distance` and :func:`~hybridplan.paths.sample_polyline` (numba)."""
+"""The compiled cores of :func:`~hybridplan.paths.point_to_polyline_distance` and
+:func:`~hybridplan.paths.sample_polyline` (numba)."""
 
 from __future__ import annotations
 

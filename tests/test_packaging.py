@@ -72,6 +72,19 @@ def test_all_brings_every_extra_a_user_needs():
     assert re.search(r"hybridplan\[ompl,sweep,notebooks\]", " ".join(PROJECT["optional-dependencies"]["all"]))
 
 
+def test_the_set_up_compiles_every_registered_kernel_warm_up():
+    # dev.py compiles the kernels once before the tests and notebooks start; a warm-up it does not name would be
+    # compiled by every test worker and notebook kernel at once instead
+    import hybridplan.planners  # noqa: F401  (registers the warm-ups)
+    from hybridplan.planners.warmup import registered_warmups
+
+    spec = importlib.util.spec_from_file_location("dev", ROOT / "dev.py")
+    dev = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(dev)
+    named = set(re.findall(r'"([a-z ]+)"', " ".join(dev.KERNEL_JOBS)))
+    assert set(registered_warmups()) <= named, set(registered_warmups()) - named
+
+
 def test_the_wheel_lists_every_subpackage_and_the_data():
     setuptools = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
     found = {".".join(p.relative_to(ROOT).parts[:-1]) for p in PKG.rglob("__init__.py")}
