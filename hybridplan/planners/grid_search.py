@@ -434,8 +434,8 @@ def _cell_array(a, shape, what):
 
 #: The work model of :func:`auto_method`, in units of one A* expansion (bucketed open list): a jump point
 #: expanded by JPS (its heap operations and up to eight jumps started) and one cell a jump walks.  Fitted by
-#: least squares to the per-query times of both methods, 40 random queries on each of the benchmark's families
-#: (``benchmarks/bench_astar.py --families``) and on the four MovingAI maps.
+#: least squares to the per-query times of both methods (``benchmarks/fit_auto.py``: 40 random queries on each
+#: generated family and each shipped MovingAI map; 4.81 and 0.210 in its run, rounded here).
 JPS_COST_PER_JUMP_POINT = 4.8
 JPS_COST_PER_SCANNED_CELL = 0.21
 AUTO_SAMPLE_QUERIES = 8
