@@ -128,8 +128,9 @@ def setup_bench() -> None:
 _WARM = "import hybridplan.planners; from hybridplan.planners.warmup import warm_up; warm_up({groups})"
 KERNEL_JOBS = (
     _WARM.format(groups='"hybrid astar", "dstar"'),
-    # with the other searches: the paths, tracking, Bezier and shape-distance kernels, and matplotlib's font
-    # cache, which every fresh kernel would otherwise start on
+    # with the other searches: the paths, tracking, Bezier and shape-distance kernels (polyline sampling on a
+    # writable and a read-only array, which numba compiles apart), and matplotlib's font cache, which every fresh
+    # kernel would otherwise start on
     _WARM.format(groups='"grid search", "grid search heap", "grid descent", "potential field", "motion check"')
     + "; import matplotlib.pyplot; from hybridplan.paths import point_to_polyline_distance; "
       "point_to_polyline_distance([[0.0, 1.0]], [[0.0, 0.0], [1.0, 0.0]]); "

@@ -18,18 +18,15 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from hybridplan import read_movingai_map  # noqa: E402
-from hybridplan.planners import grid_search  # noqa: E402
-from hybridplan.planners.grid_search import astar, jps  # noqa: E402
-from hybridplan.repro.reproduce import shared_dir  # noqa: E402
-from hybridplan.world.grid import random_free_pairs  # noqa: E402
-from hybridplan.world.map_families import FAMILIES, family_map  # noqa: E402
+from hybridplan import read_movingai_map
+from hybridplan.planners import grid_search
+from hybridplan.planners.grid_search import astar, jps
+from hybridplan.repro.reproduce import shared_dir
+from hybridplan.world.grid import random_free_pairs
+from hybridplan.world.map_families import FAMILIES, family_map
 
 
 def best_of(fn, runs=3):
@@ -65,9 +62,7 @@ def main(argv=None) -> int:
     shared = shared_dir()
     for path in sorted((shared / "movingai").glob("*.map")) if shared else []:
         maps[path.stem] = read_movingai_map(path)
-    warm = next(iter(maps.values()))
-    astar(warm, *[tuple(int(v) for v in p) for p in random_free_pairs(warm, 1, seed=0)[0]])
-    jps(warm, *[tuple(int(v) for v in p) for p in random_free_pairs(warm, 1, seed=0)[0]])
+    measure(next(iter(maps.values())), 1, 0)  # loads the kernels before anything is timed
     data = {name: measure(grid, args.queries, args.seed) for name, grid in maps.items()}
 
     allq = np.vstack(list(data.values()))

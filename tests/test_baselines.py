@@ -72,18 +72,33 @@ def test_validity_checks_count_the_work_and_repeat_with_the_seed():
 
 
 @pytest.mark.parametrize("half", [0.0, 0.125, 0.25, 0.5, 0.7])
-def test_fast_square_check_equals_the_slice_check(half):
-    from hybridplan.planners.sampling import _square_checker, _square_free
+def test_square_check_equals_a_slice_of_the_map(half):
+    # Oracle: the cells the square's corners fall in, as a NumPy slice of the occupancy (off the map: not free).
+    import math
+
+    from hybridplan.planners.sampling import square_checker, square_free
 
     rng = np.random.default_rng(11)
     grid = GridMap(rng.random((23, 31)) < 0.3, resolution=0.5, origin=(-2.0, 1.0))
-    fast = _square_checker(grid, half)
+    fast = square_checker(grid, half)
     x0, x1, y0, y1 = grid.extent
+
+    def by_slice(x, y):
+        c0, c1 = (math.floor((v - x0) / 0.5) for v in (x - half, x + half))
+        r0, r1 = (math.floor((v - y0) / 0.5) for v in (y - half, y + half))
+        inside = r0 >= 0 and c0 >= 0 and r1 < grid.height and c1 < grid.width
+        return inside and not grid.occupancy[r0:r1 + 1, c0:c1 + 1].any()
+
     pts = np.column_stack([rng.uniform(x0 - 1, x1 + 1, 4000), rng.uniform(y0 - 1, y1 + 1, 4000)])
     # points on cell edges and corners too, where the floor of a boundary decides
     edges = np.column_stack([x0 + 0.5 * rng.integers(-1, 64, 500) + half, y0 + 0.5 * rng.integers(-1, 48, 500) - half])
+    answers = set()
     for x, y in np.vstack([pts, edges]):
-        assert fast(float(x), float(y)) == _square_free(grid.occupancy, grid, float(x), float(y), half)
+        expected = by_slice(float(x), float(y))
+        assert fast(float(x), float(y)) == expected
+        assert square_free(grid.occupancy, grid, float(x), float(y), half) == expected
+        answers.add(expected)
+    assert answers == {True, False}
 
 
 @pytest.mark.parametrize("half", [0.0, 0.125, 0.3])

@@ -61,11 +61,12 @@ def _parent_reach_table():
     table when ``DIRECTIONS[a] + DIRECTIONS[k]`` is zero (back to ``p``) or is a move that ``mp`` allows.
     """
     total = DIRECTIONS[:, None, :] + DIRECTIONS[None, :, :]  # (a, k, 2): from p to the cell move k reaches
-    same = (total[:, :, None, :] == DIRECTIONS[None, None, :, :]).all(axis=-1)  # (a, k, j): p reaches it by move j
-    back = (total == 0).all(axis=-1)
-    bits = (np.arange(256)[:, None] >> np.arange(8)) & 1  # (mp, j)
-    reach = back[:, None, :] | (same[:, None, :, :] & bits[None, :, None, :].astype(bool)).any(axis=-1)
-    return (reach << np.arange(8)).sum(axis=-1).astype(np.int64)  # (a, mp) as an 8-bit mask over k
+    weights = 1 << np.arange(8)
+    back = (total == 0).all(axis=-1) @ weights  # (a,): the move back to p, as a bit
+    # (a, j): the moves k whose cell p reaches by its own move j, as bits
+    by_move = (total[:, :, None, :] == DIRECTIONS[None, None, :, :]).all(axis=-1).transpose(0, 2, 1) @ weights
+    allowed = (np.arange(256)[:, None] >> np.arange(8)) & 1  # (mp, j)
+    return back[:, None] | np.bitwise_or.reduce(allowed[None] * by_move[:, None, :], axis=-1)  # (a, mp)
 
 
 #: Moves the bucketed A* skips after arriving by move ``a`` (:func:`bucket_astar_kernel`).

@@ -22,7 +22,6 @@ trustworthy and repeatable:
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
@@ -35,7 +34,7 @@ from ..paths import sample_polyline
 from ..paths import polyline_length
 from .result import PlanResult
 from .warmup import register_warmup, warm_up
-from ._motion_kernel import segment_checks
+from ._motion_kernel import segment_checks, square_free as _square_free
 
 __all__ = ["ompl_plan", "OMPL_PLANNERS", "square_free", "square_checker", "extent_bounds", "Budget"]
 
@@ -57,47 +56,24 @@ def extent_bounds(grid: GridMap):
 
 
 def square_free(occ: np.ndarray, grid: GridMap, x: float, y: float, half: float) -> bool:
-    """The axis-aligned square of half-width ``half`` about ``(x, y)`` is on the map and touches no cell set in ``occ``."""
+    """The axis-aligned square of half-width ``half`` about ``(x, y)`` is on the map and touches no cell set in ``occ``.
+
+    ``occ`` has ``grid``'s shape, resolution and origin; the check is the compiled
+    :func:`~hybridplan.planners._motion_kernel.square_free`, which the motion check and Hybrid A* use too.
+    """
     ox, oy = grid.origin
-    res = grid.resolution
-    c0 = int(math.floor((x - half - ox) / res))
-    c1 = int(math.floor((x + half - ox) / res))
-    r0 = int(math.floor((y - half - oy) / res))
-    r1 = int(math.floor((y + half - oy) / res))
-    if r0 < 0 or c0 < 0 or r1 >= grid.height or c1 >= grid.width:
-        return False
-    return not occ[r0:r1 + 1, c0:c1 + 1].any()
+    return bool(_square_free(occ, float(x), float(y), float(half), float(grid.resolution), float(ox), float(oy)))
 
 
 def square_checker(grid: GridMap, half: float):
-    """A fast ``(x, y) -> bool`` equal to :func:`square_free` with this ``half``.
+    """``(x, y) -> bool``: :func:`square_free` on ``grid``'s obstacles with this ``half``, the rest bound once.
 
-    OMPL calls the validity check thousands of times a solve, and a NumPy
-    slice costs microseconds.  When the square is at most one cell wide it
-    overlaps at most two cells a side, so its four corner cells are all the
-    cells it touches; those are read from nested Python lists.
+    OMPL calls the state check thousands of times a solve, so the map's arguments are not looked up each time.
     """
-    occ = grid.occupancy
-    if 2 * half > grid.resolution:
-        return lambda x, y: square_free(occ, grid, x, y, half)
-    rows = occ.tolist()
-    ox, oy = grid.origin
-    res, height, width = grid.resolution, grid.height, grid.width
-    floor = math.floor
-
-    def free(x: float, y: float) -> bool:
-        c0, c1 = floor((x - half - ox) / res), floor((x + half - ox) / res)
-        r0, r1 = floor((y - half - oy) / res), floor((y + half - oy) / res)
-        if r0 < 0 or c0 < 0 or r1 >= height or c1 >= width:
-            return False
-        lo, hi = rows[r0], rows[r1]
-        return not (lo[c0] or lo[c1] or hi[c0] or hi[c1])
-
-    return free
-
-
-# the names the baseline tests import
-_square_free, _square_checker = square_free, square_checker
+    occ, half, res = grid.occupancy, float(half), float(grid.resolution)
+    ox, oy = (float(v) for v in grid.origin)
+    check = _square_free
+    return lambda x, y: check(occ, x, y, half, res, ox, oy)
 
 
 def segment_validator(ob, si, space, grid: GridMap, half: float, checks: list):
@@ -128,6 +104,7 @@ def _warm_segment_checks():
     occ = np.zeros((2, 2), dtype=bool)
     occ.setflags(write=False)  # as a GridMap's occupancy: numba compiles read-only arrays apart
     segment_checks(occ, 0.5, 0.5, 1.5, 1.5, 4, 0.1, 1.0, 0.0, 0.0)
+    _square_free(occ, 0.5, 0.5, 0.1, 1.0, 0.0, 0.0)  # the state check, called on its own
 
 
 def _path_valid(grid: GridMap, pts: np.ndarray) -> bool:
