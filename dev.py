@@ -36,7 +36,9 @@ PYTEST_ARGS = [
     "-m", "pytest", "-p", "no:cacheprovider", "-n", str((os.cpu_count() or 1) + 1), "--dist", "loadscope",
     "--no-loadscope-reorder",
     "tests", "hybridplan",
-    "--nbval", "notebooks", "--nbval-current-env",
+    # nbval runs each notebook in this environment's kernel, forked from a process that has imported the
+    # scientific stack once (hybridplan/repro/kernels.py; tests/conftest.py provides the kernel spec)
+    "--nbval", "notebooks", "--nbval-kernel-name", "hybridplan-preloaded",
     "--nbval-sanitize-with", "tests/nbval_sanitize.cfg",
     "--durations=25",  # the slowest tests and notebooks, for keeping the suite within its time
 ]
@@ -65,7 +67,9 @@ def setup() -> None:
     uv = install[1:3] == ["-m", "uv"]
     steps = [
         [*install, "-r", req],
-        [*install, "--no-build-isolation", "-c", req, "-e", f"{ROOT}[test]"],
+        # built afresh: uv would reuse its cached build of the same version, with the old entry points
+        [*install, "--no-build-isolation", *(["--reinstall-package", "hybridplan"] if uv else []), "-c", req,
+         "-e", f"{ROOT}[test]"],
         # the same check of every installed distribution's requirements; uv's takes 0.1 s, pip's 4
         ([PY, "-m", "uv", "pip", "check", "--python", PY] if uv
          else [PY, "-m", "pip", "check", "--disable-pip-version-check"]),

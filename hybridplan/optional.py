@@ -28,8 +28,9 @@ __all__ = ["require", "EXTRAS"]
 #: extra -> the top-level modules it provides (as pyproject.toml declares them)
 EXTRAS = {
     "ompl": ("ompl",),
-    "sweep": ("papermill", "nbformat", "dask", "distributed", "pyarrow"),
-    "notebooks": ("papermill", "nbformat", "nbclient", "IPython", "jupyterlab", "ipywidgets", "ipympl"),
+    "sweep": ("papermill", "nbformat", "jupyter_client", "ipykernel", "dask", "distributed", "pyarrow"),
+    "notebooks": ("papermill", "nbformat", "nbclient", "jupyter_client", "ipykernel", "IPython", "jupyterlab",
+                  "ipywidgets", "ipympl"),
 }
 
 

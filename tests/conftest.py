@@ -55,6 +55,36 @@ def pytest_addoption(parser):
 
 def pytest_configure(config):
     config.addinivalue_line("markers", "slow: long-running test, skipped unless --runslow (or -m slow)")
+    if getattr(config.option, "nbval_kernel_name", None) == "hybridplan-preloaded":
+        _provide_preloaded_kernel(config)
+
+
+def _provide_preloaded_kernel(config) -> None:
+    """Make the kernel spec ``--nbval-kernel-name hybridplan-preloaded`` names findable (dev.py test passes it).
+
+    nbval then runs each notebook in this interpreter's kernel, forked from a process that has imported the
+    scientific stack once (hybridplan/repro/kernels.py) instead of importing it again in every notebook.
+    """
+    import shutil
+    import tempfile
+
+    from jupyter_client.kernelspec import KernelSpec
+    from jupyter_client.provisioning.factory import KernelProvisionerFactory
+
+    from hybridplan.repro.kernels import kernel_spec_dict, write_kernel_spec
+
+    if not KernelProvisionerFactory.instance().is_provisioner_available(KernelSpec(**kernel_spec_dict())):
+        # the entry point is missing from the metadata this process reads (a stale hybridplan.egg-info in the
+        # working directory shadows the installed one): the notebooks still run, each in a kernel of its own
+        config.issue_config_time_warning(pytest.PytestConfigWarning(
+            "the hybridplan-preloaded kernel provisioner is not registered here; nbval runs each notebook in a "
+            "kernel of its own (reinstall the package to fix)"), stacklevel=2)
+        config.option.nbval_kernel_name, config.option.nbval_current_env = None, True
+        return
+    folder = tempfile.mkdtemp(prefix="hybridplan-kernels-")
+    write_kernel_spec(folder)
+    os.environ["JUPYTER_PATH"] = os.pathsep.join(filter(None, [folder, os.environ.get("JUPYTER_PATH")]))
+    config.add_cleanup(lambda: shutil.rmtree(folder, ignore_errors=True))
 
 
 #: Files and notebooks by how long they ran (``--durations=0`` summed per file, 2 workers), longest first.  xdist

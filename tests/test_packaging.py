@@ -6,6 +6,7 @@ import ast
 import os
 import re
 import importlib.util
+import shutil
 import subprocess
 import sys
 import tomllib
@@ -125,8 +126,16 @@ def test_the_wheel_installs_from_the_pins_and_runs_outside_the_checkout(tmp_path
     # build the wheel, install it with the OMPL extra into a fresh venv (pins as constraints) and use it
     # from a folder that is not the checkout, so nothing can come from data/ or the source tree
     run = dict(capture_output=True, text=True, timeout=1200)
+    # from a copy of what the wheel is built from: setuptools writes its build/ and hybridplan.egg-info into the
+    # tree it builds, and an egg-info in the checkout, read by the other tests' processes there, is stale metadata
+    source = tmp_path / "source"
+    source.mkdir()
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy2(ROOT / name, source / name)
+    for name in ("hybridplan", "data"):
+        shutil.copytree(ROOT / name, source / name, ignore=shutil.ignore_patterns("__pycache__"))
     r = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation", "-w",
-                        tmp_path / "dist", ROOT], **run)
+                        tmp_path / "dist", source], **run)
     assert r.returncode == 0, r.stderr
     wheel = next((tmp_path / "dist").glob("hybridplan-*.whl"))
     venv = tmp_path / "venv"

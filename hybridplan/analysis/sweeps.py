@@ -191,9 +191,11 @@ def _notebook_task(task) -> dict:
     row = {"key": task["key"], "notebook": nb.name, **task["params"], "status": "ok", "error": ""}
     t0 = time.perf_counter()
     try:
+        from ..repro.kernels import papermill_options  # jupyter_client comes with papermill
+
         pm.execute_notebook(str(nb), task["output"], cwd=str(nb.parent), progress_bar=False,
                             parameters={**task["params"], "results_file": str(results),
-                                        "figures_dir": task["figures_dir"]})
+                                        "figures_dir": task["figures_dir"]}, **papermill_options())
     except Exception as e:
         ename = getattr(e, "ename", type(e).__name__)
         evalue = getattr(e, "evalue", str(e))

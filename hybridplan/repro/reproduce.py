@@ -65,10 +65,11 @@ def tidy_notebook(path) -> None:
 def _run_notebook(nb: str, out: str, figures_rel: str) -> None:
     """Execute one notebook with papermill in this process, then tidy it (a worker of :func:`reproduce`)."""
     pm = require("papermill", "notebooks", "hybridplan reproduce")
+    from . import kernels
 
     Path(out).parent.mkdir(parents=True, exist_ok=True)
     pm.execute_notebook(nb, out, cwd=str(Path(nb).parent), progress_bar=False,
-                        parameters={"figures_dir": figures_rel},
+                        parameters={"figures_dir": figures_rel}, **kernels.papermill_options(),
                         store_widget_state=False)  # an explorer's widget state is large and changes every run
     tidy_notebook(Path(out))
 
@@ -97,6 +98,7 @@ def reproduce(notebooks=None, notebooks_dir=None, figures_dir=None, output_dir=N
     Path of the report.
     """
     require("papermill", "notebooks", "hybridplan reproduce")  # the one-line error, before any work
+    from . import kernels  # needs jupyter_client, which papermill brings
 
     from ..progress import progress_bar
 
@@ -111,9 +113,11 @@ def reproduce(notebooks=None, notebooks_dir=None, figures_dir=None, output_dir=N
     outs = [Path(output_dir).resolve() / nb.name if output_dir else nb for nb in paths]
     rel = [os.path.relpath(fig_dir, nb.parent) for nb in paths]
     # One process per running notebook: papermill changes the working directory of its process
-    # (``cwd=``), so two notebooks in threads of one process would race for it.
+    # (``cwd=``), so two notebooks in threads of one process would race for it.  Each process forks its
+    # notebooks' kernels from a zygote (repro/kernels.py) that it starts first, to import while papermill does.
     ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=min(jobs, len(paths)), mp_context=ctx) as pool, \
+    with ProcessPoolExecutor(max_workers=min(jobs, len(paths)), mp_context=ctx,
+                             initializer=kernels.start_zygote) as pool, \
             progress_bar(total=len(paths), desc="notebooks", unit="nb", disable=not progress) as bar:
         futures = [pool.submit(_run_notebook, str(nb), str(out), r) for nb, out, r in zip(paths, outs, rel)]
         for _ in as_completed(futures):
