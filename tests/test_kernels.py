@@ -106,9 +106,16 @@ def test_a_forked_kernel_is_interrupted_and_shut_down_like_a_launched_one(preloa
     assert not os.path.exists(f"/proc/{pid}") or open(f"/proc/{pid}/stat").read().split()[2] == "Z"
 
 
-def test_kernels_are_launched_when_forking_is_off_or_the_launch_needs_a_pipe(preloaded, monkeypatch):
+def test_kernels_are_launched_when_forking_is_off_or_the_launch_needs_a_pipe(preloaded, monkeypatch, tmp_path):
     piped = preloaded(stdout=subprocess.PIPE)
     assert "kernels import serve" not in _parent_command(piped.provisioner.pid)
+    # another interpreter's kernel is not forked from this one, not even through a link to this interpreter's file
+    # (a virtual environment's python is one, to the interpreter it was made from, which has other site-packages)
+    link = tmp_path / "python"
+    link.symlink_to(sys.executable)
+    assert kernels.forks([sys.executable, "-m", "ipykernel_launcher", "-f", "k.json"])
+    assert not kernels.forks([str(link), "-m", "ipykernel_launcher", "-f", "k.json"])
+    assert not kernels.forks([sys.executable, "-m", "some_other_kernel", "-f", "k.json"])
     monkeypatch.setenv("HYBRIDPLAN_PRELOADED_KERNELS", "0")
     off = preloaded()
     assert "kernels import serve" not in _parent_command(off.provisioner.pid)

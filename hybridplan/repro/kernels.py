@@ -108,14 +108,26 @@ class PreloadedProvisioner(_provisioning.LocalProvisioner):
         return self.connection_info
 
 
+def forks(cmd) -> bool:
+    """Whether a kernel launched with ``cmd`` is forked here: this interpreter's ipykernel, on Linux.
+
+    Examples
+    --------
+    >>> forks([sys.executable, "-m", "ipykernel_launcher", "-f", "kernel.json"]) == can_fork()
+    True
+    >>> forks(["/some/other/python", "-m", "ipykernel_launcher", "-f", "kernel.json"])
+    False
+    """
+    return can_fork() and _ipykernel_argv(cmd) is not None
+
+
 def _ipykernel_argv(cmd) -> list | None:
     """The kernel's arguments when ``cmd`` runs this interpreter's ``ipykernel_launcher``, else None."""
     if len(cmd) < 3 or list(cmd[1:3]) != ["-m", "ipykernel_launcher"]:
         return None
-    try:
-        same = os.path.samefile(cmd[0], sys.executable)
-    except OSError:
-        return None
+    # the path itself, not the file: a virtual environment's python links to the interpreter it was made from,
+    # whose kernel imports from other site-packages
+    same = os.path.normpath(os.path.abspath(cmd[0])) == os.path.normpath(os.path.abspath(sys.executable))
     return [str(a) for a in cmd[3:]] if same else None
 
 
