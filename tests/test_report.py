@@ -86,6 +86,13 @@ def test_reproduce_runs_a_notebook_and_gathers_its_verdict(tmp_path):
     assert collect_verdicts(path)[0]["measured"] == [["A* (m)", "1.5"]]  # executed in place
     text = report.read_text()
     assert "T000-F2" in text and "not reproduced" in text and "tiny.ipynb" in text
+    # an executed notebook beside it that is not run again keeps its rows in the report
+    other = json.loads(path.read_text().replace('"T000-F2"', '"T000-F3"'))
+    (nb_dir / "other.ipynb").write_text(json.dumps(other))
+    before = (nb_dir / "other.ipynb").read_text()
+    text = reproduce(notebooks=[path], figures_dir=figs, progress=False).read_text()
+    assert "| T000-F3 |" in text and "other.ipynb" in text and "| T000-F2 |" in text
+    assert (nb_dir / "other.ipynb").read_text() == before  # read, not run
 
 
 def test_tidy_notebook_drops_what_changes_on_every_run(tmp_path):

@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import nbformat
 import numpy as np
@@ -342,3 +343,20 @@ def test_loaded_scenes_are_kept_within_a_cell_budget(monkeypatch):
     assert len(runner._SCENES) == 3 and cells <= runner.SCENE_CACHE_CELLS
     again = runner._cached_scene("random", payload(0))                   # evicted, rebuilt the same
     assert again is not first and (again.grid.occupancy == first.grid.occupancy).all()
+
+
+@pytest.mark.parametrize("nb_path", sorted((Path(__file__).resolve().parents[1] / "notebooks").glob("*.ipynb")),
+                         ids=lambda p: p.stem)
+def test_papermill_reads_every_parameter_of_every_notebook(nb_path):
+    # papermill lists a notebook's parameters (papermill --help-notebook) from its parameters cell, one assignment
+    # per line; a line it cannot parse (an "=" in the comment is one) drops that parameter from the list silently
+    import ast
+
+    import papermill
+
+    nb = nbformat.read(nb_path, as_version=4)
+    cell = next(c for c in nb.cells if "parameters" in c.metadata.get("tags", []))
+    assigned = {t.id for node in ast.parse(cell.source).body if isinstance(node, ast.Assign)
+                for target in node.targets for t in ast.walk(target) if isinstance(t, ast.Name)}
+    assert assigned, f"{nb_path.name}: no parameters"
+    assert set(papermill.inspect_notebook(str(nb_path))) == assigned

@@ -78,6 +78,9 @@ def reproduce(notebooks=None, notebooks_dir=None, figures_dir=None, output_dir=N
               progress=True, jobs=None) -> Path:
     """Run every notebook with papermill and write ``REPRODUCTION.md``.
 
+    The report gathers the verdicts of every executed notebook in the folders the notebooks are written to, so
+    running some of them again replaces their rows and keeps the rest.
+
     Parameters
     ----------
     notebooks : list of paths, optional
@@ -124,7 +127,11 @@ def reproduce(notebooks=None, notebooks_dir=None, figures_dir=None, output_dir=N
             bar.update(1)
         for f in futures:
             f.result()  # the first failure, in the notebooks' order
-    records = [rec for out in outs for rec in collect_verdicts(out)]
+    # the report covers every executed notebook where these were written, not only the ones run now: running
+    # one notebook again updates its rows and keeps the others'
+    folders = sorted({out.parent for out in outs})
+    executed = sorted({*outs, *(nb for folder in folders for nb in folder.glob("*.ipynb"))})
+    records = [rec for out in executed for rec in collect_verdicts(out)]
     shared = shared_dir()
     targets = shared / "REPRODUCTION-TARGETS.md" if shared else None
     return write_report(records, fig_dir / "REPRODUCTION.md", targets)
