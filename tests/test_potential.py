@@ -475,3 +475,14 @@ def test_hybrid_turns_on_the_spot_when_no_steered_move_leaves_its_heading():
     assert res.info["joint_turn_deg"] > 90  # the turn on the spot shows at the joint
     assert res.info["astar_expanded"] > 0
     assert not enters_obstacle(grid, res.points)
+
+
+def test_a_step_that_clips_an_obstacle_corner_by_a_few_centimetres_collides():
+    # the line y = x - 0.985 crosses the corner of cell (5, 5) for 2 cm (x from 5.985 to 6), between two samples
+    # of a check every quarter cell along steps of 0.9 m: every cell a step runs through must be checked
+    occ = np.zeros((10, 10), dtype=bool)
+    occ[5, 5] = True
+    grid = GridMap(occ)
+    start, goal = (2.0, 1.015), (9.0, 8.015)
+    res = apf(grid, start, goal, collision_grid=grid, k_rep=0.0, step=0.9, max_steps=100)
+    assert enters_obstacle(grid, np.vstack([res.points, [goal]])) and res.outcome == "collided", res.outcome

@@ -111,16 +111,43 @@ def add_term(fx, fy, ex, ey, rho, ax, ay, an, weight, k_rep, rho0, m_d, theta):
 
 @nb.njit(cache=True, error_model="numpy")
 def segment_hits(occ, ox, oy, res, x0, y0, x1, y1):
-    """True if the segment enters an obstacle cell or leaves the map (sampled every res/4)."""
+    """True if the segment enters an obstacle cell or leaves the map.
+
+    Every cell the segment runs through is visited (a grid traversal, cell boundary by cell boundary, in the
+    order the segment crosses them), so a corner it clips by any length is found; sampling every res/4 missed
+    clips shorter than that.  A crossing exactly through a cell corner goes on to the diagonal cell: the two
+    cells beside it are only touched at that point.
+    """
     h, w = occ.shape
-    n = max(int(math.ceil(math.hypot(x1 - x0, y1 - y0) / (0.25 * res))), 1)
-    for i in range(1, n + 1):
-        t = i / n
-        c = int(math.floor((x0 + t * (x1 - x0) - ox) / res))
-        r = int(math.floor((y0 + t * (y1 - y0) - oy) / res))
+    gx0, gy0 = (x0 - ox) / res, (y0 - oy) / res
+    gx1, gy1 = (x1 - ox) / res, (y1 - oy) / res
+    c, r = int(math.floor(gx0)), int(math.floor(gy0))
+    c_end, r_end = int(math.floor(gx1)), int(math.floor(gy1))
+    dx, dy = gx1 - gx0, gy1 - gy0
+    step_c = 1 if dx > 0 else -1
+    step_r = 1 if dy > 0 else -1
+    # the segment's parameter (0 to 1) at its next vertical and horizontal cell boundary, and between two of them
+    t_c = ((c + 1 - gx0) / dx if dx > 0 else (gx0 - c) / -dx) if dx != 0 else math.inf
+    t_r = ((r + 1 - gy0) / dy if dy > 0 else (gy0 - r) / -dy) if dy != 0 else math.inf
+    dt_c = 1.0 / abs(dx) if dx != 0 else math.inf
+    dt_r = 1.0 / abs(dy) if dy != 0 else math.inf
+    for _ in range(abs(c_end - c) + abs(r_end - r) + 1):  # the cells between the two ends, at most
         if r < 0 or r >= h or c < 0 or c >= w or occ[r, c]:
             return True
-    return False
+        if c == c_end and r == r_end:
+            return False
+        if t_c < t_r:
+            c += step_c
+            t_c += dt_c
+        elif t_r < t_c:
+            r += step_r
+            t_r += dt_r
+        else:
+            c += step_c
+            r += step_r
+            t_c += dt_c
+            t_r += dt_r
+    return r < 0 or r >= h or c < 0 or c >= w or occ[r, c]
 
 
 @nb.njit(cache=True, inline="always")

@@ -90,12 +90,11 @@ def _check_point(grid: GridMap, occ: np.ndarray, p, what):
 @register_warmup("potential field")
 def _warm_kernels():
     """Load (or compile) the stepping core, so no run's time includes the JIT."""
-    if True:
-        occ = np.zeros((2, 4), dtype=bool)
-        occ[0, 0] = True
-        g = GridMap(occ)
-        for kw in ({}, {"theta1": 0.5, "m_d": 0.6, "n_virtual": 1}, {"max_curvature": 1.0}):
-            _potential_run("warm-up", g, (1.5, 1.5), (3.5, 1.5), **{**_WARM_ARGS, **kw})
+    occ = np.zeros((2, 4), dtype=bool)
+    occ[0, 0] = True
+    g = GridMap(occ)
+    for kw in ({}, {"theta1": 0.5, "m_d": 0.6, "n_virtual": 1}, {"max_curvature": 1.0}):
+        _potential_run("warm-up", g, (1.5, 1.5), (3.5, 1.5), **{**_WARM_ARGS, **kw})
 
 
 #: The most steps a continuous potential-field run may take: its trajectory (and each moving obstacle's track)
