@@ -68,14 +68,9 @@ def _provide_preloaded_kernel(config) -> None:
     import shutil
     import tempfile
 
-    from jupyter_client.kernelspec import KernelSpec
-    from jupyter_client.provisioning.factory import KernelProvisionerFactory
+    from hybridplan.repro.kernels import provisioner_registered, write_kernel_spec
 
-    from hybridplan.repro.kernels import kernel_spec_dict, write_kernel_spec
-
-    if not KernelProvisionerFactory.instance().is_provisioner_available(KernelSpec(**kernel_spec_dict())):
-        # the entry point is missing from the metadata this process reads (a stale hybridplan.egg-info in the
-        # working directory shadows the installed one): the notebooks still run, each in a kernel of its own
+    if not provisioner_registered():  # the notebooks still run, each in a kernel of its own
         config.issue_config_time_warning(pytest.PytestConfigWarning(
             "the hybridplan-preloaded kernel provisioner is not registered here; nbval runs each notebook in a "
             "kernel of its own (reinstall the package to fix)"), stacklevel=2)

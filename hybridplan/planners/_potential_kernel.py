@@ -147,7 +147,7 @@ def segment_hits(occ, ox, oy, res, x0, y0, x1, y1):
             r += step_r
             t_c += dt_c
             t_r += dt_r
-    return r < 0 or r >= h or c < 0 or c >= w or occ[r, c]
+    return r < 0 or r >= h or c < 0 or c >= w or occ[r, c]  # the cell the last crossing entered
 
 
 @nb.njit(cache=True, inline="always")

@@ -68,10 +68,19 @@ def can_fork() -> bool:
 
 
 def kernel_spec_dict() -> dict:
-    """The ``kernel.json`` of this interpreter's IPython kernel, started by :class:`PreloadedProvisioner`."""
-    return {"argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
-            "display_name": "Python 3 (hybridplan, preloaded)", "language": "python",
-            "metadata": {"debugger": True, "kernel_provisioner": {"provisioner_name": NAME}}}
+    """The ``kernel.json`` of this interpreter's IPython kernel (ipykernel's own), started by
+    :class:`PreloadedProvisioner`."""
+    spec = require("ipykernel.kernelspec", "notebooks", _PURPOSE).get_kernel_dict()
+    spec["display_name"] = "Python 3 (hybridplan, preloaded)"
+    spec["metadata"] = {**spec.get("metadata", {}), "kernel_provisioner": {"provisioner_name": NAME}}
+    return spec
+
+
+def provisioner_registered() -> bool:
+    """Whether jupyter_client finds :class:`PreloadedProvisioner` by its entry point in this process's metadata
+    (a stale ``hybridplan.egg-info`` in the working directory can shadow the installed one)."""
+    factory = require("jupyter_client.provisioning.factory", "notebooks", _PURPOSE).KernelProvisionerFactory
+    return factory.instance().is_provisioner_available(_kernelspec.KernelSpec(**kernel_spec_dict()))
 
 
 def write_kernel_spec(directory) -> Path:
@@ -101,10 +110,9 @@ class PreloadedProvisioner(_provisioning.LocalProvisioner):
         zygote = _zygote() if argv is not None and None not in streams else None
         if zygote is None:
             return await super().launch_kernel(cmd, **kwargs)
-        self.process = zygote.launch(argv, kwargs.get("cwd") or os.getcwd(), kwargs.get("env") or dict(os.environ),
-                                     streams)
-        self.pid = self.pgid = self.process.pid  # the kernel leads a session of its own
         self.cwd = kwargs.get("cwd") or os.getcwd()
+        self.process = zygote.launch(argv, self.cwd, kwargs.get("env") or dict(os.environ), streams)
+        self.pid = self.pgid = self.process.pid  # the kernel leads a session of its own
         return self.connection_info
 
 
@@ -208,7 +216,8 @@ class _Zygote:
         _send(ours, {"argv": argv, "cwd": str(cwd), "env": dict(env)})
         reply = _receive(ours)
         if reply is None or "pid" not in reply:
-            raise RuntimeError(f"the preloaded kernel did not start: {reply and reply.get('error')}")
+            raise RuntimeError("the preloaded kernel did not start: "
+                               + (reply["error"] if reply else "its zygote has ended"))
         return ForkedKernel(ours, reply["pid"])
 
     def close(self) -> None:
@@ -341,7 +350,14 @@ def _fork_requested(control, sel, kernels, close_all) -> bool:
             os.close(fd)
         channel.close()
         return True
-    pid = os.fork()
+    try:
+        pid = os.fork()
+    except OSError as e:  # no process to be had (a process limit, no memory): the client raises it
+        for fd in streams:
+            os.close(fd)
+        _send(channel, {"error": f"fork: {e}"})
+        channel.close()
+        return True
     if pid == 0:
         channel.close()
         close_all()
@@ -365,21 +381,13 @@ def _reap(sel, kernels) -> None:
         channel = kernels.pop(pid, None)
         if channel is None:
             continue
-        if _registered(sel, channel):
+        if channel in sel.get_map():  # not when the client was gone first (serve unregistered it then)
             sel.unregister(channel)
         try:
             _send(channel, {"returncode": os.waitstatus_to_exitcode(status)})
         except OSError:
             pass
         channel.close()
-
-
-def _registered(sel, channel) -> bool:
-    try:
-        sel.get_key(channel)
-    except KeyError:
-        return False
-    return True
 
 
 def _kill(pid) -> None:

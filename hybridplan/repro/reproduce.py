@@ -129,8 +129,7 @@ def reproduce(notebooks=None, notebooks_dir=None, figures_dir=None, output_dir=N
             f.result()  # the first failure, in the notebooks' order
     # the report covers every executed notebook where these were written, not only the ones run now: running
     # one notebook again updates its rows and keeps the others'
-    folders = sorted({out.parent for out in outs})
-    executed = sorted({*outs, *(nb for folder in folders for nb in folder.glob("*.ipynb"))})
+    executed = sorted({nb for folder in {out.parent for out in outs} for nb in folder.glob("*.ipynb")})
     records = [rec for out in executed for rec in collect_verdicts(out)]
     shared = shared_dir()
     targets = shared / "REPRODUCTION-TARGETS.md" if shared else None
