@@ -94,8 +94,12 @@ def test_a_forked_kernel_is_interrupted_and_shut_down_like_a_launched_one(preloa
         time.sleep(1.0)
         t0 = time.monotonic()
         km.interrupt_kernel()
+        # wait_for_ready resends kernel_info every second until one is answered, so a late answer to an earlier
+        # one can still be queued on the shell channel ahead of the execute reply
         reply = kc.get_shell_msg(timeout=20)
-        assert reply["parent_header"]["msg_id"] == msg_id
+        while reply["parent_header"].get("msg_id") != msg_id:
+            assert reply["msg_type"] == "kernel_info_reply"
+            reply = kc.get_shell_msg(timeout=20)
         assert reply["content"]["status"] == "error" and reply["content"]["ename"] == "KeyboardInterrupt"
         assert time.monotonic() - t0 < 15
     finally:
