@@ -51,6 +51,7 @@ from ..paths import cells_length
 from .result import PlanResult
 from .warmup import register_warmup, warm_up
 from .grid_endpoints import exact_endpoints  # noqa: F401  (re-exported: the grid planners' post-step)
+from .grid_auto import auto_method, jps_costs
 from ..checks import choice
 from ._search_kernel import (DIRECTIONS, EXPANDED, HEURISTICS, SIX_MODES, EMPTY, HEURISTIC_ALIASES, TIE, Workspace,
                              astar_kernel, bucket_astar_kernel, trace, trace_tags, workspace)
@@ -223,6 +224,8 @@ def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_
                                  "no corner cutting, turn rule, f_bias or cell_cost")
         res = jps(grid, start, goal, record_searched=record_searched, name=name)
         res.info["method_asked"] = method
+        if method == "auto":
+            res.info["auto_costs"] = jps_costs()
         return res
     open_list = choice(open_list, OPEN_LISTS, "open_list")
     buckets_apply = (n_head == 1 and weight <= 1.0 and not bias.size and not cost.size
@@ -246,6 +249,8 @@ def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_
     info = {"moves": 8 if allowed_turns is not None else moves, "heuristic": hname, "weight": weight,
             "corner_cutting": bool(corner_cutting), "method": "astar",
             "open_list": "buckets" if use_buckets else "heap"}
+    if method == "auto" and plain:
+        info["auto_costs"] = jps_costs()
     if n_head > 1:
         info["six"] = six if allowed_turns is None else "custom"
     arrays = {}
@@ -430,54 +435,3 @@ def _cell_array(a, shape, what):
     if not np.isfinite(arr).all():
         raise ParameterError(f"{what} must be finite everywhere")
     return np.ascontiguousarray(arr).ravel()
-
-
-#: The work model of :func:`auto_method`, in units of one A* expansion (bucketed open list): a jump point
-#: expanded by JPS (its heap operations and up to eight jumps started) and one cell a jump walks.  Fitted by
-#: least squares to the per-query times of both methods (``benchmarks/fit_auto.py``: 40 random queries on each
-#: generated family and each shipped MovingAI map; 4.81 and 0.210 in its run, rounded here).
-JPS_COST_PER_JUMP_POINT = 4.8
-JPS_COST_PER_SCANNED_CELL = 0.21
-AUTO_SAMPLE_QUERIES = 8
-
-
-def auto_method(grid) -> str:
-    """The faster exact eight-direction search on this map: ``"jps"`` or ``"astar"``.
-
-    Which one wins depends on the map, not on the query's length alone: on
-    randomly blocked maps JPS is two to three times slower than A* (every
-    cell is near an obstacle corner, so jumps stop after a step or two and
-    each costs a heap operation), on rooms of 32 cells and on mazes it is
-    about 2.5 times as fast (long jumps replace thousands of expansions).  So a few
-    random queries (:data:`AUTO_SAMPLE_QUERIES`, a fixed seed, so the choice
-    is reproducible) are solved both ways once per map, their work is
-    counted (A* expansions; JPS jump points and cells walked, weighted by
-    :data:`JPS_COST_PER_JUMP_POINT` and :data:`JPS_COST_PER_SCANNED_CELL`),
-    and the cheaper method is kept on the map.  Work is counted, not time,
-    so the choice (and so the returned path among equally short ones) does
-    not depend on the machine or its load.
-
-    Examples
-    --------
-    >>> from hybridplan.planners.grid_search import auto_method
-    >>> from hybridplan.world.map_families import random_blocking_map, room_map
-    >>> auto_method(room_map((256, 256), 32, seed=1)), auto_method(random_blocking_map((256, 256), 0.3))
-    ('jps', 'astar')
-    """
-    grid = _as_grid(grid)
-
-    def decide():
-        free = int((~grid.occupancy).sum())
-        if free < 2:
-            return "astar"
-        from ..world.grid import random_free_pairs
-
-        astar_work = jps_work = 0.0
-        for a, b in random_free_pairs(grid, AUTO_SAMPLE_QUERIES, seed=0):
-            a, b = (int(a[0]), int(a[1])), (int(b[0]), int(b[1]))
-            astar_work += astar(grid, a, b).expanded
-            j = jps(grid, a, b)
-            jps_work += JPS_COST_PER_JUMP_POINT * j.expanded + JPS_COST_PER_SCANNED_CELL * j.info["scanned"]
-        return "jps" if jps_work < astar_work else "astar"
-
-    return grid.cached("auto_method", decide)
