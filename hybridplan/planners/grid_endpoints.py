@@ -84,7 +84,7 @@ def exact_endpoints(result: PlanResult, grid, start_xy, goal_xy) -> PlanResult:
     cells = np.asarray(result.cells, dtype=np.int64)
     s, g = (np.asarray(p, dtype=float).reshape(2) for p in (start_xy, goal_xy))
     for p, cell, what in ((s, cells[0], "start"), (g, cells[-1], "goal")):
-        if tuple(grid.world_to_cell(p)) != tuple(int(v) for v in cell):
+        if grid.world_to_cell((float(p[0]), float(p[1]))) != (int(cell[0]), int(cell[1])):
             raise InvalidEndpointError(f"{what} {tuple(p)} is not in the path's {what} cell {tuple(cell)}")
     centres = np.asarray(grid.cell_to_world(cells), dtype=float).reshape(-1, 2)
     if len(cells) == 1:  # start and goal share a cell, which is convex and free
@@ -101,11 +101,12 @@ def exact_endpoints(result: PlanResult, grid, start_xy, goal_xy) -> PlanResult:
 def _taut_end(grid: GridMap, cells: np.ndarray, pts: np.ndarray, pose: np.ndarray) -> np.ndarray:
     """``pts`` with its first straight run replaced by the segment from ``pose`` (see :func:`exact_endpoints`)."""
     steps = np.diff(cells[: len(pts)], axis=0)
-    same = np.all(steps == steps[0], axis=1)
+    same = (steps[:, 0] == steps[0, 0]) & (steps[:, 1] == steps[0, 1])
     k = int(np.argmin(same)) if not same.all() else len(steps)  # cells[k] ends the first run
-    dr, dc = (int(v) for v in steps[0])
-    if max(abs(dr), abs(dc)) == 1 and (not (dr and dc) or all(
-            grid.is_free((int(r) + dr, int(c))) and grid.is_free((int(r), int(c) + dc)) for r, c in cells[:k])):
+    dr, dc = int(steps[0, 0]), int(steps[0, 1])
+    run = cells[:k]
+    if max(abs(dr), abs(dc)) == 1 and (not (dr and dc) or (
+            _free(grid, run[:, 0] + dr, run[:, 1]) & _free(grid, run[:, 0], run[:, 1] + dc)).all()):
         out = pts.copy()
         end = pts[k]
         out[: k + 1] = pose + (end - pose) * (np.arange(k + 1) / k)[:, None]
@@ -125,3 +126,11 @@ def _safe_step(grid: GridMap, a, b) -> bool:
     if dr and dc:
         return grid.is_free((int(a[0]) + dr, int(a[1]))) and grid.is_free((int(a[0]), int(a[1]) + dc))
     return True
+
+
+def _free(grid: GridMap, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """For each cell ``(rows[i], cols[i])``: on the map and not an obstacle."""
+    inside = (rows >= 0) & (rows < grid.height) & (cols >= 0) & (cols < grid.width)
+    out = inside.copy()
+    out[inside] = ~grid.occupancy[rows[inside], cols[inside]]
+    return out
