@@ -25,7 +25,7 @@ from hybridplan import read_movingai_scen
 from hybridplan.exceptions import InvalidEndpointError, ParameterError
 from hybridplan.world.grid import GridMap, random_free_pairs
 from hybridplan.world.dilation import dilate
-from hybridplan.planners import _search_kernel as search
+from hybridplan.planners import _search_workspace as buffers
 from hybridplan.planners.grid_search import DIRECTIONS, astar, jps
 from hybridplan.paths import count_turns
 
@@ -623,12 +623,12 @@ def test_jps_expands_fewer_nodes_than_astar_on_open_ground():
                          ids=["astar-heap", "astar-buckets", "jps"])
 def test_search_grows_a_full_heap_and_stays_exact(planner, monkeypatch):
     # A fresh workspace whose heap (or bucket entry pool) holds 16 entries: the search must grow it and resume.
-    local = type(search._local)()
-    monkeypatch.setattr(search, "_local", local)
+    local = type(buffers._local)()
+    monkeypatch.setattr(buffers, "_local", local)
     rng = np.random.default_rng(3)
     occ = rng.random((70, 70)) < 0.2
     occ[0, 0] = occ[69, 69] = False
-    ws = search.workspace(occ.size)
+    ws = buffers.workspace(occ.size)
     ws.heap_key, ws.heap_state = np.empty(16), np.empty(16, dtype=np.int32)
     ws.e_state, ws.e_g, ws.e_next = np.empty(16, dtype=np.int32), np.empty(16), np.empty(16, dtype=np.int32)
     res = planner(occ, (0, 0), (69, 69))

@@ -53,8 +53,9 @@ from .warmup import register_warmup, warm_up
 from .grid_endpoints import exact_endpoints  # noqa: F401  (re-exported: the grid planners' post-step)
 from .grid_auto import auto_method, jps_costs
 from ..checks import choice
-from ._search_kernel import (DIRECTIONS, EXPANDED, HEURISTICS, SIX_MODES, EMPTY, HEURISTIC_ALIASES, TIE, Workspace,
-                             astar_kernel, bucket_astar_kernel, trace, trace_tags, workspace)
+from ._search_kernel import (DIRECTIONS, EXPANDED, HEURISTICS, SIX_MODES, EMPTY, HEURISTIC_ALIASES, TIE,
+                             astar_kernel, bucket_astar_kernel, trace, trace_jumps, trace_tags)
+from ._search_workspace import Workspace, workspace
 
 #: What ``astar(method=...)`` runs, and which open list A* uses (``open_list=...``).
 METHODS = ("astar", "jps", "auto")
@@ -314,8 +315,7 @@ def jps(grid, start, goal, *, record_searched=False, name="jps") -> PlanResult:
     if goal_state < 0:
         return PlanResult(name, False, "no_path", expanded=int(expanded),
                           time_ms=(time.perf_counter() - t0) * 1e3, info=info, arrays=arrays)
-    jumps = _unflatten(trace(ws.parent, goal_state, 1), w)
-    cells = _fill_rays(jumps)
+    cells = trace_jumps(ws.parent, goal_state, w)
     return PlanResult(name, True, "reached", cells=cells, points=grid.cell_to_world(cells),
                       length=float(ws.g[goal_state]) * grid.resolution, expanded=int(expanded),
                       time_ms=(time.perf_counter() - t0) * 1e3, info=info, arrays=arrays)
@@ -351,18 +351,6 @@ def _bucket_search(grid, start, goal, moves_ok, dir_mask, hcode, weight):
         ws.grow_pool()  # and search again from the start: rare, the pool only doubles
 
 
-def _fill_rays(points: np.ndarray) -> np.ndarray:
-    """Cells of a path given by its turning cells, each leg straight or diagonal."""
-    p = np.asarray(points, dtype=np.int64)
-    if len(p) < 2:
-        return p.copy()
-    d = np.diff(p, axis=0)
-    n = np.abs(d).max(axis=1)  # cells a leg advances
-    leg = np.repeat(np.arange(len(d)), n)
-    k = np.arange(1, len(leg) + 1) - np.repeat(np.cumsum(n) - n, n)  # 1 .. n of each leg; one pass, not one a leg
-    return np.vstack([p[:1], p[:-1][leg] + k[:, None] * np.sign(d)[leg]])
-
-
 def _tiny_search():
     return move_masks(GridMap(np.zeros((1, 2), dtype=bool)), False), Workspace(2)
 
@@ -387,6 +375,7 @@ def _warm_heap_kernels():
                                  ws.g, ws.parent, ws.stamp, ws.came, ws.heap_key, ws.heap_state,
                                  ws.next_stamp(), 0, 0, ws.scanned)
     trace(ws.parent, gs, 1)
+    trace_jumps(ws.parent, gs, 2)
 
 
 def move_masks(grid: GridMap, corner_cutting: bool = False) -> np.ndarray:
