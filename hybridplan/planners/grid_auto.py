@@ -41,7 +41,7 @@ import numpy as np
 from ..exceptions import ParameterError
 from ..world.grid import GridMap, random_free_pairs
 
-__all__ = ["auto_method", "jps_costs", "calibrate", "fit_costs", "time_both", "AUTO_SAMPLE_QUERIES", "COSTS_ENV"]
+__all__ = ["auto_method", "auto_choice", "jps_costs", "calibrate", "fit_costs", "time_both", "AUTO_SAMPLE_QUERIES", "COSTS_ENV"]
 
 #: Random queries (fixed seed) each map's choice is made on.
 AUTO_SAMPLE_QUERIES = 8
@@ -61,23 +61,28 @@ def auto_method(grid) -> str:
     is counted rather than timed, so the choice does not depend on the load
     while the sample runs; the weights carry the machine's own speeds.
     """
+    return auto_choice(grid)[0]
+
+
+def auto_choice(grid) -> tuple[str, tuple[float, float]]:
+    """:func:`auto_method`'s choice for ``grid`` and the weights it was made by, made once per map."""
+    grid = grid if isinstance(grid, GridMap) else GridMap(np.asarray(grid))
+    return grid.cached("auto_method", lambda: _decide(grid))
+
+
+def _decide(grid: GridMap) -> tuple[str, tuple[float, float]]:
     from .grid_search import astar, jps
 
-    grid = grid if isinstance(grid, GridMap) else GridMap(np.asarray(grid))
-
-    def decide():
-        if int((~grid.occupancy).sum()) < 2:
-            return "astar"
-        per_jump, per_cell = jps_costs()
-        astar_work = jps_work = 0.0
-        for a, b in random_free_pairs(grid, AUTO_SAMPLE_QUERIES, seed=0):
-            a, b = (int(a[0]), int(a[1])), (int(b[0]), int(b[1]))
-            astar_work += astar(grid, a, b).expanded
-            j = jps(grid, a, b)
-            jps_work += per_jump * j.expanded + per_cell * j.info["scanned"]
-        return "jps" if jps_work < astar_work else "astar"
-
-    return grid.cached("auto_method", decide)
+    costs = jps_costs()
+    if int((~grid.occupancy).sum()) < 2:
+        return "astar", costs
+    astar_work = jps_work = 0.0
+    for a, b in random_free_pairs(grid, AUTO_SAMPLE_QUERIES, seed=0):
+        a, b = (int(a[0]), int(a[1])), (int(b[0]), int(b[1]))
+        astar_work += astar(grid, a, b).expanded
+        j = jps(grid, a, b)
+        jps_work += costs[0] * j.expanded + costs[1] * j.info["scanned"]
+    return ("jps" if jps_work < astar_work else "astar"), costs
 
 
 def jps_costs() -> tuple[float, float]:

@@ -51,7 +51,7 @@ from ..paths import cells_length
 from .result import PlanResult
 from .warmup import register_warmup, warm_up
 from .grid_endpoints import exact_endpoints  # noqa: F401  (re-exported: the grid planners' post-step)
-from .grid_auto import auto_method, jps_costs
+from .grid_auto import auto_choice, auto_method  # noqa: F401  (auto_method re-exported)
 from ..checks import choice
 from ._search_kernel import (DIRECTIONS, EXPANDED, HEURISTICS, SIX_MODES, EMPTY, HEURISTIC_ALIASES, TIE,
                              astar_kernel, bucket_astar_kernel, trace, trace_jumps, trace_tags)
@@ -219,14 +219,15 @@ def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_
     plain = (n_head == 1 and dir_mask == 0xFF and hname == "octile" and weight == 1.0 and not corner_cutting
              and not bias.size and not cost.size)
     method = choice(method, METHODS, "method")
-    if method == "jps" or (method == "auto" and plain and auto_method(grid) == "jps"):
+    picked, auto_costs = auto_choice(grid) if method == "auto" and plain else ("astar", None)
+    if method == "jps" or picked == "jps":
         if not plain:
             raise ParameterError("method='jps' needs the plain search: moves=8, the octile heuristic, weight 1, "
                                  "no corner cutting, turn rule, f_bias or cell_cost")
-        res = jps(grid, start, goal, record_searched=record_searched, name=name)
+        res = _jps(grid, start, goal, record_searched, name)
         res.info["method_asked"] = method
-        if method == "auto":
-            res.info["auto_costs"] = jps_costs()
+        if auto_costs is not None:
+            res.info["auto_costs"] = auto_costs
         return res
     open_list = choice(open_list, OPEN_LISTS, "open_list")
     buckets_apply = (n_head == 1 and weight <= 1.0 and not bias.size and not cost.size
@@ -250,8 +251,8 @@ def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_
     info = {"moves": 8 if allowed_turns is not None else moves, "heuristic": hname, "weight": weight,
             "corner_cutting": bool(corner_cutting), "method": "astar",
             "open_list": "buckets" if use_buckets else "heap"}
-    if method == "auto" and plain:
-        info["auto_costs"] = jps_costs()
+    if auto_costs is not None:
+        info["auto_costs"] = auto_costs
     if n_head > 1:
         info["six"] = six if allowed_turns is None else "custom"
     arrays = {}
@@ -298,11 +299,14 @@ def jps(grid, start, goal, *, record_searched=False, name="jps") -> PlanResult:
     >>> round(a.length, 6) == round(j.length, 6), j.expanded < a.expanded
     (True, True)
     """
+    grid = _as_grid(grid)
+    return _jps(grid, grid.check_free(start, "start"), grid.check_free(goal, "goal"), record_searched, name)
+
+
+def _jps(grid: GridMap, start, goal, record_searched, name) -> PlanResult:
+    """:func:`jps` on a checked map and endpoints (``astar(method=...)`` checks them first)."""
     warm_up("grid search heap")
     t0 = time.perf_counter()
-    grid = _as_grid(grid)
-    start = grid.check_free(start, "start")
-    goal = grid.check_free(goal, "goal")
     ws, goal_state, expanded = _search(grid, start, goal, move_masks(grid, False), 1, 8, 0xFF, 0xFF,
                                        HEURISTICS["octile"], 1.0 + TIE, EMPTY, EMPTY, True)
     w, g_idx = grid.width, goal[0] * grid.width + goal[1]
