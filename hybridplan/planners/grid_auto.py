@@ -1,10 +1,10 @@
 """How ``astar(method="auto")`` picks A* or jump point search, and the machine's work model it picks by.
 
 Which exact eight-direction search is faster depends on the map: on randomly
-blocked maps jump point search is two to three times slower than A* (every
-cell is near an obstacle corner, so jumps stop after a step or two and each
-costs a heap operation); on rooms and mazes it is several times faster (long
-jumps replace thousands of expansions).  :func:`auto_method` solves a few
+blocked maps jump point search is 1.5 to two times slower than A* (every cell
+is near an obstacle corner, so jumps stop after a step or two and each costs a
+heap operation); on rooms and mazes it is up to four times faster (long jumps
+replace thousands of expansions).  :func:`auto_method` solves a few
 random queries of the map both ways and compares their work: A*'s
 expansions against JPS's jump points and the cells its jumps walk, each
 weighted by what it costs in A* expansions.
