@@ -192,23 +192,26 @@ class GridMap:
             if math.isfinite(x) and math.isfinite(y) and abs(x) < 1e15 and abs(y) < 1e15:
                 return (int(math.floor((y - oy) / self.resolution)), int(math.floor((x - ox) / self.resolution)))
         p = np.asarray(point, dtype=float)
+        rc = (p[..., 1::-1] - (oy, ox)) / self.resolution  # (y, x): row, col
+        np.floor(rc, out=rc)
         # clipped before the cast: a far point (1e308) is off the map, not an int64 overflow
-        col = np.clip(np.floor((p[..., 0] - ox) / self.resolution), -2**62, 2**62).astype(np.int64)
-        row = np.clip(np.floor((p[..., 1] - oy) / self.resolution), -2**62, 2**62).astype(np.int64)
-        if p.ndim == 1:
-            return (int(row), int(col))
-        return np.stack([row, col], axis=-1)
+        np.minimum(rc, 2.0**62, out=rc)
+        np.maximum(rc, -2.0**62, out=rc)
+        rc = rc.astype(np.int64)
+        return (int(rc[0]), int(rc[1])) if p.ndim == 1 else rc
 
     def cell_to_world(self, cell):
         """World ``(x, y)`` of a cell centre; one ``(row, col)`` or an ``(N, 2)`` array."""
         ox, oy = self.origin
         res = self.resolution
-        c = np.asarray(cell, dtype=float)
+        c = np.asarray(cell)
+        if c.dtype.kind not in "iu":
+            c = c.astype(np.float64)
         if c.ndim == 1:
             return (float(ox + (c[1] + 0.5) * res), float(oy + (c[0] + 0.5) * res))
-        out = np.empty(c.shape)
-        out[..., 0] = ox + (c[..., 1] + 0.5) * res
-        out[..., 1] = oy + (c[..., 0] + 0.5) * res
+        out = c[..., 1::-1] + 0.5  # (col, row) + 0.5, in float64
+        out *= res
+        out += (ox, oy)
         return out
 
     def in_bounds(self, cell) -> bool:
