@@ -111,6 +111,22 @@ def test_error_family():
 # ---------------------------------------------------------------------------
 # World <-> cell conventions
 # ---------------------------------------------------------------------------
+@settings(max_examples=60, deadline=None)
+@given(res=st.sampled_from([0.05, 0.1, 0.37, 0.5, 1.0]), ox=st.floats(-50, 50), oy=st.floats(-50, 50),
+       seed=st.integers(0, 2**31 - 1))
+def test_array_conversions_agree_with_the_one_point_ones(res, ox, oy, seed):
+    g = GridMap(np.zeros((4, 6), dtype=bool), resolution=res, origin=(ox, oy))
+    rng = np.random.default_rng(seed)
+    pts = np.column_stack([ox + rng.uniform(-5, 10, 40) * res * 10, oy + rng.uniform(-5, 10, 40) * res * 10])
+    cells = g.world_to_cell(pts)
+    assert cells.dtype == np.int64 and cells.tolist() == [list(g.world_to_cell((float(x), float(y)))) for x, y in pts]
+    centres = g.cell_to_world(cells)
+    assert centres.dtype == np.float64 and centres.tolist() == [list(g.cell_to_world((r, c))) for r, c in cells.tolist()]
+    assert g.world_to_cell(centres).tolist() == cells.tolist()  # a centre lies in its own cell
+    for kind in (np.int32, np.float64, np.uint16):  # any whole-number dtype gives the same centres
+        assert np.array_equal(g.cell_to_world(np.abs(cells).astype(kind)), g.cell_to_world(np.abs(cells)))
+
+
 def test_world_cell_conventions_by_hand():
     occ = np.zeros((5, 10), dtype=bool)
     occ[2, 4] = True
