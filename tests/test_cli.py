@@ -143,3 +143,13 @@ def test_plan_json_is_strict_even_with_infinite_curvature(capsys):
 
     d = json.loads(out, parse_constant=refuse)
     assert d["smoothing"]["max_curvature"] is None and d["smoothing"]["length"] > 0
+
+
+def test_auto_weights_from_the_environment_reach_the_result_and_bad_ones_are_one_line(monkeypatch, capsys):
+    monkeypatch.setenv("HYBRIDPLAN_AUTO_COSTS", "3,0.1")
+    assert main(["plan", "patrol-100x50", "--method", "auto", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["auto_costs"] == [3.0, 0.1]
+    monkeypatch.setenv("HYBRIDPLAN_AUTO_COSTS", "fast")
+    assert main(["plan", "patrol-100x50", "--method", "auto"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("hybridplan: error: HYBRIDPLAN_AUTO_COSTS: ") and "'fast'" in err[0]

@@ -12,8 +12,8 @@ weighted by what it costs in A* expansions.
 Those two weights are properties of the machine, not of the map: on one
 machine of this project a scanned cell cost 0.21 expansions, on another 0.09,
 enough to flip the choice on maps where the two methods are close.  So
-:func:`jps_costs` measures them once per process (:func:`calibrate`, about
-half a second, on fixed generated maps), unless ``HYBRIDPLAN_AUTO_COSTS``
+:func:`jps_costs` measures them once per process (:func:`calibrate`, under a
+tenth of a second here, on fixed generated maps), unless ``HYBRIDPLAN_AUTO_COSTS``
 gives them (``"4.8,0.21"``): set it for the same choice on every machine.
 Within a process the choice is fixed per map, and the result says which
 method ran and by which weights (``info["method"]``, ``info["auto_costs"]``).
@@ -156,8 +156,13 @@ def calibrate(size: int = 256, runs: int = 5) -> tuple[float, float]:
     16 cells; 35 % random blocking: short jumps), each query timed ``runs``
     times and its best kept, and :func:`fit_costs` turns the times into the
     weights.  Returns :data:`FALLBACK_COSTS` when a weight comes out not
-    finite and > 0.
+    finite and > 0.  With numba's JIT off (``NUMBA_DISABLE_JIT=1``, for
+    debugging) the searches run as Python, so each query is timed once.
     """
+    import numba
+
+    if numba.config.DISABLE_JIT:
+        runs = 1
     from ..world.map_families import random_blocking_map, room_map
 
     n = int(size)
