@@ -188,6 +188,20 @@ def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_
     hname = HEURISTIC_ALIASES.get(str(heuristic).lower(), str(heuristic).lower())
     if hname not in HEURISTICS:
         raise ParameterError(f"unknown heuristic {heuristic!r}; choose from {sorted(HEURISTICS)}")
+    method = choice(method, METHODS, "method")
+    # the search JPS answers too (decided before the other arguments are read: JPS needs none of them)
+    plain = (moves == 8 and allowed_turns is None and hname == "octile" and weight == 1 and not corner_cutting
+             and f_bias is None and cell_cost is None)
+    picked, auto_costs = auto_choice(grid) if method == "auto" and plain else ("astar", None)
+    if method == "jps" or picked == "jps":
+        if not plain:
+            raise ParameterError("method='jps' needs the plain search: moves=8, the octile heuristic, weight 1, "
+                                 "no corner cutting, turn rule, f_bias or cell_cost")
+        res = _jps(grid, start, goal, record_searched, name)
+        res.info["method_asked"] = method
+        if auto_costs is not None:
+            res.info["auto_costs"] = auto_costs
+        return res
     weight = float(weight)
     if not math.isfinite(weight) or weight < 0:
         raise ParameterError(f"heuristic weight must be a finite number >= 0, got {weight!r}")
@@ -216,19 +230,6 @@ def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_
     cost = _cell_array(cell_cost, grid.shape, "cell_cost")
     if cost.size and (cost < 0).any():
         raise ParameterError("cell_cost must be >= 0 everywhere")
-    plain = (n_head == 1 and dir_mask == 0xFF and hname == "octile" and weight == 1.0 and not corner_cutting
-             and not bias.size and not cost.size)
-    method = choice(method, METHODS, "method")
-    picked, auto_costs = auto_choice(grid) if method == "auto" and plain else ("astar", None)
-    if method == "jps" or picked == "jps":
-        if not plain:
-            raise ParameterError("method='jps' needs the plain search: moves=8, the octile heuristic, weight 1, "
-                                 "no corner cutting, turn rule, f_bias or cell_cost")
-        res = _jps(grid, start, goal, record_searched, name)
-        res.info["method_asked"] = method
-        if auto_costs is not None:
-            res.info["auto_costs"] = auto_costs
-        return res
     open_list = choice(open_list, OPEN_LISTS, "open_list")
     buckets_apply = (n_head == 1 and weight <= 1.0 and not bias.size and not cost.size
                      and (hname != "manhattan" or dir_mask == _mask((0, 2, 4, 6))))
