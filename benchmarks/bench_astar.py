@@ -19,7 +19,9 @@ set-up (graph building, JIT warm-up) is timed apart and not counted per query.
 lengths come from SciPy's Dijkstra.  hybridplan runs four ways (A* with its
 bucketed open list, A* with the heap, JPS, and ``method="auto"``) and
 pyastar2d alongside, each query timed for all five in turn (so a load spike
-hits all of them); the table adds expansions per second, and a summary
+hits all of them), ``--repeats`` times in fresh orders, each keeping its
+best time (on a shared machine two runs of the same code differed by up to
+15 % in their medians with one timing a query); the table adds expansions per second, and a summary
 gives, per family, every method's median over pyastar2d's and auto's over
 the better of A* and JPS.
 
@@ -87,8 +89,9 @@ def family_queries(grid, n, seed):
     return rows
 
 
-def run_interleaved(grid, queries, peer_cls):
-    """Every hybridplan way and one peer on each query in turn; per way: times, expansions, lengths, validity."""
+def run_interleaved(grid, queries, peer_cls, repeats=3):
+    """Every hybridplan way and one peer on each query in turn, ``repeats`` times; per way: best times,
+    expansions, lengths, validity."""
     blocked = np.ascontiguousarray(grid.occupancy[::-1])
     h = grid.height
     peer = peer_cls(blocked)
@@ -98,23 +101,28 @@ def run_interleaved(grid, queries, peer_cls):
     order = [*HYBRIDPLAN_WAYS, peer.name]
     rng = np.random.default_rng(len(queries))
     for q in queries:
-        # a fresh order per query: each way follows each other as often (one that runs after another
-        # one's large arrays finds a colder cache)
-        for name in rng.permutation(order):
-            if name == peer.name:
-                start, goal = (q.start_xy[1], q.start_xy[0]), (q.goal_xy[1], q.goal_xy[0])
+        best = dict.fromkeys(order, math.inf)
+        # a fresh order per query and repeat: each way follows each other as often (one that runs after
+        # another one's large arrays finds a colder cache)
+        for rep in range(repeats):
+            for name in rng.permutation(order):
                 t0 = time.perf_counter()
-                path = peer.solve(start, goal)
-                out[name]["times"].append((time.perf_counter() - t0) * 1e3)
-                out[name]["ratios"].append(path_length(path) / q.optimal if path and q.optimal else 1.0)
-                out[name]["valid"].append(bool(path) and valid_under_rule(blocked, path))
-                continue
-            t0 = time.perf_counter()
-            res = HYBRIDPLAN_WAYS[name](grid, q.start, q.goal)
-            out[name]["times"].append((time.perf_counter() - t0) * 1e3)
-            out[name]["expanded"].append(res.expanded)
-            out[name]["ratios"].append(res.length / q.optimal if q.optimal else 1.0)
-            out[name]["valid"].append(valid_under_rule(blocked, [(h - 1 - r, c) for r, c in res.cells.tolist()]))
+                if name == peer.name:
+                    path = peer.solve((q.start_xy[1], q.start_xy[0]), (q.goal_xy[1], q.goal_xy[0]))
+                else:
+                    res = HYBRIDPLAN_WAYS[name](grid, q.start, q.goal)
+                best[name] = min(best[name], (time.perf_counter() - t0) * 1e3)
+                if rep:
+                    continue
+                if name == peer.name:
+                    out[name]["ratios"].append(path_length(path) / q.optimal if path and q.optimal else 1.0)
+                    out[name]["valid"].append(bool(path) and valid_under_rule(blocked, path))
+                    continue
+                out[name]["expanded"].append(res.expanded)
+                out[name]["ratios"].append(res.length / q.optimal if q.optimal else 1.0)
+                out[name]["valid"].append(valid_under_rule(blocked, [(h - 1 - r, c) for r, c in res.cells.tolist()]))
+        for name in order:
+            out[name]["times"].append(best[name])
     for name, r in out.items():
         r["queries"] = len(r["times"])
         r["init_s"] = 0.0
@@ -122,8 +130,8 @@ def run_interleaved(grid, queries, peer_cls):
     return out
 
 
-def family_rows(name, grid, queries, peer_cls):
-    r = run_interleaved(grid, queries, peer_cls)
+def family_rows(name, grid, queries, peer_cls, repeats=3):
+    r = run_interleaved(grid, queries, peer_cls, repeats)
     base = statistics.median(r["hybridplan"]["times"])
     rows = []
     for way in (*HYBRIDPLAN_WAYS, peer_cls.name):
@@ -224,6 +232,8 @@ def main(argv=None):
                     help="generated map families (all when given without names), timed against pyastar2d")
     ap.add_argument("--seeds", type=int, default=2, help="instances per family")
     ap.add_argument("--queries", type=int, default=100, help="queries per map")
+    ap.add_argument("--repeats", type=int, default=3,
+                    help="with --families or --maps: times each query is run by every way, the best kept (default 3)")
     ap.add_argument("--peers", nargs="+", default=list(PEERS), help=f"peers to run (default all: {list(PEERS)})")
     ap.add_argument("--budget", type=float, default=20.0, help="seconds of solving per peer and map")
     ap.add_argument("--seed", type=int, default=0)
@@ -241,14 +251,15 @@ def main(argv=None):
         for fam in args.families or list(FAMILIES):
             for seed in range(args.seeds):
                 grid = family_map(fam, seed)
-                rows, raw = family_rows(grid.name, grid, family_queries(grid, args.queries, seed), PyAstar2dPeer)
+                rows, raw = family_rows(grid.name, grid, family_queries(grid, args.queries, seed), PyAstar2dPeer,
+                                         args.repeats)
                 per_family.setdefault(fam, []).append(raw)
                 out[grid.name] = rows
         for name in maps:  # the shipped maps in the same interleaved run, each its own family
             grid = read_movingai_map(shared / "movingai" / f"{name}.map")
             queries = pick_queries(read_movingai_scen(shared / "movingai" / f"{name}.map.scen"), args.queries,
                                    args.seed)
-            rows, raw = family_rows(name, grid, queries, PyAstar2dPeer)
+            rows, raw = family_rows(name, grid, queries, PyAstar2dPeer, args.repeats)
             per_family[name] = [raw]
             out[name] = rows
         out["summary"] = print_family_summary(per_family)
