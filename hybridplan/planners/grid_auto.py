@@ -36,6 +36,7 @@ import os
 import threading
 import time
 
+import numba
 import numpy as np
 
 from ..exceptions import ParameterError
@@ -159,12 +160,10 @@ def calibrate(size: int = 256, runs: int = 5) -> tuple[float, float]:
     finite and > 0.  With numba's JIT off (``NUMBA_DISABLE_JIT=1``, for
     debugging) the searches run as Python, so each query is timed once.
     """
-    import numba
+    from ..world.map_families import random_blocking_map, room_map
 
     if numba.config.DISABLE_JIT:
         runs = 1
-    from ..world.map_families import random_blocking_map, room_map
-
     n = int(size)
     empty = GridMap(np.zeros((n, n), dtype=bool))
     workloads = [(empty, [((0, 0), (n - 1, n // 2)), ((n - 1, 3), (2, n - 1))])]
