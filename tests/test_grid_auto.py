@@ -50,6 +50,7 @@ def test_the_choice_follows_the_weights_and_the_result_says_which(monkeypatch):
 
 def test_the_calibration_measures_once_and_chooses_right_on_clear_cut_maps(monkeypatch):
     monkeypatch.delenv(grid_auto.COSTS_ENV, raising=False)
+    monkeypatch.setattr(grid_auto, "FALLBACK_COSTS", (math.nan, math.nan))  # so a fallback cannot pass below
     per_jump, per_cell = grid_auto.calibrate()
     assert math.isfinite(per_jump) and math.isfinite(per_cell) and per_jump > 1 > per_cell > 0
     calls = []
@@ -63,6 +64,6 @@ def test_the_calibration_measures_once_and_chooses_right_on_clear_cut_maps(monke
 
 def test_a_calibration_that_fits_nonsense_falls_back(monkeypatch):
     monkeypatch.setattr(grid_auto, "fit_costs", lambda a, j: (float("nan"), 0.1))
-    assert grid_auto.calibrate(size=64, runs=1) == grid_auto.FALLBACK_COSTS
+    assert grid_auto.calibrate(size=64, runs=1) == grid_auto.FALLBACK_COSTS == (4.8, 0.21)
     monkeypatch.setattr(grid_auto, "fit_costs", lambda a, j: (5.0, -0.01))
     assert grid_auto.calibrate(size=64, runs=1) == grid_auto.FALLBACK_COSTS
