@@ -133,7 +133,7 @@ def _footprint(pts, poses_heading, vehicle: Vehicle, clearance_fn, collision_gri
     # cell diagonal)
     reach = math.hypot(max(vehicle.rear_overhang, vehicle.length - vehicle.rear_overhang), vehicle.width / 2)
     rc = collision_grid.world_to_cell(xy)
-    inside = (rc[:, 0] >= 0) & (rc[:, 0] < collision_grid.height) & (rc[:, 1] >= 0) & (rc[:, 1] < collision_grid.width)
+    inside = collision_grid.on_map(rc)
     lower = np.full(len(xy), -np.inf)
     lower[inside] = collision_grid.clearance[rc[inside, 0], rc[inside, 1]] - res * math.sqrt(0.5)
     near = np.flatnonzero(lower <= reach)

@@ -105,8 +105,8 @@ def _taut_end(grid: GridMap, cells: np.ndarray, pts: np.ndarray, pose: np.ndarra
     k = int(np.argmin(same)) if not same.all() else len(steps)  # cells[k] ends the first run
     dr, dc = int(steps[0, 0]), int(steps[0, 1])
     run = cells[:k]
-    if max(abs(dr), abs(dc)) == 1 and (not (dr and dc) or (
-            _free(grid, run[:, 0] + dr, run[:, 1]) & _free(grid, run[:, 0], run[:, 1] + dc)).all()):
+    if max(abs(dr), abs(dc)) == 1 and (not (dr and dc) or not (
+            grid.blocked_cells(run + (dr, 0)).any() or grid.blocked_cells(run + (0, dc)).any())):
         out = pts.copy()
         end = pts[k]
         out[: k + 1] = pose + (end - pose) * (np.arange(k + 1) / k)[:, None]
@@ -126,11 +126,3 @@ def _safe_step(grid: GridMap, a, b) -> bool:
     if dr and dc:
         return grid.is_free((int(a[0]) + dr, int(a[1]))) and grid.is_free((int(a[0]), int(a[1]) + dc))
     return True
-
-
-def _free(grid: GridMap, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-    """For each cell ``(rows[i], cols[i])``: on the map and not an obstacle."""
-    inside = (rows >= 0) & (rows < grid.height) & (cols >= 0) & (cols < grid.width)
-    out = inside.copy()
-    out[inside] = ~grid.occupancy[rows[inside], cols[inside]]
-    return out

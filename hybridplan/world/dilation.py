@@ -172,7 +172,7 @@ def point_clearance(grid: GridMap, points) -> np.ndarray:
     out = nearest_square_distance(np.ascontiguousarray(pts), b.centres, b.start, b.origin[0], b.origin[1], b.size,
                                   b.nx, b.ny, grid.resolution / 2.0)
     rc = grid.world_to_cell(pts)
-    inside = (rc[:, 0] >= 0) & (rc[:, 0] < grid.height) & (rc[:, 1] >= 0) & (rc[:, 1] < grid.width)
+    inside = grid.on_map(rc)
     inside[inside] = grid.occupancy[rc[inside, 0], rc[inside, 1]]  # in an obstacle cell: distance 0
     out[inside] = 0.0
     return out if wall is None else np.minimum(out, wall)

@@ -218,6 +218,26 @@ class GridMap:
         r, c = cell
         return 0 <= r < self.height and 0 <= c < self.width
 
+    def on_map(self, cells) -> np.ndarray:
+        """For each ``(row, col)`` of an ``(N, 2)`` integer array: inside ``[0, H) x [0, W)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from hybridplan.world.grid import GridMap
+        >>> GridMap(np.zeros((2, 3), dtype=bool)).on_map([[0, 2], [2, 0], [-1, 1]]).tolist()
+        [True, False, False]
+        """
+        rc = np.asarray(cells).reshape(-1, 2)
+        return (rc[:, 0] >= 0) & (rc[:, 0] < self.height) & (rc[:, 1] >= 0) & (rc[:, 1] < self.width)
+
+    def blocked_cells(self, cells) -> np.ndarray:
+        """For each ``(row, col)`` of an ``(N, 2)`` integer array: off the map, or an obstacle."""
+        rc = np.asarray(cells).reshape(-1, 2)
+        out = ~self.on_map(rc)
+        out[~out] = self.occupancy[rc[~out, 0], rc[~out, 1]]
+        return out
+
     def blocked(self, points) -> np.ndarray:
         """For each world point ``(x, y)`` of an ``(N, 2)`` array: off the map, or in an obstacle cell.
 
@@ -229,10 +249,7 @@ class GridMap:
         >>> g.blocked([[0.5, 0.5], [1.5, 0.5], [-0.1, 0.5]]).tolist()
         [False, True, True]
         """
-        rc = self.world_to_cell(np.asarray(points, dtype=float).reshape(-1, 2))
-        out = (rc[:, 0] < 0) | (rc[:, 0] >= self.height) | (rc[:, 1] < 0) | (rc[:, 1] >= self.width)
-        out[~out] = self.occupancy[rc[~out, 0], rc[~out, 1]]
-        return out
+        return self.blocked_cells(self.world_to_cell(np.asarray(points, dtype=float).reshape(-1, 2)))
 
     def is_free(self, cell) -> bool:
         """True if ``cell`` is on the map and not an obstacle."""
