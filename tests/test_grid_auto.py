@@ -54,9 +54,12 @@ def test_the_calibration_measures_once_and_chooses_right_on_clear_cut_maps(monke
     per_jump, per_cell = grid_auto.calibrate()
     assert math.isfinite(per_jump) and math.isfinite(per_cell) and per_jump > 1 > per_cell > 0
     calls = []
-    monkeypatch.setattr(grid_auto, "_measured", [])
     monkeypatch.setattr(grid_auto, "calibrate", lambda: calls.append(1) or (per_jump, per_cell))
-    assert grid_auto.jps_costs() == grid_auto.jps_costs() == (per_jump, per_cell) and len(calls) == 1
+    grid_auto._calibration.cache_clear()
+    try:
+        assert grid_auto.jps_costs() == grid_auto.jps_costs() == (per_jump, per_cell) and len(calls) == 1
+    finally:
+        grid_auto._calibration.cache_clear()  # the next test measures for itself
     # the measured weights take JPS on big rooms and A* on random blocking, where one is several times faster
     assert grid_auto.auto_method(room_map((256, 256), 32, seed=5)) == "jps"
     assert grid_auto.auto_method(random_blocking_map((256, 256), 0.3, seed=5)) == "astar"

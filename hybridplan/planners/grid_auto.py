@@ -10,7 +10,7 @@ expansions against JPS's jump points and the cells its jumps walk, each
 weighted by what it costs in A* expansions.
 
 Those two weights are properties of the machine, not of the map: on one
-machine of this project a scanned cell cost 0.21 expansions, on another 0.09,
+machine of this project a scanned cell cost 0.21 expansions, on another 0.05-0.11,
 enough to flip the choice on maps where the two methods are close.  So
 :func:`jps_costs` measures them once per process (:func:`calibrate`, under a
 tenth of a second here, on fixed generated maps), unless ``HYBRIDPLAN_AUTO_COSTS``
@@ -31,9 +31,9 @@ True
 
 from __future__ import annotations
 
+import functools
 import math
 import os
-import threading
 import time
 
 import numba
@@ -48,10 +48,6 @@ __all__ = ["auto_method", "auto_choice", "jps_costs", "calibrate", "fit_costs", 
 AUTO_SAMPLE_QUERIES = 8
 #: ``"jump point cost,scanned cell cost"`` in A* expansions: fixes the weights instead of measuring them.
 COSTS_ENV = "HYBRIDPLAN_AUTO_COSTS"
-
-_lock = threading.Lock()
-_measured: list = []  # the calibration of this process, once made
-
 
 def auto_method(grid) -> str:
     """The faster exact eight-direction search on this map: ``"jps"`` or ``"astar"``.
@@ -108,10 +104,13 @@ def jps_costs() -> tuple[float, float]:
             raise ParameterError(f"{COSTS_ENV}: two numbers > 0 are needed, a jump point's cost and a scanned "
                                  f"cell's in A* expansions (like 4.8,0.21), got {given!r}")
         return costs
-    with _lock:
-        if not _measured:
-            _measured.append(calibrate())
-        return _measured[0]
+    return _calibration()
+
+
+@functools.cache
+def _calibration() -> tuple[float, float]:
+    """:func:`calibrate`'s weights, measured once per process."""
+    return calibrate()
 
 
 def fit_costs(astar_rows, jps_rows) -> tuple[float, float]:
