@@ -23,7 +23,9 @@ hits all of them), ``--repeats`` times in fresh orders, each keeping its
 best time (on a shared machine two runs of the same code differed by up to
 15 % in their medians with one timing a query); the table adds expansions per second, and a summary
 gives, per family, every method's median over pyastar2d's and auto's over
-the better of A* and JPS.
+the better of A* and JPS.  ``astar_many`` then answers the same queries in
+one call per method (best of ``--repeats``), and a second summary sets its
+expansions per second beside the per-call rate.
 
 Peers that are slow get a time budget per map (``--budget``): they answer the
 queries in the same shuffled order until the budget runs out, and the table
@@ -46,7 +48,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from peers import PEERS, PeerUnavailableError, path_length, valid_under_rule  # noqa: E402
 
-from hybridplan import astar, read_movingai_map, read_movingai_scen  # noqa: E402
+from hybridplan import astar, astar_many, read_movingai_map, read_movingai_scen  # noqa: E402
 from hybridplan.planners.grid_search import jps  # noqa: E402
 from hybridplan.world.formats import Scenario  # noqa: E402
 from hybridplan.world.grid import random_free_pairs  # noqa: E402
@@ -130,8 +132,28 @@ def run_interleaved(grid, queries, peer_cls, repeats=3):
     return out
 
 
+def run_batch(grid, queries, repeats=3):
+    """``astar_many`` on all of a map's queries in one call, A* and JPS: the best total time of ``repeats``,
+    as microseconds per query and expansions per second, and whether every length is the per-query call's."""
+    starts = np.array([q.start for q in queries])
+    goals = np.array([q.goal for q in queries])
+    out = {}
+    for method in ("astar", "jps"):
+        astar_many(grid, starts[:1], goals[:1], method=method)  # loads the compiled loop
+        best = math.inf
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            res = astar_many(grid, starts, goals, method=method)
+            best = min(best, time.perf_counter() - t0)
+        single = [astar(grid, q.start, q.goal, method=method).length for q in queries]
+        out[method] = {"us_per_query": best / len(queries) * 1e6, "expansions_per_s": res.expanded.sum() / best,
+                       "same_lengths": bool(np.array_equal(res.lengths, single))}
+    return out
+
+
 def family_rows(name, grid, queries, peer_cls, repeats=3):
     r = run_interleaved(grid, queries, peer_cls, repeats)
+    r["batch"] = run_batch(grid, queries, repeats)
     base = statistics.median(r["hybridplan"]["times"])
     rows = []
     for way in (*HYBRIDPLAN_WAYS, peer_cls.name):
@@ -143,6 +165,9 @@ def family_rows(name, grid, queries, peer_cls, repeats=3):
     for row in rows:
         if "expansions_per_s" in row:
             print(f"  {row['planner']:<16} {row['expansions_per_s'] / 1e6:6.2f} M expansions/s")
+    for method, b in r["batch"].items():
+        print(f"  astar_many {method:<6}{b['expansions_per_s'] / 1e6:7.2f} M expansions/s, {b['us_per_query']:.1f} us a "
+              f"query, lengths {'the same as' if b['same_lengths'] else 'DIFFERENT FROM'} one call a query")
     return rows, r
 
 
@@ -163,6 +188,17 @@ def print_family_summary(per_family):
         summary[fam]["queries"] = len(t["pyastar2d"])
         print(f"{fam:<14}" + "".join(f"{summary[fam][w]:>10.2f} ({summary[fam][w + ' per-query']:.2f})" for w in ways)
               + f"{summary[fam]['auto_over_best']:>11.2f}")
+    print("\nA*, one call a query against astar_many (all of a map's queries in one call): M expansions/s, and the "
+          "mean us a query")
+    print(f"{'family':<14}{'per call':>10}{'batch':>8}{'us/call':>10}{'us/batch':>10}")
+    for fam, runs in per_family.items():
+        exp = sum(sum(r["hybridplan"]["expanded"]) for r in runs)
+        calls = sum(sum(r["hybridplan"]["times"]) for r in runs) / 1e3
+        n = sum(len(r["hybridplan"]["times"]) for r in runs)
+        batch = sum(r["batch"]["astar"]["us_per_query"] * len(r["hybridplan"]["times"]) for r in runs) / 1e6
+        summary[fam]["astar_expansions_per_s"] = round(exp / calls)
+        summary[fam]["astar_many_expansions_per_s"] = round(exp / batch)
+        print(f"{fam:<14}{exp / calls / 1e6:>10.2f}{exp / batch / 1e6:>8.2f}{calls / n * 1e6:>10.1f}{batch / n * 1e6:>10.1f}")
     return summary
 
 

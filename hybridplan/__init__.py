@@ -19,8 +19,8 @@ False
 from .exceptions import HybridPlanError, InvalidEndpointError, MapError, ParameterError, SceneError
 from .world import (GridMap, Scene, clearance_field, dilate, load_scene, point_clearance, read_map,
                     read_movingai_map, read_movingai_scen, read_ros_map, scene_from_dict)
-from .planners import (PLANNERS, Param, PathMetrics, PlannerSpec, PlanResult, Pose, Problem, astar, get_spec, plan,
-                       register)
+from .planners import (PLANNERS, Param, PathMetrics, PlannerSpec, PlanResult, Pose, Problem, astar, astar_many, get_spec,
+                       plan, register)
 from .world.catalog import data_path
 
 __version__ = "0.1.0"
@@ -48,7 +48,7 @@ def __dir__():
 __all__ = [
     "load_scene", "scene_from_dict", "plan", "explore", "smooth", "compare", "summarise", "sweep", "run_experiment",
     "Problem", "Pose", "PlanResult", "PathMetrics", "PLANNERS", "PlannerSpec", "Param", "register", "get_spec",
-    "GridMap", "Scene", "astar", "dilate", "clearance_field", "point_clearance", "read_map", "read_movingai_map",
+    "GridMap", "Scene", "astar", "astar_many", "dilate", "clearance_field", "point_clearance", "read_map", "read_movingai_map",
     "read_movingai_scen", "read_ros_map", "data_path", "HybridPlanError", "MapError", "SceneError",
     "InvalidEndpointError", "ParameterError",
 ]

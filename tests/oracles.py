@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
 
 
 def ompl_car_distance(reverse: bool, radius: float, a, b) -> float:
@@ -33,3 +37,54 @@ def movingai_disagreements(map_path, rows, planner_name: str) -> list:
         if not (res.reached and abs(res.length - s.optimal) <= s.tolerance()):
             bad.append((s.start_xy, s.goal_xy, s.optimal, res.length))
     return bad
+
+
+# The eight moves (drow, dcol), counter-clockwise from east; row grows northwards (+y).
+EAST, NE, NORTH, NW, WEST, SW, SOUTH, SE = (0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1)
+CCW = [EAST, NE, NORTH, NW, WEST, SW, SOUTH, SE]
+MOVE_SETS = {
+    "8": CCW,
+    "4": [EAST, NORTH, WEST, SOUTH],
+    # "hex": the four orthogonal moves plus the NW and SE diagonals (NE and SW dropped)
+    "hex": [EAST, NORTH, WEST, SOUTH, NW, SE],
+}
+
+
+def move_ok(occ, r, c, dr, dc, corner_cutting):
+    """Can the robot step from free cell (r, c) by (dr, dc)?"""
+    h, w = occ.shape
+    nr, nc = r + dr, c + dc
+    if not (0 <= nr < h and 0 <= nc < w) or occ[nr, nc]:
+        return False
+    if dr != 0 and dc != 0 and not corner_cutting:
+        if occ[r + dr, c] or occ[r, c + dc]:
+            return False
+    return True
+
+
+def cell_graph(occ, moves, corner_cutting=False, cost=None):
+    """CSR graph over cells r * W + c with the given move set; edge weight = step (* (1 + cost))."""
+    h, w = occ.shape
+    src, dst, wt = [], [], []
+    for r in range(h):
+        for c in range(w):
+            if occ[r, c]:
+                continue
+            for dr, dc in moves:
+                if move_ok(occ, r, c, dr, dc, corner_cutting):
+                    step = math.hypot(dr, dc)
+                    if cost is not None:
+                        step *= 1.0 + cost[r + dr, c + dc]
+                    src.append(r * w + c)
+                    dst.append((r + dr) * w + (c + dc))
+                    wt.append(step)
+    return csr_matrix((wt, (src, dst)), shape=(h * w, h * w))
+
+
+def oracle_distance(occ, start, goal, moves, corner_cutting=False, cost=None):
+    if tuple(start) == tuple(goal):
+        return 0.0
+    h, w = occ.shape
+    dist = dijkstra(cell_graph(occ, moves, corner_cutting, cost), directed=True,
+                    indices=start[0] * w + start[1])
+    return float(dist[goal[0] * w + goal[1]])

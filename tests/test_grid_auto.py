@@ -70,3 +70,11 @@ def test_a_calibration_that_fits_nonsense_falls_back(monkeypatch):
     assert grid_auto.calibrate(size=64, runs=1) == grid_auto.FALLBACK_COSTS == (4.8, 0.21)
     monkeypatch.setattr(grid_auto, "fit_costs", lambda a, j: (5.0, -0.01))
     assert grid_auto.calibrate(size=64, runs=1) == grid_auto.FALLBACK_COSTS
+
+
+@pytest.mark.parametrize("row", ["F", "FT", "FTTTF", "FTFTF"])
+def test_a_map_without_two_joined_free_cells_gets_astar(row):
+    # nothing to sample: the choice is A*, and the one query such a map has (a cell to itself) is answered
+    occ = np.array([[c == "T" for c in row]])
+    res = astar(occ, (0, 0), (0, 0), method="auto")
+    assert res.reached and res.length == 0.0 and res.info["method"] == "astar"

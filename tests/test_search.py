@@ -29,64 +29,17 @@ from hybridplan.planners import _search_workspace as buffers
 from hybridplan.planners.grid_search import DIRECTIONS, astar, jps
 from hybridplan.paths import count_turns
 
+from oracles import CCW, MOVE_SETS, move_ok, oracle_distance
+
 SQRT2 = math.sqrt(2.0)
 SETTINGS = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
-# The eight moves (drow, dcol), counter-clockwise from east; row grows northwards (+y).
-EAST, NE, NORTH, NW, WEST, SW, SOUTH, SE = (0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1)
-CCW = [EAST, NE, NORTH, NW, WEST, SW, SOUTH, SE]
-MOVE_SETS = {
-    "8": CCW,
-    "4": [EAST, NORTH, WEST, SOUTH],
-    # "hex": the four orthogonal moves plus the NW and SE diagonals (NE and SW dropped)
-    "hex": [EAST, NORTH, WEST, SOUTH, NW, SE],
-}
 STEER_TURNS = (0, 45, -45, 90, -90, 180)
 
 
 # ---------------------------------------------------------------------------
 # Oracles
 # ---------------------------------------------------------------------------
-def move_ok(occ, r, c, dr, dc, corner_cutting):
-    """Can the robot step from free cell (r, c) by (dr, dc)?"""
-    h, w = occ.shape
-    nr, nc = r + dr, c + dc
-    if not (0 <= nr < h and 0 <= nc < w) or occ[nr, nc]:
-        return False
-    if dr != 0 and dc != 0 and not corner_cutting:
-        if occ[r + dr, c] or occ[r, c + dc]:
-            return False
-    return True
-
-
-def cell_graph(occ, moves, corner_cutting=False, cost=None):
-    """CSR graph over cells r * W + c with the given move set; edge weight = step (* (1 + cost))."""
-    h, w = occ.shape
-    src, dst, wt = [], [], []
-    for r in range(h):
-        for c in range(w):
-            if occ[r, c]:
-                continue
-            for dr, dc in moves:
-                if move_ok(occ, r, c, dr, dc, corner_cutting):
-                    step = math.hypot(dr, dc)
-                    if cost is not None:
-                        step *= 1.0 + cost[r + dr, c + dc]
-                    src.append(r * w + c)
-                    dst.append((r + dr) * w + (c + dc))
-                    wt.append(step)
-    return csr_matrix((wt, (src, dst)), shape=(h * w, h * w))
-
-
-def oracle_distance(occ, start, goal, moves, corner_cutting=False, cost=None):
-    if tuple(start) == tuple(goal):
-        return 0.0
-    h, w = occ.shape
-    dist = dijkstra(cell_graph(occ, moves, corner_cutting, cost), directed=True,
-                    indices=start[0] * w + start[1])
-    return float(dist[goal[0] * w + goal[1]])
-
-
 def heading_graph_distance(occ, start, goal, turns_deg, start_heading_index=None):
     """Shortest length over (cell, heading) states; heading 8 = no move yet.
 

@@ -39,7 +39,7 @@ import time
 import numba
 import numpy as np
 
-from ..exceptions import ParameterError
+from ..exceptions import MapError, ParameterError
 from ..world.grid import GridMap, random_free_pairs
 
 __all__ = ["auto_method", "auto_choice", "jps_costs", "calibrate", "fit_costs", "time_both", "AUTO_SAMPLE_QUERIES", "COSTS_ENV"]
@@ -71,10 +71,12 @@ def _decide(grid: GridMap) -> tuple[str, tuple[float, float]]:
     from .grid_search import astar, jps
 
     costs = jps_costs()
-    if int((~grid.occupancy).sum()) < 2:
+    try:
+        sample = random_free_pairs(grid, AUTO_SAMPLE_QUERIES, seed=0)
+    except MapError:  # no two free cells joined: nothing to compare, and any query is trivial
         return "astar", costs
     astar_work = jps_work = 0.0
-    for a, b in random_free_pairs(grid, AUTO_SAMPLE_QUERIES, seed=0):
+    for a, b in sample:
         a, b = (int(a[0]), int(a[1])), (int(b[0]), int(b[1]))
         astar_work += astar(grid, a, b).expanded
         j = jps(grid, a, b)

@@ -91,6 +91,58 @@ def _turn_mask(allowed_turns) -> int:
     return m
 
 
+def heuristic_name(heuristic) -> str:
+    """The heuristic's name in :data:`HEURISTICS` (aliases resolved), or :class:`ParameterError`."""
+    hname = HEURISTIC_ALIASES.get(str(heuristic).lower(), str(heuristic).lower())
+    if hname not in HEURISTICS:
+        raise ParameterError(f"unknown heuristic {heuristic!r}; choose from {sorted(HEURISTICS)}")
+    return hname
+
+
+def checked_weight(weight) -> float:
+    """The heuristic weight gamma as a float, or :class:`ParameterError` unless finite and ``>= 0``."""
+    weight = float(weight)
+    if not math.isfinite(weight) or weight < 0:
+        raise ParameterError(f"heuristic weight must be a finite number >= 0, got {weight!r}")
+    return weight
+
+
+def neighbourhood(moves, six="steer", allowed_turns=None) -> tuple[int, int, int]:
+    """``(direction mask, turn mask, headings per cell)`` of :func:`astar`'s ``moves``, ``six`` and ``allowed_turns``.
+
+    Examples
+    --------
+    >>> from hybridplan.planners.grid_search import neighbourhood
+    >>> neighbourhood(4), neighbourhood(8), neighbourhood(6, "steer")[2]
+    ((85, 255, 1), (255, 255, 1), 9)
+    """
+    if allowed_turns is not None:
+        return 0xFF, _turn_mask(allowed_turns), 9
+    if moves == 8:
+        return 0xFF, 0xFF, 1
+    if moves == 4:
+        return _mask((0, 2, 4, 6)), 0xFF, 1
+    if moves == 6:
+        if six == "steer":
+            return 0xFF, _turn_mask((0, 45, -45, 90, -90, 180)), 9
+        if six == "hex":
+            return _mask((0, 2, 3, 4, 6, 7)), 0xFF, 1
+        raise ParameterError(f"six must be one of {SIX_MODES}, got {six!r}")
+    raise ParameterError(f"moves must be 4, 6 or 8, got {moves!r}")
+
+
+def uses_buckets(open_list, hname, weight, dir_mask, n_head, extra_costs=False) -> bool:
+    """Whether A* runs on the bucketed open list: ``open_list`` checked against what the settings allow
+    (a consistent ``weight * h``, one state per cell, no ``f_bias`` or ``cell_cost``: ``extra_costs``)."""
+    open_list = choice(open_list, OPEN_LISTS, "open_list")
+    apply = (n_head == 1 and weight <= 1.0 and not extra_costs
+             and (hname != "manhattan" or dir_mask == _mask((0, 2, 4, 6))))
+    if open_list == "buckets" and not apply:
+        raise ParameterError("open_list='buckets' needs a consistent weight * h: weight <= 1, no heading rule "
+                             "(moves 6 'steer', allowed_turns), no f_bias or cell_cost, no Manhattan with diagonals")
+    return apply and open_list != "heap"
+
+
 def heading_index(heading: float) -> int:
     """The move direction (0..7, counter-clockwise from +x) nearest a heading in radians."""
     return int(round(float(heading) / (math.pi / 4))) % 8
@@ -185,9 +237,7 @@ def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_
     grid = _as_grid(grid)
     start = grid.check_free(start, "start")
     goal = grid.check_free(goal, "goal")
-    hname = HEURISTIC_ALIASES.get(str(heuristic).lower(), str(heuristic).lower())
-    if hname not in HEURISTICS:
-        raise ParameterError(f"unknown heuristic {heuristic!r}; choose from {sorted(HEURISTICS)}")
+    hname = heuristic_name(heuristic)
     method = choice(method, METHODS, "method")
     # the search JPS answers too (decided before the other arguments are read: JPS needs none of them)
     plain = (moves == 8 and allowed_turns is None and hname == "octile" and weight == 1 and not corner_cutting
@@ -202,41 +252,17 @@ def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_
         if auto_costs is not None:
             res.info["auto_costs"] = auto_costs
         return res
-    weight = float(weight)
-    if not math.isfinite(weight) or weight < 0:
-        raise ParameterError(f"heuristic weight must be a finite number >= 0, got {weight!r}")
-    turn_mask = 0xFF
-    n_head = 1
-    if allowed_turns is not None:
-        dir_mask = 0xFF
-        turn_mask = _turn_mask(allowed_turns)
-        n_head = 9
-    elif moves == 8:
-        dir_mask = 0xFF
-    elif moves == 4:
-        dir_mask = _mask((0, 2, 4, 6))
-    elif moves == 6:
-        if six == "steer":
-            dir_mask = 0xFF
-            turn_mask = _turn_mask((0, 45, -45, 90, -90, 180))
-            n_head = 9
-        elif six == "hex":
-            dir_mask = _mask((0, 2, 3, 4, 6, 7))
-        else:
-            raise ParameterError(f"six must be one of {SIX_MODES}, got {six!r}")
+    if plain:  # the default search: nothing more to read (3 of a short query's 25 us otherwise)
+        weight, dir_mask, turn_mask, n_head, bias, cost = 1.0, 0xFF, 0xFF, 1, EMPTY, EMPTY
+        use_buckets = open_list == "auto" or uses_buckets(open_list, hname, weight, dir_mask, n_head)
     else:
-        raise ParameterError(f"moves must be 4, 6 or 8, got {moves!r}")
-    bias = _cell_array(f_bias, grid.shape, "f_bias")
-    cost = _cell_array(cell_cost, grid.shape, "cell_cost")
-    if cost.size and (cost < 0).any():
-        raise ParameterError("cell_cost must be >= 0 everywhere")
-    open_list = choice(open_list, OPEN_LISTS, "open_list")
-    buckets_apply = (n_head == 1 and weight <= 1.0 and not bias.size and not cost.size
-                     and (hname != "manhattan" or dir_mask == _mask((0, 2, 4, 6))))
-    if open_list == "buckets" and not buckets_apply:
-        raise ParameterError("open_list='buckets' needs a consistent weight * h: weight <= 1, no heading rule "
-                             "(moves 6 'steer', allowed_turns), no f_bias or cell_cost, no Manhattan with diagonals")
-    use_buckets = buckets_apply and open_list != "heap"
+        weight = checked_weight(weight)
+        dir_mask, turn_mask, n_head = neighbourhood(moves, six, allowed_turns)
+        bias = _cell_array(f_bias, grid.shape, "f_bias")
+        cost = _cell_array(cell_cost, grid.shape, "cell_cost")
+        if cost.size and (cost < 0).any():
+            raise ParameterError("cell_cost must be >= 0 everywhere")
+        use_buckets = uses_buckets(open_list, hname, weight, dir_mask, n_head, bool(bias.size or cost.size))
     # only the kernel this query runs, and not on its clock: a first call's compile is not the query's time
     w0 = time.perf_counter()
     warm_up("grid search" if use_buckets else "grid search heap")
