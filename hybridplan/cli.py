@@ -28,7 +28,8 @@ __all__ = ["main"]
 
 def _scen(args) -> int:
     from .world.formats import read_movingai_map, read_movingai_scen
-    from .planners.grid_search import astar, jps
+    from .planners.grid_batch import astar_many
+    from .planners.grid_search import astar
 
     scen_path = Path(args.file)
     rows = read_movingai_scen(scen_path)
@@ -40,33 +41,52 @@ def _scen(args) -> int:
         beside = scen_path.with_suffix("") if scen_path.suffix == ".scen" else None
         map_path = beside if beside and beside.exists() else scen_path.parent / Path(rows[0].map_name).name
     grid = read_movingai_map(map_path)
-    out = []
-    for s in rows[:: args.every]:
+    chosen = rows[:: args.every]
+    for s in chosen:  # every row checked against the map before any is solved
         if (s.width, s.height) != (grid.width, grid.height):
             raise MapError(f"{scen_path}:{s.line}: row names a {s.width}x{s.height} map, {map_path} is "
                            f"{grid.width}x{grid.height}")
-        t0 = time.perf_counter()
         try:
-            res = jps(grid, s.start, s.goal) if args.method == "jps" else astar(grid, s.start, s.goal)
+            grid.check_free(s.start, "start")
+            grid.check_free(s.goal, "goal")
         except InvalidEndpointError as e:  # the row's start or goal on a blocked cell of the map
             raise MapError(f"{scen_path}:{s.line}: {e} of {map_path}") from None
-        ms = (time.perf_counter() - t0) * 1e3
-        length = res.length if res.reached else math.inf
+    if args.batch:  # one compiled call for all rows: one time for the batch, none a row
+        t0 = time.perf_counter()
+        res = astar_many(grid, [s.start for s in chosen], [s.goal for s in chosen], method=args.method)
+        batch_ms = (time.perf_counter() - t0) * 1e3
+        answers = [(bool(ok), float(length), int(n), None)
+                   for ok, length, n in zip(res.reached, res.lengths, res.expanded)]
+    else:
+        answers = []
+        for s in chosen:
+            t0 = time.perf_counter()
+            r = astar(grid, s.start, s.goal, method=args.method)
+            answers.append((r.reached, r.length, r.expanded, (time.perf_counter() - t0) * 1e3))
+    out = []
+    for s, (reached, length, expanded, ms) in zip(chosen, answers):
+        length = length if reached else math.inf
         err = abs(length - s.optimal)
-        out.append({"start": list(s.start_xy), "goal": list(s.goal_xy), "optimal": s.optimal,
-                    "length": round(length, 6) if res.reached else None, "time_ms": round(ms, 4),
-                    "expanded": res.expanded, "rel_error": err / s.optimal if s.optimal else err,
-                    "ok": bool(err <= s.tolerance())})
+        row = {"start": list(s.start_xy), "goal": list(s.goal_xy), "optimal": s.optimal,
+               "length": round(length, 6) if reached else None, "expanded": expanded,
+               "rel_error": err / s.optimal if s.optimal else err, "ok": bool(err <= s.tolerance())}
+        if ms is not None:
+            row["time_ms"] = round(ms, 4)
+        out.append(row)
     worst = max(r["rel_error"] for r in out)
-    median = float(np.median([r["time_ms"] for r in out]))
     bad = sum(not r["ok"] for r in out)
+    if args.batch:
+        timing = {"batch_ms": round(batch_ms, 3), "mean_ms": round(batch_ms / len(out), 4)}
+        said = f"{batch_ms / len(out):.4f} ms per query on average, in one batch call"
+    else:
+        timing = {"median_ms": round(float(np.median([r["time_ms"] for r in out])), 4)}
+        said = f"median {timing['median_ms']:.3f} ms per query"
     if args.json:
-        print(json.dumps({"scen": str(scen_path), "map": str(map_path), "solved": len(out),
-                          "failures": bad, "max_rel_error": worst, "median_ms": round(median, 4),
-                          "rows": out}))
+        print(json.dumps({"scen": str(scen_path), "map": str(map_path), "method": args.method, "solved": len(out),
+                          "failures": bad, "max_rel_error": worst, **timing, "rows": out}))
     else:
         print(f"{scen_path.name}: {len(out)} rows solved on {map_path.name}; "
-              f"largest relative error {worst:.3g}; median {median:.3f} ms per query; "
+              f"largest relative error {worst:.3g}; {said}; "
               f"{bad} beyond the file's precision")
     return 1 if bad else 0
 

@@ -104,8 +104,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("file", help="the .map.scen file")
     s.add_argument("--map", help="the .map file (default: beside the .scen file)")
     s.add_argument("--every", type=checked(whole, low=1), default=1, metavar="K", help="solve every K-th row")
-    s.add_argument("--method", choices=("astar", "jps"), default="astar",
-                   help="A* (default) or jump point search; both are exact")
+    s.add_argument("--method", choices=("astar", "jps", "auto"), default="astar",
+                   help="A* (default), jump point search, or the faster of the two on this map; all exact")
+    s.add_argument("--batch", action="store_true",
+                   help="solve the rows in one compiled call (astar_many): faster, one time for all rows")
     s.add_argument("--json", action="store_true", help="print one JSON object")
 
     s = sub.add_parser("plan", parents=[common], help="plan on a scene YAML file")

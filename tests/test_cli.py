@@ -39,6 +39,27 @@ def test_scen_matches_hand_computed_optima(tmp_path, capsys):
         assert row["length"] == pytest.approx(row["optimal"], rel=1e-6)
 
 
+@pytest.mark.parametrize("method", ["astar", "jps", "auto"])
+def test_scen_in_one_batch_gives_the_rows_lengths(tmp_path, capsys, method):
+    rows = [(0, 2, 5, 2, 5), (0, 0, 0, 3, 3), (0, 0, 5, 3, "%.8f" % (6 + math.sqrt(2))), (5, 3, 5, 3, 0)]
+    _, sp = write_movingai(tmp_path, ROWS, rows)
+    assert main(["scen", str(sp), "--method", method, "--json"]) == 0
+    one = json.loads(capsys.readouterr().out)
+    assert main(["scen", str(sp), "--method", method, "--batch", "--json"]) == 0
+    batch = json.loads(capsys.readouterr().out)
+    assert batch["solved"] == 4 and batch["failures"] == 0 and batch["method"] == method
+    assert [r["length"] for r in batch["rows"]] == [r["length"] for r in one["rows"]]
+    assert [r["expanded"] for r in batch["rows"]] == [r["expanded"] for r in one["rows"]]
+    assert batch["batch_ms"] > 0 and "time_ms" not in batch["rows"][0] and "median_ms" in one
+
+
+def test_scen_batch_names_the_row_of_a_blocked_endpoint(tmp_path, capsys):
+    _, sp = write_movingai(tmp_path, ROWS, [(0, 0, 0, 3, 3), (1, 1, 0, 3, 3)])  # file (x=1, y=1) is a wall
+    assert main(["scen", str(sp), "--batch"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("hybridplan: error: ") and ":3: start cell" in err[0]
+
+
 def test_scen_exits_nonzero_on_a_wrong_optimum(tmp_path, capsys):
     _, sp = write_movingai(tmp_path, ROWS, [(0, 0, 0, 3, 3.5)])
     assert main(["scen", str(sp)]) == 1

@@ -17,6 +17,17 @@ DONE, OPEN_FULL, PATHS_FULL = 0, 1, 2
 
 
 @nb.njit(cache=True)
+def first_blocked(cells, occupancy):
+    """The first row of ``cells`` (``(N, 2)`` of ``(row, col)``) off the map or on an obstacle, or -1."""
+    h, w = occupancy.shape
+    for i in range(cells.shape[0]):
+        r, c = cells[i, 0], cells[i, 1]
+        if r < 0 or r >= h or c < 0 or c >= w or occupancy[r, c]:
+            return i
+    return -1
+
+
+@nb.njit(cache=True)
 def _keep_path(path, cells, pos):
     """Copy ``path`` (``(K, 2)``) into ``cells`` from row ``pos``; the row after it, or -1 if it does not fit."""
     k = path.shape[0]

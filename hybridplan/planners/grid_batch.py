@@ -19,7 +19,7 @@ import numpy as np
 from ..checks import choice
 from ..exceptions import ParameterError
 from ..world.grid import GridMap
-from ._batch_kernel import DONE, OPEN_FULL, bucket_batch, heap_batch
+from ._batch_kernel import DONE, OPEN_FULL, bucket_batch, first_blocked, heap_batch
 from ._search_kernel import EMPTY, HEURISTICS, TIE
 from ._search_workspace import Workspace, workspace
 from .grid_auto import auto_choice
@@ -203,18 +203,23 @@ def _endpoints(grid: GridMap, cells, what: str) -> np.ndarray:
         if not whole.all():
             i = int(np.flatnonzero(~whole)[0])
             raise ParameterError(f"{what}[{i}] must be (row, col), two whole numbers, got {tuple(arr[i].tolist())}")
-    on = grid.on_map(arr)  # compared in the array's own type: a huge value is off the map, not a wrapped int
-    rc = np.where(on[:, None], arr, 0).astype(np.int64)
-    bad = ~on | grid.occupancy[rc[:, 0], rc[:, 1]]
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
+    top = max(grid.shape)  # floats and unsigned clipped before the cast: a huge value stays off the map
+    if arr.dtype.kind == "i":
+        rc = arr.astype(np.int64)  # a copy: the result keeps it
+    elif arr.dtype.kind == "u":
+        rc = np.minimum(arr, top).astype(np.int64)
+    else:
+        rc = np.maximum(np.minimum(arr, top), -1).astype(np.int64)
+    i = first_blocked(rc, grid.occupancy)
+    if i >= 0:
         grid.check_free((int(arr[i, 0]), int(arr[i, 1])), f"{what}[{i}]")  # raises, naming the problem
     return rc
 
 
 @register_warmup("grid batch")
 def _warm_batch():
-    """Load (or compile) both batch loops on a two-cell map."""
+    """Load (or compile) both batch loops and the endpoint check on a two-cell map."""
+    first_blocked(np.zeros((1, 2), dtype=np.int64), np.zeros((1, 2), dtype=bool))
     masks, ws = move_masks(GridMap(np.zeros((1, 2), dtype=bool)), False), Workspace(2)
     one, out, ends = np.zeros(1, dtype=np.int64), np.empty(1), np.zeros(1, dtype=np.int64)
     for paths in (np.empty((0, 2), dtype=np.int64), np.empty((4, 2), dtype=np.int64)):
