@@ -175,19 +175,22 @@ def print_family_summary(per_family):
     """Per family (every instance's queries pooled): each way's median time over pyastar2d's median time, the
     median of the per-query ratios beside it, and auto's median over the better median of A* and JPS."""
     print("\nper family, all its queries pooled: median time / pyastar2d's median time "
-          "(in brackets: the median of the per-query ratios); auto / min(A*, JPS), medians")
+          "(in brackets: the median of the per-query ratios); auto / the better of A* and JPS, the same two ways")
     ways = list(HYBRIDPLAN_WAYS)
-    print(f"{'family':<14}" + "".join(f"{w.replace('hybridplan', 'hp'):>18}" for w in ways) + f"{'auto/best':>11}")
+    print(f"{'family':<14}" + "".join(f"{w.replace('hybridplan', 'hp'):>18}" for w in ways) + f"{'auto/best':>18}")
     summary = {}
     for fam, runs in per_family.items():
         t = {w: np.concatenate([r[w]["times"] for r in runs]) for w in (*ways, "pyastar2d")}
         med = {w: float(np.median(v)) for w, v in t.items()}
         summary[fam] = {w: round(med[w] / med["pyastar2d"], 3) for w in ways}
         summary[fam].update({f"{w} per-query": round(float(np.median(t[w] / t["pyastar2d"])), 3) for w in ways})
-        summary[fam]["auto_over_best"] = round(med["hybridplan-auto"] / min(med["hybridplan"], med["hybridplan-jps"]), 3)
+        better = min(("hybridplan", "hybridplan-jps"), key=med.get)
+        summary[fam]["auto_over_best"] = round(med["hybridplan-auto"] / med[better], 3)
+        # paired: each query's auto time over the same query's time by the better method, the median of those
+        summary[fam]["auto_over_best per-query"] = round(float(np.median(t["hybridplan-auto"] / t[better])), 3)
         summary[fam]["queries"] = len(t["pyastar2d"])
         print(f"{fam:<14}" + "".join(f"{summary[fam][w]:>10.2f} ({summary[fam][w + ' per-query']:.2f})" for w in ways)
-              + f"{summary[fam]['auto_over_best']:>11.2f}")
+              + f"{summary[fam]['auto_over_best']:>10.2f} ({summary[fam]['auto_over_best per-query']:.2f})")
     print("\nA*, one call a query against astar_many (all of a map's queries in one call): M expansions/s, and the "
           "mean us a query")
     print(f"{'family':<14}{'per call':>10}{'batch':>8}{'us/call':>10}{'us/batch':>10}")

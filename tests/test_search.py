@@ -626,3 +626,17 @@ def test_open_lists_and_methods_agree_and_say_which_ran():
                 dict(open_list="list")):
         with pytest.raises(ParameterError):
             astar(occ, a, b, **bad)
+
+
+def test_jps_on_open_ground_does_not_scan_the_map_for_a_short_query():
+    # Unbounded diagonal jumps would scan nearly every cell of an empty map before popping a goal three cells away
+    # (each of the four quadrants, row by row); bounded ones scan a few strips.  The answer stays the shortest.
+    n = 300
+    occ = np.zeros((n, n), dtype=bool)
+    for start, goal in [((150, 150), (152, 151)), ((10, 290), (13, 288)), ((150, 150), (150, 153))]:
+        res = jps(occ, start, goal)
+        assert res.length == pytest.approx(oracle_distance(occ, start, goal, MOVE_SETS["8"], False), rel=1e-9)
+        assert res.info["scanned"] < n * n / 4, res.info["scanned"]
+    # a long diagonal run across open ground: the stops on the way add jump points, not length
+    res = jps(occ, (0, 0), (n - 1, n - 1))
+    assert res.length == pytest.approx((n - 1) * SQRT2, rel=1e-9) and len(res.cells) == n
