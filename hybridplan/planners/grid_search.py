@@ -237,8 +237,10 @@ def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_
     grid = _as_grid(grid)
     start = grid.check_free(start, "start")
     goal = grid.check_free(goal, "goal")
-    hname = heuristic_name(heuristic)
-    method = choice(method, METHODS, "method")
+    # the common names looked up directly: what auto adds to a short JPS query is these lines
+    hname = heuristic if type(heuristic) is str and heuristic in HEURISTICS else heuristic_name(heuristic)
+    if type(method) is not str or method not in METHODS:
+        method = choice(method, METHODS, "method")
     # the search JPS answers too (decided before the other arguments are read: JPS needs none of them)
     plain = (moves == 8 and allowed_turns is None and hname == "octile" and weight == 1 and not corner_cutting
              and f_bias is None and cell_cost is None)
