@@ -127,15 +127,17 @@ def setup_bench() -> None:
 
 # numba compiles a kernel on its first call and caches it beside its source (``cache=True``).  On a fresh clone
 # every test worker and notebook kernel would compile the same kernels at the same time; compiling them first,
-# once, in two processes of about equal work (the Hybrid A* kernels take 20 s, D* Lite's 5 s; the rest the other 30 s,
-# 9 of them astar_many's loops, which LLVM optimises with the search kernels they call), leaves them all a cache to load.
+# once, in two processes of about equal work (the Hybrid A* kernels take 20 s, D* Lite's 4 s and the potential field's
+# 5 s; the rest as long, 12 s of it astar_many's loops, which LLVM optimises again with the search kernels they
+# call), leaves them all a cache to load.  Two runs from an empty cache took 26-35 s so, 39 s with the potential
+# field in the second process.
 _WARM = "import hybridplan.planners; from hybridplan.planners.warmup import warm_up; warm_up({groups})"
 KERNEL_JOBS = (
-    _WARM.format(groups='"hybrid astar", "dstar"'),
+    _WARM.format(groups='"hybrid astar", "dstar", "potential field"'),
     # with the other searches: the paths, tracking, Bezier and shape-distance kernels (polyline sampling on a
     # writable and a read-only array, which numba compiles apart), and matplotlib's font cache, which every fresh
     # kernel would otherwise start on
-    _WARM.format(groups='"grid search", "grid search heap", "grid batch", "grid descent", "potential field", "motion check"')
+    _WARM.format(groups='"grid search", "grid search heap", "grid batch", "grid descent", "motion check"')
     + "; import matplotlib.pyplot; from hybridplan.paths import point_to_polyline_distance; "
       "point_to_polyline_distance([[0.0, 1.0]], [[0.0, 0.0], [1.0, 0.0]]); "
       "from hybridplan.paths import sample_polyline; import numpy as np; line = np.zeros((2, 2)); "
