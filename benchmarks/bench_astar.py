@@ -25,7 +25,10 @@ best time (on a shared machine two runs of the same code differed by up to
 gives, per family, every method's median over pyastar2d's and auto's over
 the better of A* and JPS.  ``astar_many`` then answers the same queries in
 one call per method (best of ``--repeats``), and a second summary sets its
-expansions per second beside the per-call rate.
+expansions per second beside the per-call rate.  A shipped map given with
+``--maps`` answers ``--queries`` times ``--seeds`` of its rows, as many as a
+family pools over its instances (with 100, den520d's pooled medians moved by
+up to 7 % between runs).
 
 Peers that are slow get a time budget per map (``--budget``): they answer the
 queries in the same shuffled order until the budget runs out, and the table
@@ -296,8 +299,9 @@ def main(argv=None):
                 out[grid.name] = rows
         for name in maps:  # the shipped maps in the same interleaved run, each its own family
             grid = read_movingai_map(shared / "movingai" / f"{name}.map")
-            queries = pick_queries(read_movingai_scen(shared / "movingai" / f"{name}.map.scen"), args.queries,
-                                   args.seed)
+            # as many queries as a generated family pools over its seeds: a family's median from as many samples
+            queries = pick_queries(read_movingai_scen(shared / "movingai" / f"{name}.map.scen"),
+                                   args.queries * max(1, args.seeds), args.seed)
             rows, raw = family_rows(name, grid, queries, PyAstar2dPeer, args.repeats)
             per_family[name] = [raw]
             out[name] = rows
