@@ -149,12 +149,15 @@ def astar_many(grid, starts, goals, *, method="astar", moves=8, heuristic="octil
     w = grid.width
     s_flat, g_flat = starts[:, 0] * w + starts[:, 1], goals[:, 0] * w + goals[:, 1]
     use_buckets = method == "astar" and uses_buckets(open_list, hname, weight, dir_mask, 1)
+    w0 = time.perf_counter()
     warm_up("grid batch")
+    t0 += time.perf_counter() - w0  # a first call's compile is not the batch's time, as in astar
     ws = workspace(grid.height * w)
     n = len(starts)
     steps, expanded = np.empty(n), np.zeros(n, dtype=np.int64)
     scanned = np.zeros(n, dtype=np.int64)
-    cells = np.empty((64 * n + 1024 if paths else 0, 2), dtype=np.int64)
+    # room for 64 cells a query to start with, at most 16 MB: the buffer doubles when a path does not fit
+    cells = np.empty((min(64 * n, 1 << 20) + 1024 if paths else 0, 2), dtype=np.int64)
     ends = np.zeros(n, dtype=np.int64)
     i = 0
     while i < n:
@@ -170,8 +173,10 @@ def astar_many(grid, starts, goals, *, method="astar", moves=8, heuristic="octil
                                            cells, ends)
         if status == DONE:
             break
-        if status == OPEN_FULL:  # grow the open list and search query i again
-            ws.grow_pool() if use_buckets else ws.grow_heap()
+        if status == OPEN_FULL and use_buckets:  # grow the open list and search query i again
+            ws.grow_pool()
+        elif status == OPEN_FULL:
+            ws.grow_heap()
         else:  # the path buffer is full
             cells = np.concatenate((cells, np.empty_like(cells)))
     reached = ~np.isnan(steps)
