@@ -102,7 +102,8 @@ def run_interleaved(grid, queries, peer_cls, repeats=3):
     peer = peer_cls(blocked)
     for fn in HYBRIDPLAN_WAYS.values():  # kernels loaded, auto's choice made: per-map set-up, not timed
         fn(grid, queries[0].start, queries[0].goal)
-    out = {name: {"times": [], "expanded": [], "ratios": [], "valid": []} for name in (*HYBRIDPLAN_WAYS, peer.name)}
+    out = {name: {"times": [], "expanded": [], "lengths": [], "ratios": [], "valid": []}
+           for name in (*HYBRIDPLAN_WAYS, peer.name)}
     order = [*HYBRIDPLAN_WAYS, peer.name]
     rng = np.random.default_rng(len(queries))
     for q in queries:
@@ -124,6 +125,7 @@ def run_interleaved(grid, queries, peer_cls, repeats=3):
                     out[name]["valid"].append(bool(path) and valid_under_rule(blocked, path))
                     continue
                 out[name]["expanded"].append(res.expanded)
+                out[name]["lengths"].append(res.length)
                 out[name]["ratios"].append(res.length / q.optimal if q.optimal else 1.0)
                 out[name]["valid"].append(valid_under_rule(blocked, [(h - 1 - r, c) for r, c in res.cells.tolist()]))
         for name in order:
@@ -135,9 +137,9 @@ def run_interleaved(grid, queries, peer_cls, repeats=3):
     return out
 
 
-def run_batch(grid, queries, repeats=3):
+def run_batch(grid, queries, single, repeats=3):
     """``astar_many`` on all of a map's queries in one call, A* and JPS: the best total time of ``repeats``,
-    as microseconds per query and expansions per second, and whether every length is the per-query call's."""
+    its expansions, and whether every length is the one ``run_interleaved``'s calls found (``single``)."""
     starts = np.array([q.start for q in queries])
     goals = np.array([q.goal for q in queries])
     out = {}
@@ -148,15 +150,16 @@ def run_batch(grid, queries, repeats=3):
             t0 = time.perf_counter()
             res = astar_many(grid, starts, goals, method=method)
             best = min(best, time.perf_counter() - t0)
-        single = [astar(grid, q.start, q.goal, method=method).length for q in queries]
-        out[method] = {"us_per_query": best / len(queries) * 1e6, "expansions_per_s": res.expanded.sum() / best,
-                       "same_lengths": bool(np.array_equal(res.lengths, single))}
+        lengths = single["hybridplan" if method == "astar" else "hybridplan-jps"]["lengths"]
+        out[method] = {"seconds": best, "expanded": int(res.expanded.sum()), "us_per_query": best / len(queries) * 1e6,
+                       "expansions_per_s": res.expanded.sum() / best,
+                       "same_lengths": bool(np.array_equal(res.lengths, lengths))}
     return out
 
 
 def family_rows(name, grid, queries, peer_cls, repeats=3):
     r = run_interleaved(grid, queries, peer_cls, repeats)
-    r["batch"] = run_batch(grid, queries, repeats)
+    r["batch"] = run_batch(grid, queries, r, repeats)
     base = statistics.median(r["hybridplan"]["times"])
     rows = []
     for way in (*HYBRIDPLAN_WAYS, peer_cls.name):
@@ -201,10 +204,12 @@ def print_family_summary(per_family):
         exp = sum(sum(r["hybridplan"]["expanded"]) for r in runs)
         calls = sum(sum(r["hybridplan"]["times"]) for r in runs) / 1e3
         n = sum(len(r["hybridplan"]["times"]) for r in runs)
-        batch = sum(r["batch"]["astar"]["us_per_query"] * len(r["hybridplan"]["times"]) for r in runs) / 1e6
+        batch = sum(r["batch"]["astar"]["seconds"] for r in runs)
+        batch_exp = sum(r["batch"]["astar"]["expanded"] for r in runs)
         summary[fam]["astar_expansions_per_s"] = round(exp / calls)
-        summary[fam]["astar_many_expansions_per_s"] = round(exp / batch)
-        print(f"{fam:<14}{exp / calls / 1e6:>10.2f}{exp / batch / 1e6:>8.2f}{calls / n * 1e6:>10.1f}{batch / n * 1e6:>10.1f}")
+        summary[fam]["astar_many_expansions_per_s"] = round(batch_exp / batch)
+        print(f"{fam:<14}{exp / calls / 1e6:>10.2f}{batch_exp / batch / 1e6:>8.2f}{calls / n * 1e6:>10.1f}"
+              f"{batch / n * 1e6:>10.1f}")
     return summary
 
 

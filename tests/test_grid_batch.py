@@ -185,5 +185,8 @@ def test_bad_endpoints_name_their_row(starts, error, message):
     goals = [(0, 1)] * len(starts)
     with pytest.raises(error, match=message):
         astar_many(occ, starts, goals)
-    with pytest.raises(ParameterError, match="as many rows"):
-        astar_many(occ, [(0, 0)], [(0, 1), (0, 2)])
+
+
+def test_starts_and_goals_must_pair_up():
+    with pytest.raises(ParameterError, match="as many rows, got 1 and 2"):
+        astar_many(np.zeros((5, 5), dtype=bool), [(0, 0)], [(0, 1), (0, 2)])

@@ -23,7 +23,8 @@ from ._batch_kernel import DONE, OPEN_FULL, bucket_batch, first_blocked, heap_ba
 from ._search_kernel import EMPTY, HEURISTICS, TIE
 from ._search_workspace import Workspace, workspace
 from .grid_auto import auto_choice
-from .grid_search import METHODS, checked_weight, heuristic_name, move_masks, neighbourhood, uses_buckets
+from .grid_search import (JPS_NEEDS, METHODS, checked_weight, heuristic_name, move_masks, neighbourhood,
+                          plain_search, uses_buckets)
 from .warmup import register_warmup, warm_up
 
 __all__ = ["astar_many", "BatchResult"]
@@ -136,11 +137,9 @@ def astar_many(grid, starts, goals, *, method="astar", moves=8, heuristic="octil
     if n_head != 1:
         raise ParameterError("astar_many searches one state per cell: moves=6 with six='steer' follows a heading "
                              "rule; call astar per query for it")
-    plain = moves == 8 and hname == "octile" and weight == 1 and not corner_cutting
-    if method != "astar" and not plain:
+    if method != "astar" and not plain_search(moves, hname, weight, corner_cutting):
         if method == "jps":
-            raise ParameterError("method='jps' needs the plain search: moves=8, the octile heuristic, weight 1, "
-                                 "no corner cutting")
+            raise ParameterError(JPS_NEEDS)
         method = "astar"  # "auto" falls back to A*, as astar() does
     info = {"moves": moves, "heuristic": hname, "weight": weight, "corner_cutting": bool(corner_cutting)}
     if method == "auto":

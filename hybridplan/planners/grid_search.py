@@ -91,6 +91,18 @@ def _turn_mask(allowed_turns) -> int:
     return m
 
 
+#: The error of ``method="jps"`` on a search it does not answer.
+JPS_NEEDS = ("method='jps' needs the plain search: moves=8, the octile heuristic, weight 1, no corner cutting, "
+             "turn rule, f_bias or cell_cost")
+
+
+def plain_search(moves, hname, weight, corner_cutting, allowed_turns=None, f_bias=None, cell_cost=None) -> bool:
+    """Whether the settings are the plain search, the one jump point search answers too: eight moves, the octile
+    heuristic, weight 1, no corner cutting, turn rule, ``f_bias`` or ``cell_cost``."""
+    return (moves == 8 and allowed_turns is None and hname == "octile" and weight == 1 and not corner_cutting
+            and f_bias is None and cell_cost is None)
+
+
 def heuristic_name(heuristic) -> str:
     """The heuristic's name in :data:`HEURISTICS` (aliases resolved), or :class:`ParameterError`."""
     hname = HEURISTIC_ALIASES.get(str(heuristic).lower(), str(heuristic).lower())
@@ -242,13 +254,11 @@ def astar(grid, start, goal, *, moves=8, heuristic="octile", weight=1.0, corner_
     if type(method) is not str or method not in METHODS:
         method = choice(method, METHODS, "method")
     # the search JPS answers too (decided before the other arguments are read: JPS needs none of them)
-    plain = (moves == 8 and allowed_turns is None and hname == "octile" and weight == 1 and not corner_cutting
-             and f_bias is None and cell_cost is None)
+    plain = plain_search(moves, hname, weight, corner_cutting, allowed_turns, f_bias, cell_cost)
     picked, auto_costs = auto_choice(grid) if method == "auto" and plain else ("astar", None)
     if method == "jps" or picked == "jps":
         if not plain:
-            raise ParameterError("method='jps' needs the plain search: moves=8, the octile heuristic, weight 1, "
-                                 "no corner cutting, turn rule, f_bias or cell_cost")
+            raise ParameterError(JPS_NEEDS)
         res = _jps(grid, start, goal, record_searched, name)
         res.info["method_asked"] = method
         if auto_costs is not None:
