@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from ._paths_kernel import fill_polyline, point_to_segments
+from .world.grid import cell_floor
 
 __all__ = ["polyline_length", "cells_length", "signed_turn_angles", "turn_angles", "turning_point_indices",
            "count_turns", "menger_curvature", "max_turn_deg", "heading_reversals", "turn_stats", "start_turn_deg", "sample_polyline", "min_clearance",
@@ -285,8 +286,8 @@ def segment_free(grid, a, b) -> bool:
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     res, (ox, oy) = grid.resolution, grid.origin
     lo, hi = np.minimum(a, b), np.maximum(a, b)
-    c0, c1 = int(math.floor((lo[0] - ox) / res)), int(math.floor((hi[0] - ox) / res))
-    r0, r1 = int(math.floor((lo[1] - oy) / res)), int(math.floor((hi[1] - oy) / res))
+    c0, c1 = cell_floor(lo[0], ox, res), cell_floor(hi[0], ox, res)
+    r0, r1 = cell_floor(lo[1], oy, res), cell_floor(hi[1], oy, res)
     if c0 < 0 or r0 < 0 or c1 >= grid.width or r1 >= grid.height:
         return False
     rows, cols = np.nonzero(grid.occupancy[r0:r1 + 1, c0:c1 + 1])

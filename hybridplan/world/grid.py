@@ -39,7 +39,7 @@ import numpy as np
 from ..checks import is_number, whole
 from ..exceptions import InvalidEndpointError, MapError, ParameterError
 
-__all__ = ["GridMap", "BORDERS", "random_free_pairs", "DEFAULT_MAX_CELLS", "MAX_CELLS_ENV", "max_cells", "check_cells"]
+__all__ = ["GridMap", "BORDERS", "cell_floor", "random_free_pairs", "DEFAULT_MAX_CELLS", "MAX_CELLS_ENV", "max_cells", "check_cells"]
 
 #: The largest map, in cells, that is read or built unless the limit is raised (5000 x 5000).  A plan holds a
 #: few arrays of the map's size (float64 distance fields, costs), so this is about 1 GB of work at most.
@@ -189,8 +189,8 @@ class GridMap:
         ox, oy = self.origin
         if isinstance(point, tuple) and len(point) == 2:  # one point, the common call: no arrays
             x, y = float(point[0]), float(point[1])
-            if math.isfinite(x) and math.isfinite(y) and abs(x) < 1e15 and abs(y) < 1e15:
-                return (int(math.floor((y - oy) / self.resolution)), int(math.floor((x - ox) / self.resolution)))
+            if math.isfinite(x) and math.isfinite(y):
+                return cell_floor(y, oy, self.resolution), cell_floor(x, ox, self.resolution)
         p = np.asarray(point, dtype=float)
         rc = (p[..., 1::-1] - (oy, ox)) / self.resolution  # (y, x): row, col
         np.floor(rc, out=rc)
@@ -349,6 +349,24 @@ class GridMap:
             f"origin={self.origin}, occupied={int(self.occupancy.sum())}"
             + (f", border={self.border!r})" if self.border != "free" else ")")
         )
+
+
+def cell_floor(coord: float, origin: float, resolution: float) -> int:
+    """``floor((coord - origin) / resolution)``, the cell index of a finite coordinate, held within +-2**62.
+
+    A coordinate far off the map, or any over a tiny resolution, has a quotient past int64 or infinite; held
+    there it stays off the map (what :meth:`GridMap.world_to_cell` gives for arrays) instead of overflowing.
+
+    Examples
+    --------
+    >>> from hybridplan.world.grid import cell_floor
+    >>> cell_floor(2.5, 0.0, 1.0), cell_floor(-0.5, 0.0, 1.0), cell_floor(1e300, 0.0, 1e-300) == 2**62
+    (2, -1, True)
+    """
+    q = (coord - origin) / resolution
+    if abs(q) < 2.0**62:
+        return int(math.floor(q))
+    return 2**62 if q > 0 else -2**62
 
 
 def random_free_pairs(grid: GridMap, n: int, seed=None, connected: bool = True) -> np.ndarray:

@@ -303,6 +303,10 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
     return scene
 
 
+#: The most samples :func:`check_tracks` takes along one moving obstacle's track.
+MAX_TRACK_SAMPLES = 1_000_000
+
+
 def check_tracks(scene: Scene) -> None:
     """A :class:`SceneError` if a moving disc's track makes it overlap a static obstacle (or the wall).
 
@@ -338,6 +342,10 @@ def check_tracks(scene: Scene) -> None:
                 corners = np.array([[x0, y0], [x0, y1], [x1, y0], [x1, y1]])
                 span = max(0.0, float(((corners - c) @ (v / speed)).max())) + m.radius
                 a, b = c, c + v / speed * span
+        if not span / h <= MAX_TRACK_SAMPLES:  # also an infinite quotient (a radius or a cell of 1e-300 m)
+            raise SceneError(f"moving obstacle {j}: its track of {span:.4g} m, checked every {h:.4g} m (a quarter of "
+                             f"the smaller of its radius and a cell), would take more than {MAX_TRACK_SAMPLES:,} "
+                             f"samples")
         n = max(2, int(math.ceil(span / h)) + 1)
         pts = a + np.linspace(0.0, 1.0, n)[:, None] * (b - a)
         if m.velocity is not None and scene.border != "wall":

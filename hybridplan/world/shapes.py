@@ -14,7 +14,7 @@ import numpy as np
 
 from ..checks import number, numbers
 from ..exceptions import SceneError
-from .grid import GridMap
+from .grid import GridMap, cell_floor
 
 __all__ = ["Rect", "Circle", "Polygon", "MovingDisc", "shape_from_dict", "moving_from_dict", "shapes_distance",
            "MAX_POLYGON_VERTICES",
@@ -29,8 +29,8 @@ def _block(grid: GridMap, xmin, xmax, ymin, ymax):
     res = grid.resolution
 
     def span(lo, hi, o, n):
-        a = max(int(math.floor((lo - o) / res)) - 1, 0) if lo - o > -res * (n + 2) else 0
-        b = min(int(math.floor((hi - o) / res)) + 2, n) if hi - o < res * (n + 2) else n
+        a = max(cell_floor(lo, o, res) - 1, 0)
+        b = min(cell_floor(hi, o, res) + 2, n)
         return slice(a, max(a, b))
 
     return span(ymin, ymax, oy, grid.height), span(xmin, xmax, ox, grid.width)
@@ -177,10 +177,10 @@ class Polygon:
         ox, oy = grid.origin
         # Cells whose open square an edge crosses (separating-axis test).
         for p, q in zip(v, np.roll(v, -1, axis=0)):
-            c0 = max(int(math.floor((min(p[0], q[0]) - ox) / res)), 0)
-            c1 = min(int(math.floor((max(p[0], q[0]) - ox) / res)), grid.width - 1)
-            r0 = max(int(math.floor((min(p[1], q[1]) - oy) / res)), 0)
-            r1 = min(int(math.floor((max(p[1], q[1]) - oy) / res)), grid.height - 1)
+            c0 = max(cell_floor(min(p[0], q[0]), ox, res), 0)
+            c1 = min(cell_floor(max(p[0], q[0]), ox, res), grid.width - 1)
+            r0 = max(cell_floor(min(p[1], q[1]), oy, res), 0)
+            r1 = min(cell_floor(max(p[1], q[1]), oy, res), grid.height - 1)
             if c0 > c1 or r0 > r1:
                 continue
             cols, rows = np.meshgrid(np.arange(c0, c1 + 1), np.arange(r0, r1 + 1))
