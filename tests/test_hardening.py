@@ -164,9 +164,10 @@ CASES = {
                                                       "100000", "100000"], r"size: 100000 x 100000"),
     "too many moving obstacles": (lambda f: ["plan", f("mm.yaml", scene_text(moving_obstacles=[
         {"circle": [50, 10, 1], "velocity": [0, 1]}] * 40))], r"mm\.yaml: moving_obstacles: 40 is more than"),
-    "resolution 1e-308 (coordinates / resolution overflow)": (
-        lambda f: ["plan", f("tiny.yaml", scene_text(resolution=1.1125369292536007e-308))],
-        r"tiny\.yaml: start \(10\.0, 25\.0\) is off the map"),
+    "resolution 1e-308": (lambda f: ["plan", f("tiny.yaml", scene_text(resolution=1.1125369292536007e-308))],
+                          r"tiny\.yaml: resolution must be a finite number of metres per cell >= 1e-06, got 1\.11"),
+    "resolution 1e-9 (the shapes' tolerance)": (lambda f: ["plan", f("tiny2.yaml", scene_text(resolution=1e-9))],
+                                                r"tiny2\.yaml: resolution must be .* >= 1e-06, got 1e-09"),
     "moving disc of radius 1e-300": (lambda f: ["plan", f("md.yaml", scene_text(moving_obstacles=[
         {"circle": [50, 10, 1e-300], "track": [[50, 10], [50, 20]], "speed": 1}]))],
         r"md\.yaml: moving obstacle 0: its track of 10 m, checked every .* more than 1,000,000 samples"),

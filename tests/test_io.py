@@ -254,7 +254,8 @@ def test_ros_map_image_path_relative_to_yaml(tmp_path):
 @pytest.mark.parametrize("meta,match", [
     (dict(origin=[0.0, 0.0, 0.3]), "rotated"),
     (dict(origin=[0.0]), "origin"),
-    (dict(resolution="fine"), "resolution must be a number > 0"),
+    (dict(resolution="fine"), "resolution must be a number >= 1e-06"),
+    (dict(resolution=1e-9), "resolution must be a number >= 1e-06, got 1e-09"),
     (dict(negate=2), "negate must be 0 or 1"),
     (dict(negate=0.5), "negate must be 0 or 1"),
     (dict(origin="00"), "origin must be"),

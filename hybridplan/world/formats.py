@@ -27,7 +27,7 @@ import numpy as np
 
 from ..checks import is_number
 from ..exceptions import MapError
-from ..world.grid import GridMap, check_cells, max_cells
+from ..world.grid import MIN_RESOLUTION, GridMap, check_cells, max_cells
 
 __all__ = ["read_text", "load_yaml", "read_movingai_map", "read_movingai_scen", "Scenario", "read_ros_map",
            "read_map", "MAX_TEXT_BYTES"]
@@ -334,7 +334,7 @@ def read_ros_map(path, unknown_is_obstacle: bool = True) -> GridMap:
     """Read a ROS ``map_server`` map: a YAML file naming a PGM (or PNG, BMP) image.
 
     The keys are map_server's: ``image`` (a file name, relative to the YAML
-    file), ``resolution`` (metres per pixel, > 0), ``origin`` ``[x, y, yaw]``,
+    file), ``resolution`` (metres per pixel, at least :data:`~.grid.MIN_RESOLUTION`), ``origin`` ``[x, y, yaw]``,
     ``negate`` (0 or 1), ``occupied_thresh`` and ``free_thresh`` (in
     ``[0, 1]``), all required, and the optional ``mode`` (``trinary``, the
     default, ``scale`` or ``raw``); any other key is an error.  As in
@@ -359,7 +359,7 @@ def read_ros_map(path, unknown_is_obstacle: bool = True) -> GridMap:
         raise MapError(f"{path}: unknown mode {mode!r} (trinary, scale or raw)")
     if not isinstance(meta["image"], str) or not meta["image"].strip():
         raise MapError(f"{path}: image must be a file name, got {meta['image']!r}")
-    res = _ros_number(meta, "resolution", path, low_open=True)
+    res = _ros_number(meta, "resolution", path, low=MIN_RESOLUTION)
     origin = meta["origin"]
     if not isinstance(origin, list) or len(origin) != 3 or not all(is_number(v) and math.isfinite(v)
                                                                     for v in origin):

@@ -39,7 +39,11 @@ import numpy as np
 from ..checks import is_number, whole
 from ..exceptions import InvalidEndpointError, MapError, ParameterError
 
-__all__ = ["GridMap", "BORDERS", "cell_floor", "random_free_pairs", "DEFAULT_MAX_CELLS", "MAX_CELLS_ENV", "max_cells", "check_cells"]
+__all__ = ["GridMap", "BORDERS", "MIN_RESOLUTION", "cell_floor", "random_free_pairs", "DEFAULT_MAX_CELLS", "MAX_CELLS_ENV", "max_cells", "check_cells"]
+
+#: The finest resolution, in metres per cell (a micrometre).  The shapes are rasterised with tolerances of 1e-9 m;
+#: at 1e-9 m per cell and below an obstacle of a few cells vanished and A* went straight through it.
+MIN_RESOLUTION = 1e-6
 
 #: The largest map, in cells, that is read or built unless the limit is raised (5000 x 5000).  A plan holds a
 #: few arrays of the map's size (float64 distance fields, costs), so this is about 1 GB of work at most.
@@ -144,8 +148,9 @@ class GridMap:
         occ.setflags(write=False)
         object.__setattr__(self, "occupancy", occ)
         res = float(self.resolution)
-        if not np.isfinite(res) or res <= 0:
-            raise ParameterError(f"resolution must be a positive number of metres per cell, got {self.resolution!r}")
+        if not np.isfinite(res) or res < MIN_RESOLUTION:
+            raise ParameterError(f"resolution must be a number of metres per cell >= {MIN_RESOLUTION:g}, "
+                                 f"got {self.resolution!r}")
         object.__setattr__(self, "resolution", res)
         try:
             ox, oy = (float(v) for v in self.origin)

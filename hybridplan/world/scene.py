@@ -52,7 +52,7 @@ from ..checks import is_number, number, numbers
 from ..exceptions import InvalidEndpointError, MapError, ParameterError, SceneError
 from .dilation import dilate, point_clearance
 from .formats import load_yaml, read_map, read_text
-from .grid import BORDERS, GridMap, check_cells
+from .grid import BORDERS, MIN_RESOLUTION, GridMap, check_cells
 from .shapes import MAX_MOVING, moving_from_dict, shape_from_dict, shapes_distance
 from .vehicle import Vehicle
 
@@ -237,7 +237,7 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
     for key in ("name", "description", "paper"):
         if isinstance(data.get(key), (dict, list)):
             raise SceneError(f"{key} must be text, got {data[key]!r}")
-    res = number(data.get("resolution", 1.0), "resolution", low=0, low_open=True, unit=" of metres per cell",
+    res = number(data.get("resolution", 1.0), "resolution", low=MIN_RESOLUTION, unit=" of metres per cell",
                  error=SceneError)
     origin = tuple(numbers(data.get("origin", [0.0, 0.0]), 2, "origin", error=SceneError))
     base = None
