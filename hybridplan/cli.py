@@ -158,13 +158,14 @@ def _plan(args) -> int:
     tracked = None
     if args.track:
         from .driving import track
+        from .world.collision import CollisionModel
 
         if not res.reached:
             raise HybridPlanError(f"--track: nothing to follow: the planner's outcome is {res.outcome!r}")
         try:
             tracked = track(smoothed.curve if smoothed is not None else res.points, scene.vehicle,
                             controller=args.track, speed=args.track_speed, clearance_fn=scene.clearance,
-                            collision_grid=scene.grid, start_heading=scene.start_heading)
+                            collision=CollisionModel.of_scene(scene), start_heading=scene.start_heading)
         except ParameterError as e:  # name the flag the bad value came from
             where = "--track-speed" if str(e).startswith("speed") else "--track"
             raise HybridPlanError(f"{where}: {e}") from None
@@ -252,9 +253,11 @@ def _plot_target(text: str) -> Path:
 def _curve_feasibility(smoothed, scene) -> dict:
     """The drivability of a smoothed curve under the scene's vehicle (exact on the fitted curve)."""
     from .driving import feasibility
+    from .world.collision import CollisionModel
 
     return feasibility(smoothed.fitted if smoothed.fitted is not None else smoothed.curve, scene.vehicle,
-                       kind="samples", clearance_fn=scene.clearance, collision_grid=scene.grid)
+                       kind="samples", clearance_fn=scene.clearance,
+                       collision=CollisionModel.of_scene(scene))
 
 
 def _strict(obj):

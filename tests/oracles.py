@@ -88,3 +88,46 @@ def oracle_distance(occ, start, goal, moves, corner_cutting=False, cost=None):
     dist = dijkstra(cell_graph(occ, moves, corner_cutting, cost), directed=True,
                     indices=start[0] * w + start[1])
     return float(dist[goal[0] * w + goal[1]])
+
+
+def body_samples(footprint, step: float):
+    """Points filling a footprint (inside and on its edge) about ``step`` apart, in its own frame: the
+    brute-force probe the collision model is checked against."""
+    import numpy as np
+
+    if footprint.kind == "disc":
+        r = footprint.radius
+        n = max(2, int(math.ceil(2 * r / step)) + 1)
+        g = np.linspace(-r, r, n)
+        gx, gy = np.meshgrid(g, g)
+        inside = gx**2 + gy**2 <= r * r
+        t = np.linspace(0, 2 * math.pi, max(16, int(math.ceil(2 * math.pi * r / step))), endpoint=False)
+        return np.vstack([np.column_stack([gx[inside], gy[inside]]), np.column_stack([r * np.cos(t), r * np.sin(t)])])
+    v = footprint.corners
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    n = np.maximum(2, np.ceil((hi - lo) / step).astype(int) + 1)
+    gx, gy = np.meshgrid(np.linspace(lo[0], hi[0], n[0]), np.linspace(lo[1], hi[1], n[1]))
+    pts = np.column_stack([gx.ravel(), gy.ravel()])
+    e = np.roll(v, -1, axis=0) - v  # keep the points inside the convex polygon (counter-clockwise edges)
+    inside = np.all(e[:, 0] * (pts[:, None, 1] - v[:, 1]) - e[:, 1] * (pts[:, None, 0] - v[:, 0]) >= -1e-12, axis=1)
+    edges = [v[k] + np.linspace(0, 1, max(2, int(math.ceil(np.hypot(*e[k]) / step)) + 1))[:, None] * e[k]
+             for k in range(len(v))]
+    return np.vstack([pts[inside], *edges])
+
+
+def brute_force_collides(grid, footprint, pose, step: float) -> bool:
+    """The footprint at ``pose`` probed at :func:`body_samples`: does a sample lie in an obstacle cell (or, on a
+    walled map, off the map), or is the reference point off the map?"""
+    import numpy as np
+
+    pts = body_samples(footprint, step)
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    world = np.column_stack([pose[0] + c * pts[:, 0] - s * pts[:, 1], pose[1] + s * pts[:, 0] + c * pts[:, 1]])
+    if not grid.on_map(np.array([grid.world_to_cell((float(pose[0]), float(pose[1])))]))[0]:
+        return True
+    rc = grid.world_to_cell(world)
+    on = grid.on_map(rc)
+    if grid.border == "wall" and not on.all():
+        return True
+    rc = rc[on]
+    return bool(grid.occupancy[rc[:, 0], rc[:, 1]].any())

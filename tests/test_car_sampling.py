@@ -218,7 +218,7 @@ def test_the_u_trap_with_a_car_through_plan(name, car_trap):
     assert not grid.blocked(sample_polyline(res.points, grid.resolution / 50)).any()
     assert res.metrics.min_clearance >= car_trap.robot_radius - 1e-9   # the dilation leaves the disc clear
     report = feasibility(res.points, car_trap.vehicle, kind="samples", headings=res.arrays["heading"],
-                         clearance_fn=car_trap.clearance_fn)
+                         clearance_fn=car_trap.clearance_fn, collision_grid=car_trap.collision_grid)
     assert report["feasible"] and report["footprint_collides"] is False
     assert res.metrics.feasible and res.feasibility["cusps"] == res.info["cusps"]   # plan()'s own report agrees
     assert res.arrays["heading"][0] == pytest.approx(car_trap.start.heading)

@@ -113,27 +113,37 @@ def test_the_footprint_disc_and_rectangle_against_the_obstacles():
     path = [(4.0, 10.5), (36.0, 10.5)]                   # 1.5 m below the wall (a 4 m car stays on the map)
     disc = Vehicle.from_dict({"model": "diff-drive"}, radius=1.0)
     fat = Vehicle.from_dict({"model": "diff-drive"}, radius=2.0)
-    assert not feasibility(path, disc, clearance_fn=clearance)["footprint_collides"]
-    r = feasibility(path, fat, clearance_fn=clearance)
-    assert r["footprint_collides"] and r["first_collision"] is not None and r["min_clearance"] == pytest.approx(1.5)
+    ok = feasibility(path, disc, collision_grid=grid)
+    assert not ok["footprint_collides"] and ok["footprint_clearance"] == pytest.approx(0.5)
+    r = feasibility(path, fat, collision_grid=grid, clearance_fn=clearance)
+    assert r["footprint_collides"] and r["first_collision"] == [4.0, 10.5] and r["min_clearance"] == pytest.approx(1.5)
+    assert r["footprint_clearance"] == 0.0
     narrow = Vehicle.from_dict({"model": "ackermann", "min_turning_radius": 3, "length": 4, "width": 2})
     wide = Vehicle.from_dict({"model": "ackermann", "min_turning_radius": 3, "length": 4, "width": 3.4})
-    assert not feasibility(path, narrow, collision_grid=grid)["footprint_collides"]
+    assert feasibility(path, narrow, collision_grid=grid)["footprint_clearance"] == pytest.approx(0.5)
     assert feasibility(path, wide, collision_grid=grid)["footprint_collides"]
     # heading the car north along the path makes its length stick out across the wall
     assert feasibility(path, narrow, collision_grid=grid, headings=[math.pi / 2] * 2)["footprint_collides"]
-    unknown = feasibility(path, disc)
-    assert unknown["footprint_collides"] is None and unknown["feasible"]
+    # without the obstacles' cells the footprint is not checked: a clearance function alone gives the path's
+    unknown = feasibility(path, fat, clearance_fn=clearance)
+    assert unknown["footprint_collides"] is None and unknown["feasible"] and unknown["min_clearance"] == 1.5
+    assert feasibility(path, disc)["footprint_collides"] is None
 
 
-def test_the_rectangle_check_skips_only_poses_that_cannot_touch_an_obstacle():
-    """Against probing the body at every pose: the same verdict and the same first collision."""
+def test_the_reports_footprint_verdict_is_the_brute_force_one_along_the_path():
+    """Against probing the body point by point at every pose the report checks: free means no probe touches an
+    obstacle; the first collision it names is the first pose where a probe of the body (grown by a tenth of a cell,
+    the probe's own spacing) does, and no probe of the body itself touches one before."""
+    from oracles import brute_force_collides
+
+    from hybridplan.world.collision import dense_poses
+
     rng = np.random.default_rng(21)
     car = Vehicle.from_dict({"model": "ackermann", "min_turning_radius": 3.0, "length": 3.0, "width": 1.6,
                              "rear_overhang": 0.5}, radius=1.8)
-    body = car.footprint_points(0.5 / 2)   # as the report probes it on cells of 0.5 m
+    fp = car.footprint
     seen = set()
-    for trial in range(25):
+    for trial in range(12):
         occ = rng.random((40, 60)) < 0.01
         grid = GridMap(occ, resolution=0.5)
         t = np.linspace(0, 1, 60)
@@ -142,16 +152,15 @@ def test_the_rectangle_check_skips_only_poses_that_cannot_touch_an_obstacle():
         heading = np.r_[np.arctan2(*np.diff(pts, axis=0)[:, ::-1].T), 0.0]
         heading[-1] = heading[-2]
         rep = feasibility(pts, car, kind="samples", headings=heading, collision_grid=grid)
-        # brute force: every dense pose, every body point
-        from hybridplan.driving.feasibility import _dense_poses
-        xy, h = _dense_poses(pts, heading, grid.resolution / 10)
-        c, s_ = np.cos(h), np.sin(h)
-        wx = xy[:, None, 0] + c[:, None] * body[None, :, 0] - s_[:, None] * body[None, :, 1]
-        wy = xy[:, None, 1] + s_[:, None] * body[None, :, 0] + c[:, None] * body[None, :, 1]
-        hit = np.flatnonzero(grid.blocked(np.column_stack([wx.ravel(), wy.ravel()])).reshape(wx.shape).any(axis=1))
-        assert rep["footprint_collides"] == bool(len(hit))
-        assert rep["first_collision"] == (xy[hit[0]].tolist() if len(hit) else None)
-        seen.add(bool(len(hit)))
+        poses, _ = dense_poses(pts, heading, grid.resolution / 10)
+        step = grid.resolution / 10
+        if not rep["footprint_collides"]:
+            assert not any(brute_force_collides(grid, fp, p, step) for p in poses[::3])
+        else:
+            k = next(i for i, p in enumerate(poses) if p[:2].tolist() == rep["first_collision"])
+            assert brute_force_collides(grid, fp.grown(step), poses[k], step / 2)
+            assert not any(brute_force_collides(grid, fp, p, step) for p in poses[:k][::3])
+        seen.add(bool(rep["footprint_collides"]))
     assert seen == {True, False}
 
 

@@ -123,7 +123,7 @@ CASES = {
                                    r"--degree: degree 70 is too high for these 76 points: .*rank-deficient"),
     "wheelbase 1e308": (lambda f: ["plan", f("wb.yaml", scene_text(vehicle={"model": "ackermann", "wheelbase": 1e308,
                                                                             "max_steer_deg": 30}))],
-                        r"wb\.yaml: vehicle\.wheelbase must be a finite number of metres in \(0, 10000\]"),
+                        r"wb\.yaml: vehicle\.wheelbase must be a finite number of metres in \[0\.001, 10000\]"),
     "poly degree beyond the points": (lambda f: ["plan", UT, "--smooth", "poly", "--degree", "1000"],
                                       r"--degree: .*degree 1000 needs more than 1000 waypoints"),
     "--degree without --smooth": (lambda f: ["plan", UT, "--degree", "3"], r"--degree: applies to"),

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 import hybridplan as hp
-from hybridplan.driving.tracking import (CONTROLLERS, bicycle_model, bicycle_step, footprint_points, lateral_errors,
+from hybridplan.driving.tracking import (CONTROLLERS, bicycle_model, bicycle_step, lateral_errors,
                                          track)
 from hybridplan.exceptions import ParameterError
 from hybridplan.paths import point_to_polyline_distance
@@ -67,7 +67,7 @@ def test_vehicle_models():
     assert bicycle_model(boxed).wheelbase == pytest.approx(2.4)
     uni = bicycle_model(Vehicle.from_dict({"model": "diff-drive"}, radius=0.3))
     assert uni.unicycle and uni.max_turn_rate == pytest.approx(2 * math.pi)
-    body = footprint_points(boxed, 0.5)
+    body = boxed.footprint.corners
     assert body[:, 0].min() == pytest.approx(-2.0) and body[:, 0].max() == pytest.approx(2.0)
     assert body[:, 1].min() == pytest.approx(-0.9) and body[:, 1].max() == pytest.approx(0.9)
 
@@ -174,7 +174,8 @@ def test_utrap_real_map_path_collides_dilated_bspline_does_not(utrap):
         assert np.linalg.norm(ok["trajectory"][-1, :2] - smooth.curve[-1]) <= ok["goal_tolerance"]
         assert ok["max_lateral_error"] < 0.5
         if feasibility is not None:  # the driven curve, checked densely between the states
-            f = feasibility(ok["trajectory"], car, kind="samples", clearance_fn=scene.clearance)
+            f = feasibility(ok["trajectory"], car, kind="samples", clearance_fn=scene.clearance,
+                            collision_grid=scene.grid)
             assert f["footprint_collides"] is False and f["min_clearance"] >= car.radius
         else:
             assert scene.clearance(ok["trajectory"][:, :2]).min() >= car.radius
@@ -188,13 +189,10 @@ def test_utrap_rectangle_footprint(utrap):
     ok = track(smooth.curve, box, collision_grid=scene.grid)
     assert hit["collided"] and ok["reached"] and ok["footprint"]["kind"] == "rectangle"
 
-    def blocked(pose):  # the rectangle sampled every 5 cm: an independent, finer check
-        x, y, th = pose
-        u, w = np.meshgrid(np.linspace(-0.6, 1.8, 49), np.linspace(-0.7, 0.7, 29))
-        c, s = math.cos(th), math.sin(th)
-        return scene.grid.blocked(np.column_stack([(x + c * u - s * w).ravel(), (y + s * u + c * w).ravel()])).any()
-    assert blocked(hit["trajectory"][-1])
-    assert not any(blocked(p) for p in ok["trajectory"][::5])
+    from oracles import brute_force_collides  # the rectangle probed every 2.5 cm: an independent check
+    fp = box.footprint
+    assert brute_force_collides(scene.grid, fp.grown(0.025), hit["trajectory"][-1], 0.025)
+    assert not any(brute_force_collides(scene.grid, fp, p, 0.025) for p in ok["trajectory"][::5])
 
 
 def test_unicycle_turn_rate_and_outcomes():

@@ -57,7 +57,7 @@ _REPORT_KEYS = ("feasible", "max_curvature", "curvature_limit", "violations", "f
 
 def _tracked(points, problem: Problem, controller, speed, dt, start_heading):
     t = track(points, problem.vehicle, controller=controller, speed=speed, dt=dt, clearance_fn=problem.clearance_fn,
-              collision_grid=problem.collision_grid, start_heading=start_heading)
+              collision=problem.collision(), start_heading=start_heading)
     return t, {"tracked": t["outcome"], "track_collided": bool(t["collided"]),
                "max_lateral_error": t["max_lateral_error"], "mean_lateral_error": t["mean_lateral_error"],
                "track_time_s": t["time_s"]}
@@ -132,7 +132,7 @@ def drivability(scene, planners, *, queries=None, smoothers=SMOOTHERS, controlle
                         **sp.get(m, {}))
             # the fitted curve is judged exactly, from its derivatives
             f = feasibility(sm.fitted if sm.fitted is not None else sm.curve, problem.vehicle, kind="samples",
-                            clearance_fn=problem.clearance_fn, collision_grid=problem.collision_grid)
+                            clearance_fn=problem.clearance_fn, collision=problem.collision())
             row = {**ident, "curve": m, "length": sm.report["length"], "result": res, "smoothed": sm,
                    **{k: f[k] for k in _REPORT_KEYS},
                    "start_turn_deg": start_turn_deg(sm.curve, heading)}

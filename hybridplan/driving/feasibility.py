@@ -11,8 +11,10 @@ measures whether they are, under a :class:`~hybridplan.world.vehicle.Vehicle`:
   them, a car that cannot reverse may not);
 * **turns in place**: heading changes without motion (a differential drive may
   make them, a car may not);
-* **the footprint** (the disc of the robot's radius, or its rectangle about the
-  rear axle) against the real obstacles along the whole curve.
+* **the footprint** (the vehicle's disc, rectangle or polygon about its
+  reference point) against the real obstacles along the whole curve, by the
+  one collision model (:mod:`hybridplan.world.collision`), with the clearance
+  it keeps.
 
 How the points are read depends on what they are (``kind``):
 
@@ -53,6 +55,8 @@ import numpy as np
 from ..checks import choice, number
 from ..exceptions import ParameterError
 from ..paths import menger_curvature, sample_polyline
+from ..world.collision import CollisionModel, dense_poses
+from ..world.dilation import point_clearance
 from ..world.vehicle import Vehicle
 
 __all__ = ["feasibility", "KINDS", "CUSP_DEG"]
@@ -97,56 +101,32 @@ def _wrap(a):
     return (a + math.pi) % (2 * math.pi) - math.pi
 
 
-def _dense_poses(pts: np.ndarray, heading: np.ndarray, step: float):
-    """Poses every ``step`` metres along the path, the heading turning evenly along each segment."""
-    if len(pts) < 2:
-        return pts.copy(), np.asarray(heading, dtype=float)[: len(pts)]
-    seg = np.diff(pts, axis=0)
-    n = np.maximum(np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / step).astype(np.int64), 1)
-    i = np.repeat(np.arange(len(seg)), n)
-    frac = (np.arange(len(i)) - np.repeat(np.cumsum(n) - n, n)) / n[i]
-    turn = _wrap(np.diff(heading))
-    xy = np.vstack([pts[:-1][i] + frac[:, None] * seg[i], pts[-1:]])
-    return xy, np.r_[heading[:-1][i] + frac * turn[i], heading[-1]]
-
-
-def _footprint(pts, poses_heading, vehicle: Vehicle, clearance_fn, collision_grid):
-    """(collides or None, min clearance of the reference point, first colliding point or None)."""
-    if clearance_fn is None and collision_grid is None:
-        return None, math.nan, None
-    res = collision_grid.resolution if collision_grid is not None else 0.1
+def _footprint(pts, poses_heading, vehicle: Vehicle, clearance_fn, collision_grid, collision):
+    """(collides or None, min clearance of the reference point, first colliding point or None, min clearance of the
+    footprint), by the collision model (:mod:`hybridplan.world.collision`) on poses every tenth of a cell."""
+    if collision is None and collision_grid is not None:
+        collision = CollisionModel(collision_grid, vehicle.footprint)
+    grid = collision.grid if collision is not None else None
+    res = grid.resolution if grid is not None else 0.1
     dense = sample_polyline(pts, res / 10) if len(pts) > 1 else pts
-    d_ref = clearance_fn(dense) if clearance_fn is not None else None
-    clearance = float(np.min(d_ref)) if d_ref is not None else math.nan
-    if not vehicle.has_rectangle:
-        if clearance_fn is not None:
-            hit = np.flatnonzero(d_ref < vehicle.radius - 1e-9)
-        else:
-            hit = np.flatnonzero(collision_grid.blocked(dense))
-        return bool(len(hit)), clearance, (dense[hit[0]].tolist() if len(hit) else None)
-    if collision_grid is None:
-        raise ParameterError("a rectangular footprint is checked against a collision grid; pass collision_grid")
-    body = vehicle.footprint_points(res / 2)
-    xy, h = _dense_poses(pts, poses_heading, res / 10)
-    # a pose whose rear axle is farther from every obstacle than the body reaches holds no obstacle: only the
-    # others are probed point by point (a lower bound of the axle's distance: its cell centre's, less half a
-    # cell diagonal)
-    reach = math.hypot(max(vehicle.rear_overhang, vehicle.length - vehicle.rear_overhang), vehicle.width / 2)
-    rc = collision_grid.world_to_cell(xy)
-    inside = collision_grid.on_map(rc)
-    lower = np.full(len(xy), -np.inf)
-    lower[inside] = collision_grid.clearance[rc[inside, 0], rc[inside, 1]] - res * math.sqrt(0.5)
-    near = np.flatnonzero(lower <= reach)
-    c, s = np.cos(h[near]), np.sin(h[near])
-    world_x = xy[near, None, 0] + c[:, None] * body[None, :, 0] - s[:, None] * body[None, :, 1]
-    world_y = xy[near, None, 1] + s[:, None] * body[None, :, 0] + c[:, None] * body[None, :, 1]
-    blocked = collision_grid.blocked(np.column_stack([world_x.ravel(), world_y.ravel()])).reshape(world_x.shape)
-    hit = near[blocked.any(axis=1)]
-    return bool(len(hit)), clearance, (xy[hit[0]].tolist() if len(hit) else None)
+    if clearance_fn is not None:
+        clearance = float(np.min(clearance_fn(dense)))
+    elif grid is not None:
+        clearance = float(np.min(point_clearance(grid, dense)))
+    else:
+        return None, math.nan, None, math.nan
+    if collision is None:
+        return None, clearance, None, math.nan
+    poses, _ = dense_poses(pts, poses_heading, res / 10)
+    k = collision.first_collision(poses)
+    if k >= 0:
+        return True, clearance, poses[k, :2].tolist(), 0.0
+    return False, clearance, None, collision.min_clearance(poses)
 
 
 def feasibility(path, vehicle: Vehicle, *, kind: str = "polyline", headings=None, clearance_fn=None,
-                collision_grid=None, rel_tol: float = 1e-3, samples: int = 2001) -> dict:
+                collision_grid=None, collision: CollisionModel | None = None, rel_tol: float = 1e-3,
+                samples: int = 2001) -> dict:
     """Whether ``vehicle`` can drive ``path``, and where it cannot.
 
     Parameters
@@ -160,10 +140,17 @@ def feasibility(path, vehicle: Vehicle, *, kind: str = "polyline", headings=None
         The heading (rad) at each point, if known; it tells forward from
         reverse motion and reveals turns in place.
     clearance_fn : callable, optional
-        World points -> distance to the real obstacles: the footprint disc
-        collides where it is below the radius.
+        World points -> distance to the real obstacles (exact against a
+        scene's shapes): the path's ``min_clearance``.
     collision_grid : GridMap, optional
-        The real obstacles as cells (needed for a rectangular footprint).
+        The real obstacles as cells: the vehicle's footprint is checked
+        against them by the collision model
+        (:class:`~hybridplan.world.collision.CollisionModel`) at poses every
+        tenth of a cell along the path.  Without it (or ``collision``) the
+        footprint is not checked.
+    collision : CollisionModel, optional
+        The model to check with instead (for a footprint other than the
+        vehicle's, or a safety margin).
     rel_tol : float
         Curvature within this fraction above the limit still passes (sampling).
     samples : int
@@ -178,7 +165,11 @@ def feasibility(path, vehicle: Vehicle, *, kind: str = "polyline", headings=None
         limit) and ``first_violation`` (the first, ``[x, y]``, or ``None``);
         ``cusps`` (reversals of motion); ``reverse_m`` (metres driven
         backwards); ``turns_in_place``; ``footprint_collides`` (``None`` when
-        no obstacles were given), ``first_collision`` and ``min_clearance``.
+        no obstacles were given), ``first_collision`` (the reference point
+        ``[x, y]`` of the first pose whose footprint collides),
+        ``min_clearance`` (of the reference point) and
+        ``footprint_clearance`` (the smallest distance from the footprint to
+        an obstacle along the path: 0 when it collides).
         ``feasible`` holds only when the curvature stays within the limit, no
         cusp or backing up is needed unless the vehicle may reverse, no turn
         in place is needed unless it can turn in place, and the footprint
@@ -244,7 +235,8 @@ def feasibility(path, vehicle: Vehicle, *, kind: str = "polyline", headings=None
         where, k = pts[:0], np.zeros(0)
     bad = np.flatnonzero(k > limit * (1 + rel_tol))
     pose_heading = headings if headings is not None else np.r_[chord, chord[-1:]] if len(chord) else np.zeros(1)
-    collides, clearance, first_hit = _footprint(pts, pose_heading, vehicle, clearance_fn, collision_grid)
+    collides, clearance, first_hit, body_clearance = _footprint(pts, pose_heading, vehicle, clearance_fn,
+                                                                collision_grid, collision)
     feasible = (len(bad) == 0 and (vehicle.reverse or (len(cusp_at) == 0 and reverse_m == 0))
                 and (vehicle.can_turn_in_place or turns_in_place == 0) and not collides)
     return {
@@ -260,4 +252,5 @@ def feasibility(path, vehicle: Vehicle, *, kind: str = "polyline", headings=None
         "footprint_collides": collides,
         "first_collision": first_hit,
         "min_clearance": clearance,
+        "footprint_clearance": body_clearance,
     }

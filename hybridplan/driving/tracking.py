@@ -76,12 +76,13 @@ import numpy as np
 
 from ..checks import choice, number
 from ..exceptions import ParameterError
+from ..world.collision import CollisionModel
 from ..world.dilation import point_clearance
 from ..world.vehicle import Vehicle
 from ._tracking_kernel import TIMEOUT, bicycle_step, drive
 
 __all__ = ["track", "bicycle_model", "bicycle_step", "BicycleModel", "CONTROLLERS", "GAINS",
-           "DEFAULT_GOAL_TOLERANCE", "footprint_points", "lateral_errors"]
+           "DEFAULT_GOAL_TOLERANCE", "lateral_errors"]
 
 #: The controllers :func:`track` knows.
 CONTROLLERS = ("pure-pursuit", "stanley")
@@ -156,11 +157,6 @@ def bicycle_model(vehicle: Vehicle, *, wheelbase=None, max_turn_rate=None) -> Bi
     rate = 2 * math.pi if max_turn_rate is None else number(max_turn_rate, "max_turn_rate", low=0, low_open=True,
                                                             unit=" of rad/s")
     return BicycleModel(L, _UNICYCLE_STEER, rate, True, nominal)
-
-
-def footprint_points(vehicle: Vehicle, step: float) -> np.ndarray:
-    """A lattice over the rectangle ``length`` x ``width`` about the rear axle (car frame, boundary included)."""
-    return vehicle.footprint_points(step)
 
 
 def _segments(pts: np.ndarray, extension: float) -> np.ndarray:
@@ -241,26 +237,24 @@ def _gains(controller: str, gains: dict) -> dict:
     return out
 
 
-def _collision_checker(vehicle: Vehicle, clearance_fn, collision_grid):
+def _collision_checker(vehicle: Vehicle, clearance_fn, collision_grid, collision=None):
     """A function of (M, 3) poses -> index of the first colliding pose or -1; None without obstacles."""
+    if collision is not None:
+        if not isinstance(collision, CollisionModel):
+            raise ParameterError(f"collision must be a CollisionModel, got {type(collision).__name__}")
+        return collision.first_collision
     if clearance_fn is None and collision_grid is None:
         return None
     if clearance_fn is not None and not callable(clearance_fn):
         raise ParameterError(f"clearance_fn must be callable (points -> distances), got {clearance_fn!r}")
     if collision_grid is not None and not hasattr(collision_grid, "blocked"):
         raise ParameterError(f"collision_grid must be a GridMap, got {type(collision_grid).__name__}")
-    if vehicle.has_rectangle:
-        body = footprint_points(vehicle, (collision_grid.resolution if collision_grid is not None else 0.1) / 2)
-
-        def check(poses):
-            c, s = np.cos(poses[:, 2:3]), np.sin(poses[:, 2:3])
-            wx = poses[:, 0:1] + c * body[:, 0] - s * body[:, 1]
-            wy = poses[:, 1:2] + s * body[:, 0] + c * body[:, 1]
-            pts = np.column_stack([wx.ravel(), wy.ravel()])
-            hit = collision_grid.blocked(pts) if collision_grid is not None else clearance_fn(pts) <= 0
-            hit = np.asarray(hit).reshape(wx.shape).any(axis=1)
-            return int(np.argmax(hit)) if hit.any() else -1
-        return check
+    if collision_grid is not None:  # the collision model: the footprint against the real obstacle squares
+        model = CollisionModel(collision_grid, vehicle.footprint)
+        return model.first_collision
+    if vehicle.footprint.kind != "disc":
+        raise ParameterError("a rectangular or polygonal footprint is checked against a collision grid; pass "
+                             "collision_grid")
     fn = clearance_fn if clearance_fn is not None else (lambda pts: point_clearance(collision_grid, pts))
     r = vehicle.radius
 
@@ -273,7 +267,7 @@ def _collision_checker(vehicle: Vehicle, clearance_fn, collision_grid):
 
 def track(path, vehicle: Vehicle, *, controller: str = "pure-pursuit", speed: float = 1.0, dt: float = 0.05,
           clearance_fn=None, collision_grid=None, goal_tolerance=None, max_time=None, start_heading=None,
-          wheelbase=None, max_turn_rate=None, **gains) -> dict:
+          wheelbase=None, max_turn_rate=None, collision=None, **gains) -> dict:
     """Drive ``vehicle`` along ``path`` with a path-tracking controller; report where it went.
 
     Parameters
@@ -342,7 +336,7 @@ def track(path, vehicle: Vehicle, *, controller: str = "pure-pursuit", speed: fl
     first = pts[1] - pts[0]
     th0 = math.atan2(first[1], first[0]) if start_heading is None else number(start_heading, "start_heading",
                                                                               unit=" of radians")
-    checker = _collision_checker(vehicle, clearance_fn, collision_grid)
+    checker = _collision_checker(vehicle, clearance_fn, collision_grid, collision)
     L, limit = model.wheelbase, model.max_steer
     Ld = min(g["lookahead_gain"] * v + g["lookahead_min"], g["lookahead_max"]) if controller == "pure-pursuit" \
         else 0.0
@@ -364,8 +358,7 @@ def track(path, vehicle: Vehicle, *, controller: str = "pure-pursuit", speed: fl
                 traj, steer, curv, upper = traj[: hit_at + 1], steer[:hit_at], curv[:hit_at], upper[: hit_at + 1]
                 break
     lateral = lateral_errors(traj, pts, upper + 1e-9)
-    fp = {"kind": "rectangle", "length": vehicle.length, "width": vehicle.width, "rear_overhang":
-          vehicle.rear_overhang} if vehicle.has_rectangle else {"kind": "disc", "radius": vehicle.radius}
+    fp = vehicle.footprint.to_dict()
     return {
         "reached": outcome == "reached", "collided": outcome == "collided", "outcome": outcome,
         "max_lateral_error": float(lateral.max()), "mean_lateral_error": float(lateral.mean()),

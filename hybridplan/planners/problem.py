@@ -27,6 +27,7 @@ import numpy as np
 
 from ..checks import number, point
 from ..exceptions import ParameterError
+from ..world.collision import CollisionModel, Footprint
 from ..world.dilation import point_clearance
 from ..world.grid import GridMap
 from ..world.scene import Scene, endpoint_cell
@@ -136,6 +137,38 @@ class Problem:
         return replace(self, start=Pose.of(start, "start"), goal=Pose.of(goal, "goal"))
 
     # -- what planners read --------------------------------------------------
+    @property
+    def footprint(self) -> Footprint:
+        """The robot's body (:attr:`Vehicle.footprint <hybridplan.world.vehicle.Vehicle.footprint>`)."""
+        return self.vehicle.footprint
+
+    def collision(self, margin: float = 0.0) -> CollisionModel:
+        """The collision model of this problem: the footprint (grown by ``margin`` m) against the real obstacles.
+
+        Made from a scene whose map this problem keeps, it judges the scene's
+        shapes exactly (:meth:`CollisionModel.of_scene`); otherwise the cells
+        of ``collision_grid``.  Planners search with its
+        :meth:`~hybridplan.world.collision.CollisionModel.conservative` form.
+
+        >>> from hybridplan import data_path, load_scene
+        >>> p = Problem.from_scene(load_scene(data_path("u-trap.yaml")))
+        >>> p.collision().footprint.to_dict(), bool(p.collision().free([p.start.as_tuple()])[0])
+        ({'kind': 'disc', 'radius': 1.0}, True)
+        >>> p.collision().exact_shapes, p.collision().conservative().exact_shapes
+        (True, False)
+        """
+        key = float(margin)
+        models = self.__dict__.setdefault("_collision_models", {})
+        m = models.get(key)
+        if m is None or m.grid is not self.collision_grid or m.base != self.footprint:
+            if self.scene is not None and self.collision_grid is self.scene.grid:
+                m = CollisionModel(self.collision_grid, self.footprint, key, shapes=self.scene.shapes,
+                                   base=self.scene.base)
+            else:
+                m = CollisionModel(self.collision_grid, self.footprint, key)
+            models[key] = m
+        return m
+
     @property
     def start_cell(self) -> tuple[int, int]:
         """The start's cell on the planning grid; an error if it is off the map or not free."""

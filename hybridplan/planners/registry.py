@@ -297,7 +297,7 @@ def plan(where, planner: str = "astar", *, dilation: float | None = None, **para
     if len(res.points):
         res.feasibility = feasibility(res.points, problem.vehicle, kind=spec.path_kind,
                                       headings=res.arrays.get("heading"), clearance_fn=problem.clearance_fn,
-                                      collision_grid=problem.collision_grid)
+                                      collision=problem.collision())
     res.metrics = measure_path(res, clearance_fn=problem.clearance_fn, step=problem.grid.resolution / 10,
                                effort_unit=spec.effort_unit(bound), start_heading=problem.start.heading,
                                feasibility=res.feasibility)

@@ -128,6 +128,8 @@ def _vehicle_entry(scene: Scene) -> dict | None:
         out["reverse"] = v.reverse
     if v.has_rectangle:
         out.update(length=v.length, width=v.width, rear_overhang=v.rear_overhang)
+    if v.polygon is not None:
+        out["footprint"] = [list(p) for p in v.polygon]
     return out or None
 
 

@@ -43,6 +43,7 @@ from ..exceptions import HybridPlanError
 from ..planners.problem import Problem
 from ..planners.registry import PLANNERS, Param, PlannerSpec, get_spec, plan
 from ..smoothing import SMOOTHERS, smooth
+from ..world.collision import CollisionModel
 from ..world.scene import Scene
 
 __all__ = ["Control", "controls_for", "initial_values", "Query", "Run", "replan", "metrics_lines", "summary",
@@ -230,7 +231,8 @@ def replan(scene: Scene, query: Query) -> Run:
 
         along = run.smoothed.curve if run.smoothed is not None else path
         try:
-            run.tracked = track(along, scene.vehicle, clearance_fn=scene.clearance, collision_grid=scene.grid,
+            run.tracked = track(along, scene.vehicle, clearance_fn=scene.clearance,
+                                collision=CollisionModel.of_scene(scene),
                                 start_heading=problem.start.heading)
         except HybridPlanError as e:
             run.notes.append(f"tracking: {_message(e)}")

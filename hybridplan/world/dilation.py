@@ -117,7 +117,7 @@ def dilate(grid: GridMap, radius: float) -> GridMap:
     return grid.replace(occupancy=occ, name=f"{grid.name}+dilated({r:g})")
 
 
-def _boundary_buckets(grid: GridMap) -> Buckets | None:
+def boundary_buckets(grid: GridMap) -> Buckets | None:
     """The centres of obstacle cells that touch free space or the map edge, in buckets (cached on the map).
 
     Off-map space counts as free here: points off the map are measured too, and
@@ -165,7 +165,7 @@ def point_clearance(grid: GridMap, points) -> np.ndarray:
     pts = np.atleast_2d(np.asarray(points, dtype=float))
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise ParameterError(f"points must have shape (N, 2), got {np.shape(points)}")
-    b = _boundary_buckets(grid)
+    b = boundary_buckets(grid)
     wall = grid.edge_distance(pts) if grid.border == "wall" else None
     if b is None:
         return np.full(len(pts), np.inf) if wall is None else wall

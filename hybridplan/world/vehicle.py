@@ -11,9 +11,13 @@ A scene's ``vehicle:`` key (all lengths in metres)::
       length: 2.4               # optional rectangular footprint about the rear axle ...
       width: 1.4
       rear_overhang: 0.6        # ... reaching this far behind the axle (default: a centred body)
+      # footprint: [[-0.6, -0.7], [1.8, -0.7], [2.1, 0], [1.8, 0.7], [-0.6, 0.7]]   # or any convex polygon
 
-Without ``length`` and ``width`` the footprint is the disc of the scene's
-``robot_radius``.  For an Ackermann car with wheelbase ``L`` and largest
+Without ``length`` and ``width`` (or ``footprint``) the footprint is the disc
+of the scene's ``robot_radius``; :attr:`Vehicle.footprint` gives it as the
+collision model's :class:`~hybridplan.world.collision.Footprint`.  Lengths are
+physical: a wheelbase, turning radius or body dimension of at least
+:data:`MIN_LENGTH` (a millimetre) and at most :data:`MAX_LENGTH`.  For an Ackermann car with wheelbase ``L`` and largest
 steering angle ``delta``, the kinematic bicycle model gives the smallest turning
 radius of the rear axle, ``R_min = L / tan(delta)``.  A point or differential-
 drive robot can turn in place (``min_turning_radius = 0``), and backs up as it
@@ -35,7 +39,8 @@ import math
 from dataclasses import dataclass
 
 from ..checks import choice, number
-from ..exceptions import SceneError
+from ..exceptions import ParameterError, SceneError
+from .collision import Footprint
 
 __all__ = ["Vehicle", "MODELS"]
 
@@ -44,8 +49,11 @@ MODELS = ("point", "diff-drive", "ackermann")
 
 #: The largest wheelbase, turning radius or body length, metres.
 MAX_LENGTH = 1e4
+#: The smallest: a millimetre (a turning radius of 1e-300 m let Hybrid A* "reach" a goal 23 m away in no length).
+MIN_LENGTH = 1e-3
 
-_KEYS = {"model", "wheelbase", "max_steer_deg", "min_turning_radius", "reverse", "length", "width", "rear_overhang"}
+_KEYS = {"model", "wheelbase", "max_steer_deg", "min_turning_radius", "reverse", "length", "width", "rear_overhang",
+         "footprint"}
 
 
 @dataclass(frozen=True)
@@ -76,6 +84,45 @@ class Vehicle:
     length: float | None = None
     width: float | None = None
     rear_overhang: float | None = None
+    polygon: tuple | None = None
+
+    def __post_init__(self):
+        """The same checks as :meth:`from_dict`, for a vehicle built directly (a :class:`ParameterError`)."""
+        choice(self.model, MODELS, "model")
+        number(self.radius, "radius", low=0, high=MAX_LENGTH, unit=" of metres")
+        if not isinstance(self.reverse, bool):
+            raise ParameterError(f"reverse must be true or false, got {self.reverse!r}")
+        length = {"low": MIN_LENGTH, "high": MAX_LENGTH, "unit": " of metres"}
+        if self.model == "ackermann":
+            number(self.min_turning_radius, "min_turning_radius", **length)
+            if (self.wheelbase is None) != (self.max_steer_deg is None):
+                raise ParameterError("an Ackermann car has both wheelbase and max_steer_deg, or neither")
+            if self.wheelbase is not None:
+                number(self.wheelbase, "wheelbase", **length)
+                number(self.max_steer_deg, "max_steer_deg", low=0, high=90, low_open=True, high_open=True,
+                       unit=" of degrees")
+                implied = self.wheelbase / math.tan(math.radians(self.max_steer_deg))
+                if not math.isclose(implied, self.min_turning_radius, rel_tol=1e-9):
+                    raise ParameterError(f"min_turning_radius {self.min_turning_radius!r} disagrees with wheelbase / "
+                                         f"tan(max_steer_deg) = {implied!r}")
+        else:
+            if self.min_turning_radius != 0 or self.wheelbase is not None or self.max_steer_deg is not None:
+                raise ParameterError(f"a {self.model} robot turns in place: it has no wheelbase, steering or "
+                                     f"min_turning_radius")
+            if not self.reverse:
+                raise ParameterError(f"a {self.model} robot always may drive backwards")
+        if (self.length is None) != (self.width is None):
+            raise ParameterError("a rectangular footprint needs both length and width")
+        if self.length is not None:
+            if self.polygon is not None:
+                raise ParameterError("give the footprint as length and width or as a polygon, not both")
+            number(self.length, "length", **length)
+            number(self.width, "width", **length)
+            number(self.rear_overhang, "rear_overhang", low=0, high=self.length, unit=" of metres")
+        elif self.rear_overhang is not None:
+            raise ParameterError("rear_overhang goes with length and width")
+        if self.polygon is not None:
+            Footprint.polygon(self.polygon)  # convex, with an area
 
     @classmethod
     def from_dict(cls, data, *, radius: float = 0.0, where: str = "vehicle") -> "Vehicle":
@@ -95,14 +142,18 @@ class Vehicle:
             if has_steer:
                 if not ("wheelbase" in data and "max_steer_deg" in data):
                     raise SceneError(f"{where}: an Ackermann car needs both wheelbase and max_steer_deg")
-                L = number(data["wheelbase"], f"{where}.wheelbase", low=0, low_open=True, high=MAX_LENGTH,
+                L = number(data["wheelbase"], f"{where}.wheelbase", low=MIN_LENGTH, high=MAX_LENGTH,
                            unit=" of metres", error=SceneError)
                 steer = number(data["max_steer_deg"], f"{where}.max_steer_deg", low=0, high=90, low_open=True,
                                high_open=True, unit=" of degrees", error=SceneError)
-                kw.update(wheelbase=L, max_steer_deg=steer, min_turning_radius=L / math.tan(math.radians(steer)))
+                radius_min = L / math.tan(math.radians(steer))
+                if not radius_min >= MIN_LENGTH:
+                    raise SceneError(f"{where}: wheelbase {L:g} m at max_steer_deg {steer:g} turns on a radius of "
+                                     f"{radius_min:.3g} m, below the {MIN_LENGTH:g} m a car can have")
+                kw.update(wheelbase=L, max_steer_deg=steer, min_turning_radius=radius_min)
             elif "min_turning_radius" in data:
-                kw["min_turning_radius"] = number(data["min_turning_radius"], f"{where}.min_turning_radius", low=0,
-                                                  low_open=True, high=MAX_LENGTH, unit=" of metres", error=SceneError)
+                kw["min_turning_radius"] = number(data["min_turning_radius"], f"{where}.min_turning_radius",
+                                                  low=MIN_LENGTH, high=MAX_LENGTH, unit=" of metres", error=SceneError)
             else:
                 raise SceneError(f"{where}: an Ackermann car needs wheelbase and max_steer_deg, "
                                  f"or min_turning_radius")
@@ -116,10 +167,20 @@ class Vehicle:
                 raise SceneError(f"{where}: {sorted(extra)} apply to an Ackermann car, not to a {model} robot")
         if ("length" in data) != ("width" in data):
             raise SceneError(f"{where}: a rectangular footprint needs both length and width")
+        if "footprint" in data:
+            if "length" in data or "rear_overhang" in data:
+                raise SceneError(f"{where}: give the footprint as length and width or as a polygon, not both")
+            try:
+                kw["polygon"] = Footprint.polygon(data["footprint"]).vertices
+            except (ParameterError, TypeError, ValueError) as e:
+                raise SceneError(f"{where}.footprint: {e}" if isinstance(e, ParameterError) else
+                                 f"{where}.footprint must be a list of [x, y] vertices, got {data['footprint']!r}") from None
+            if max(math.hypot(*v) for v in kw["polygon"]) > MAX_LENGTH:
+                raise SceneError(f"{where}.footprint reaches more than {MAX_LENGTH:g} m from the reference point")
         if "length" in data:
-            length = number(data["length"], f"{where}.length", low=0, low_open=True, high=MAX_LENGTH, unit=" of metres",
+            length = number(data["length"], f"{where}.length", low=MIN_LENGTH, high=MAX_LENGTH, unit=" of metres",
                             error=SceneError)
-            width = number(data["width"], f"{where}.width", low=0, low_open=True, high=MAX_LENGTH, unit=" of metres",
+            width = number(data["width"], f"{where}.width", low=MIN_LENGTH, high=MAX_LENGTH, unit=" of metres",
                            error=SceneError)
             overhang = number(data.get("rear_overhang", length / 2), f"{where}.rear_overhang", low=0, high=length,
                               unit=" of metres", error=SceneError)
@@ -141,18 +202,15 @@ class Vehicle:
     def has_rectangle(self) -> bool:
         return self.length is not None
 
-    def footprint_points(self, step: float):
-        """A lattice over the rectangle ``length`` x ``width`` about the rear axle, boundary included (car frame:
-        x forward from the rear axle, y to the left), about ``step`` metres apart; the rectangle's collision probe."""
-        import numpy as np
-
-        if not self.has_rectangle:
-            raise SceneError("this vehicle's footprint is a disc of its radius, not a rectangle")
-        back, front = -self.rear_overhang, self.length - self.rear_overhang
-        xs = np.linspace(back, front, max(2, int(math.ceil(self.length / step)) + 1))
-        ys = np.linspace(-self.width / 2, self.width / 2, max(2, int(math.ceil(self.width / step)) + 1))
-        gx, gy = np.meshgrid(xs, ys)
-        return np.column_stack([gx.ravel(), gy.ravel()])
+    @property
+    def footprint(self) -> Footprint:
+        """The body the collision model checks: the rectangle or polygon about the rear axle, else the disc of
+        ``radius``."""
+        if self.length is not None:
+            return Footprint.rectangle(self.length, self.width, self.rear_overhang)
+        if self.polygon is not None:
+            return Footprint.polygon(self.polygon)
+        return Footprint.disc(self.radius)
 
     def to_dict(self) -> dict:
         """The JSON form ``plan --json`` shows as ``vehicle``."""
@@ -163,4 +221,6 @@ class Vehicle:
             out.update(wheelbase=self.wheelbase, max_steer_deg=self.max_steer_deg)
         if self.has_rectangle:
             out.update(length=self.length, width=self.width, rear_overhang=self.rear_overhang)
+        if self.polygon is not None:
+            out["footprint"] = [list(v) for v in self.polygon]
         return out
