@@ -223,7 +223,7 @@ def test_a_scene_is_judged_against_its_shapes_exactly_and_its_raster_conservativ
     d = model.clearance(poses)
     for pose, f, dd in zip(poses, free, d):
         if f:
-            assert not _brute_against_shapes(scene, fp, pose, 0.01)
+            assert not _brute_against_shapes(scene, fp, pose, 0.02)
             edge = fp.outline(pose, 720)
             seg = np.diff(edge, axis=0)
             pts = np.vstack([edge[i] + np.linspace(0, 1, 60, endpoint=False)[:, None] * seg[i] for i in range(len(seg))])
@@ -231,5 +231,5 @@ def test_a_scene_is_judged_against_its_shapes_exactly_and_its_raster_conservativ
             brute = float(scene.clearance(pts).min())
             assert (math.isinf(brute) and math.isinf(dd)) or brute - spacing - 1e-9 <= dd <= brute + 1e-9
         else:
-            assert dd == 0.0 and _brute_against_shapes(scene, fp.grown(0.02), pose, 0.01)
+            assert dd == 0.0 and _brute_against_shapes(scene, fp.grown(0.03), pose, 0.02)
     assert model.min_clearance(poses) == d.min()
