@@ -25,10 +25,12 @@ from __future__ import annotations
 
 import math
 import numbers as _abc
+import os
 
 from .exceptions import ParameterError
+from .text import excerpt as _excerpt
 
-__all__ = ["is_number", "number", "whole", "numbers", "choice", "point", "number_list", "range_text"]
+__all__ = ["is_number", "number", "whole", "numbers", "choice", "point", "number_list", "range_text", "as_path"]
 
 
 def is_number(value) -> bool:
@@ -53,7 +55,7 @@ def range_text(low=None, high=None, low_open=False, high_open=False) -> str:
 
 
 def _fail(error, what, want, value):
-    raise error(f"{what} must be {want}, got {value!r}")
+    raise error(f"{what} must be {want}, got {_excerpt(value)}")
 
 
 def number(value, what: str, *, low=None, high=None, low_open=False, high_open=False, unit: str = "",
@@ -117,3 +119,24 @@ def number_list(values, what: str, check=None) -> list[float]:
         raise ParameterError(f"{what} must be a non-empty list of numbers, got {values!r}")
     check = check or number
     return [check(v, what) for v in vals]
+
+
+def as_path(value, what: str = "path", *, error=ParameterError) -> str:
+    """A file name as text: ``str``, ``bytes`` (decoded as the operating system does) or ``os.PathLike``;
+    anything else, an empty name or one with a NUL byte is ``error``.
+
+    >>> as_path(b"scene.yaml")
+    'scene.yaml'
+    >>> as_path(3, "scene")
+    Traceback (most recent call last):
+    ...
+    hybridplan.exceptions.ParameterError: scene must be a file name (text, bytes or a path), got 3
+    """
+    try:
+        text = os.fsdecode(os.fspath(value))
+    except TypeError:
+        raise error(f"{what} must be a file name (text, bytes or a path), got {_excerpt(value)}") from None
+    if not text or "\0" in text:
+        raise error(f"{what} must be a file name without NUL bytes, got {_excerpt(text)}")
+    return text
+

@@ -21,6 +21,7 @@ import numpy as np
 from .checks import number
 from .cli_args import build_parser, cell_limit, flag_name, os_message, scalar, show_warning, spec_flags
 from .exceptions import HybridPlanError, InvalidEndpointError, MapError, ParameterError
+from .text import strict_json
 from .world.catalog import resolve_scene
 
 __all__ = ["main"]
@@ -82,8 +83,8 @@ def _scen(args) -> int:
         timing = {"median_ms": round(float(np.median([r["time_ms"] for r in out])), 4)}
         said = f"median {timing['median_ms']:.3f} ms per query"
     if args.json:
-        print(json.dumps({"scen": str(scen_path), "map": str(map_path), "method": args.method, "solved": len(out),
-                          "failures": bad, "max_rel_error": worst, **timing, "rows": out}))
+        print(strict_json({"scen": str(scen_path), "map": str(map_path), "method": args.method, "solved": len(out),
+                           "failures": bad, "max_rel_error": worst, **timing, "rows": out}))
     else:
         print(f"{scen_path.name}: {len(out)} rows solved on {map_path.name}; "
               f"largest relative error {worst:.3g}; {said}; "
@@ -206,7 +207,7 @@ def _plan(args) -> int:
             d["smoothing"] = {"method": smoothed.method, **smoothed.params, **smoothed.report,
                               "feasibility": _curve_feasibility(smoothed, scene),
                               "curve": [[round(float(x), 6), round(float(y), 6)] for x, y in smoothed.curve]}
-        print(json.dumps(_strict(d), allow_nan=False))
+        print(strict_json(d))
     else:
         m = res.metrics
         print(f"{scene.name}: {res.planner} {res.outcome}; length {res.length:.3f} m, "
@@ -255,17 +256,6 @@ def _curve_feasibility(smoothed, scene) -> dict:
 
     return feasibility(smoothed.fitted if smoothed.fitted is not None else smoothed.curve, scene.vehicle,
                        kind="samples", clearance_fn=scene.clearance, collision_grid=scene.grid)
-
-
-def _strict(obj):
-    """Non-finite numbers (a polyline corner's infinite curvature) as ``null``: strict JSON."""
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: _strict(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_strict(v) for v in obj]
-    return obj
 
 
 def _parse_params(items) -> dict:
@@ -369,7 +359,7 @@ def _scenes(args) -> int:
 
     rows = scene_table()
     if args.json:
-        print(json.dumps({"folder": str(data_dir()), "scenes": rows}, indent=1))
+        print(strict_json({"folder": str(data_dir()), "scenes": rows}, indent=1))
     else:
         print(pd.DataFrame(rows).to_string(index=False, max_colwidth=70, justify="left",
                                            formatters={"description": "{:<70}".format}))

@@ -15,9 +15,13 @@ import sys
 import threading
 from pathlib import Path
 
+import pandas as pd
 import pytest
+import yaml
 
 from hybridplan import data_path
+from hybridplan.analysis import sweep
+from hybridplan.cli import main
 from hybridplan.exceptions import HybridPlanError
 from hybridplan.viz import launch as lab
 
@@ -140,3 +144,110 @@ def test_the_notebook_is_never_written_or_served_through_a_link(tmp_path, fake_p
         lab.launch(UT, directory=served)
     assert sorted(p.name for p in victim.iterdir()) == ["present.ipynb"]
     assert (victim / "present.ipynb").read_text() == "precious" and not fake_popen
+
+
+# ----------------------------------------------------------------------------------- sweep folders
+
+
+@pytest.mark.parametrize("entry", [".lock", "runs.jsonl", "results.csv", "results.csv.tmp"])
+@pytest.mark.parametrize("dangling", [False, True])
+def test_a_link_planted_in_a_sweep_folder_never_has_its_target_written(tmp_path, entry, dangling):
+    out = tmp_path / "runs"
+    out.mkdir()
+    victim = tmp_path / "victim.txt"
+    if not dangling:
+        victim.write_text("precious\n")
+    (out / entry).symlink_to(victim)
+    if entry.endswith(".tmp"):  # the old fixed temporary name: now a random one, so the link is never touched
+        assert len(sweep("astar", [UT], out=out, progress=False)) == 1
+    else:
+        with pytest.raises(HybridPlanError, match=f"{entry}: is a symbolic link"):
+            sweep("astar", [UT], out=out, progress=False)
+    assert victim.exists() != dangling
+    assert dangling or victim.read_text() == "precious\n"
+
+
+def test_the_command_line_names_the_planted_link_in_one_line(tmp_path, capsys):
+    out = tmp_path / "runs"
+    out.mkdir()
+    (out / "runs.jsonl").symlink_to(tmp_path / "victim")
+    assert main(["sweep", "--planner", "astar", "--scenes", UT, "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].endswith("runs.jsonl: is a symbolic link; remove it (files here are never "
+                                             "written or read through a link)")
+    assert not (tmp_path / "victim").exists()
+
+
+def _notebook(path, body="x = 1"):
+    import nbformat
+
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell("k = 1\nscene = ''\nfigures_dir = '.'\nresults_file = None",
+                                          metadata={"tags": ["parameters"]}),
+                nbformat.v4.new_code_cell(body)]
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    nbformat.write(nb, path)
+    return path
+
+
+def test_a_notebook_sweep_refuses_a_linked_notebooks_folder(tmp_path):
+    from hybridplan.analysis import notebook_sweep
+
+    nb = _notebook(tmp_path / "n.ipynb")
+    out = tmp_path / "out"
+    out.mkdir()
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (out / "notebooks").symlink_to(elsewhere, target_is_directory=True)
+    with pytest.raises(HybridPlanError, match="notebooks: is a symbolic link"):
+        notebook_sweep(nb, {"k": [1]}, out, progress=False)
+    assert not list(elsewhere.iterdir())
+
+
+# ------------------------------------------------------------------------------ journals and JSON
+
+
+def _journal_sweep(out, capsys, weights=("1", "2")):
+    code = main(["sweep", "--planner", "astar", "--scenes", UT, "-p", "weight", *weights, "--out", str(out),
+                 "--no-progress"])
+    io = capsys.readouterr()
+    return code, io.out, io.err
+
+
+def test_forged_and_torn_journal_records_are_named_and_computed_again(tmp_path, capsys):
+    out = tmp_path / "runs"
+    assert _journal_sweep(out, capsys)[0] == 0
+    journal = out / "runs.jsonl"
+    first, second = (json.loads(line) for line in journal.read_text().splitlines())
+    forged = dict(first, reached="yes")
+    negative = dict(second, length=-5)
+    torn = {"key": second["key"], "scene": "u-trap"}
+    wrong_seed = dict(first, seed="abc")
+    journal.write_text("".join(json.dumps(r) + "\n" for r in (forged, negative, torn, wrong_seed)))
+    code, said, err = _journal_sweep(out, capsys)
+    assert code == 0 and "2 runs (2 computed, 0 already done)" in said
+    assert f"runs.jsonl:1: not a record of this run: reached must be true or false, got 'yes'" in err
+    assert "runs.jsonl:2: not a record of this run: length must be a number >= 0 or null, got -5" in err
+    assert "runs.jsonl:3: not a record of this run: query is missing" in err
+    assert "runs.jsonl:4: not a record of this run: seed is 'abc', the run's is None" in err
+    table = pd.read_csv(out / "results.csv")
+    assert table.reached.tolist() == [True, True] and (table.length > 0).all()
+    code, said, err = _journal_sweep(out, capsys)  # the valid copies appended after the forged ones are taken
+    assert code == 0 and "2 runs (0 computed, 2 already done)" in said
+
+
+def test_the_journal_and_the_json_output_are_strict_json(tmp_path, capsys):
+    blocked = tmp_path / "blocked.yaml"
+    data = yaml.safe_load(open(UT))
+    data["obstacles"] = data["obstacles"] + [{"rect": [40, 0, 2, 50]}]  # a wall from edge to edge
+    blocked.write_text(yaml.safe_dump(data))
+    out = tmp_path / "runs"
+    assert main(["sweep", "--planner", "astar", "--scenes", str(blocked), "--out", str(out), "--no-progress"]) == 0
+    line, = (out / "runs.jsonl").read_text().splitlines()
+    assert strict(line)["reached"] is False and strict(line)["length"] is None
+    (tmp_path / "wall.map").write_text("type octile\nheight 2\nwidth 5\nmap\n..@..\n..@..\n")
+    (tmp_path / "wall.map.scen").write_text("version 1\n0\twall.map\t5\t2\t0\t0\t4\t0\t4\n")
+    capsys.readouterr()
+    assert main(["scen", str(tmp_path / "wall.map.scen"), "--json"]) == 1
+    row, = strict(capsys.readouterr().out)["rows"]
+    assert row["length"] is None and row["rel_error"] is None and row["ok"] is False

@@ -28,9 +28,15 @@ def _run_batch(fn, tasks):
 
 
 def execute(tasks, fn, store: ResultStore, table_of, *, workers=None, scheduler=None, progress=True,
-             desc="runs", table_every: float = 5.0):
-    """Run the ``tasks`` (dicts with a ``key``) that the store lacks; return (table, computed)."""
-    done = store.rows()
+             desc="runs", table_every: float = 5.0, check=None):
+    """Run the ``tasks`` (dicts with a ``key``) that the store lacks; return (table, computed).
+
+    ``check(row, task)`` says what is wrong with a journal's record of a task (``None`` when nothing is); a
+    record it refuses is computed again.
+    """
+    by_key = {t["key"]: t for t in tasks}
+    done = store.rows(None if check is None else
+                      lambda row: check(row, by_key[row["key"]]) if row["key"] in by_key else None)
     todo = [t for t in tasks if t["key"] not in done]
     bar = progress_bar(total=len(tasks), initial=len(tasks) - len(todo), desc=desc, unit="run",
                        disable=not progress, smoothing=0.05)
@@ -105,12 +111,15 @@ def _execute_dask(todo, fn, finished, workers, scheduler):
             cluster.close()
 
 
-def run_tasks(tasks, fn, first, out=None, table="csv", workers=None, scheduler=None, progress=False, desc="runs"):
+def run_tasks(tasks, fn, first, out=None, table="csv", workers=None, scheduler=None, progress=False, desc="runs",
+              check=None, links_refused=()):
     """Run ``fn`` on every task (a dict with a ``key``) the store lacks; the table of all, in the tasks' order.
 
     ``first`` names the columns that lead the table.  With ``out`` the runs
     are journaled there and a rerun computes only the missing keys;
-    ``df.attrs["computed"]`` is how many this call computed.
+    ``df.attrs["computed"]`` is how many this call computed.  ``check(row,
+    task)`` validates a journal's records (see :func:`execute`);
+    ``links_refused`` are more entries of ``out`` that must not be links.
     """
     if workers is not None:
         workers = whole(workers, "workers", low=1)
@@ -121,11 +130,13 @@ def run_tasks(tasks, fn, first, out=None, table="csv", workers=None, scheduler=N
     def table_of(done):
         return frame([done[k] for k in order if k in done], first)
 
-    kw = dict(workers=workers, scheduler=scheduler, progress=progress, desc=desc)
+    kw = dict(workers=workers, scheduler=scheduler, progress=progress, desc=desc, check=check)
     if out is None:
         df, computed = execute(tasks, fn, MemoryStore(), table_of, **kw)
     else:
-        with ResultStore(out, table) as store:
+        store = ResultStore(out, table)
+        store.links_refused = tuple(links_refused)
+        with store:
             df, computed = execute(tasks, fn, store, table_of, **kw)
     df.attrs["computed"] = computed
     return df

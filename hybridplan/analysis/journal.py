@@ -6,7 +6,8 @@ a run set reads the journal, cuts off a line torn by a kill, and runs only the
 keys that are missing.  The table ``OUT/results.csv`` (or ``.parquet``) is
 rewritten from the journal through a temporary file and an atomic rename, so it
 never holds a half-written or duplicate row.  A lock on ``OUT/.lock`` stops two
-writers from sharing a folder.
+writers from sharing a folder.  Nothing in the folder is opened through a
+symbolic link (:mod:`hybridplan.safefiles`): a link planted there is refused.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import fcntl
 import hashlib
 import json
 import os
+import stat
 import warnings
 from pathlib import Path
 
@@ -22,8 +24,10 @@ import pandas as pd
 
 from ..exceptions import HybridPlanError, HybridPlanWarning, ParameterError
 from ..optional import require
+from ..safefiles import open_file, refuse_link, replace_file
+from ..text import shown, strict_json
 
-__all__ = ["canonical", "run_key", "ResultStore", "MemoryStore", "frame"]
+__all__ = ["canonical", "run_key", "files_digest", "ResultStore", "MemoryStore", "frame"]
 
 
 def canonical(obj) -> str:
@@ -43,6 +47,29 @@ def run_key(*parts) -> str:
     True
     """
     return hashlib.sha1(canonical(parts).encode()).hexdigest()[:16]
+
+
+def files_digest(paths) -> str:
+    """A 12-hex-digit hash of the names and contents of files (what a run reads, so an edit is a new run).
+
+    Only regular files are read (a FIFO would block); another kind, or a file that cannot be read, is hashed
+    as what it is.
+    """
+    h = hashlib.sha1()
+    for p in paths:
+        h.update(os.fsencode(Path(p).name) + b"\0")
+        try:
+            st = os.stat(p)
+            if not stat.S_ISREG(st.st_mode):
+                h.update(f"<not a regular file: {stat.S_IFMT(st.st_mode)}>".encode())
+                continue
+            with open(p, "rb") as fh:
+                for chunk in iter(lambda: fh.read(1 << 20), b""):
+                    h.update(chunk)
+        except (OSError, ValueError):
+            h.update(b"<unreadable>")
+        h.update(b"\0")
+    return h.hexdigest()[:12]
 
 
 class ResultStore:
@@ -68,90 +95,123 @@ class ResultStore:
         self.journal = self.dir / "runs.jsonl"
         self.table = self.dir / f"results.{table}"
         self.format = table
+        #: Entries of the folder that must not be links (a notebook sweep adds its subfolders).
+        self.links_refused = ()
         self._fd = None
         self._lock = None
 
     def __enter__(self):
         self.dir.mkdir(parents=True, exist_ok=True)
-        self._lock = open(self.dir / ".lock", "w")
+        for entry in (self.table, *self.links_refused):  # a planted link is refused, never written through
+            refuse_link(entry)
+        lock = open_file(self.dir / ".lock", os.O_RDWR | os.O_CREAT)  # never truncated, never a link
         try:
-            fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            self._lock.close()
-            raise HybridPlanError(f"another sweep is writing {self.dir}; wait for it or use another folder") from None
-        self._repair()
-        # one unbuffered O_APPEND write per run: a line is in the OS as soon as the call returns
-        self._fd = os.open(self.journal, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+            os.close(lock)
+            raise HybridPlanError(f"another sweep is writing {shown(self.dir)}; wait for it or use another "
+                                  f"folder") from None
+        self._lock = lock
+        try:
+            # one unbuffered O_APPEND write per run: a line is in the OS as soon as the call returns
+            self._fd = open_file(self.journal, os.O_RDWR | os.O_APPEND | os.O_CREAT)
+            self._repair()
+        except BaseException:
+            self.__exit__()
+            raise
         return self
 
     def __exit__(self, *exc):
         if self._fd is not None:
             os.close(self._fd)
             self._fd = None
-        if self._lock:
-            self._lock.close()  # closing releases the lock
+        if self._lock is not None:
+            os.close(self._lock)  # closing releases the lock
+            self._lock = None
         return False
+
+    def _read(self) -> bytes:
+        """The journal's bytes, read through the descriptor opened without following links."""
+        size = os.fstat(self._fd).st_size
+        chunks, at = [], 0
+        while at < size:
+            chunk = os.pread(self._fd, min(size - at, 1 << 24), at)
+            if not chunk:
+                break
+            chunks.append(chunk)
+            at += len(chunk)
+        return b"".join(chunks)
 
     def _repair(self):
         """Cut a torn last line (a run killed mid-write) off the journal."""
-        if not self.journal.exists():
-            return
-        data = self.journal.read_bytes()
+        data = self._read()
         if data and not data.endswith(b"\n"):
-            with open(self.journal, "r+b") as fh:
-                fh.truncate(data.rfind(b"\n") + 1)
+            os.ftruncate(self._fd, data.rfind(b"\n") + 1)
 
-    def rows(self) -> dict:
-        """Finished runs by key (the first row of a key wins; later copies are ignored).
+    def rows(self, check=None) -> dict:
+        """Finished runs by key (the first valid record of a key wins; later copies are ignored).
 
         A line that is not a run record (not JSON, not an object with a text
-        ``key``: a disk error, a hand edit) is skipped with a
-        :class:`~hybridplan.exceptions.HybridPlanWarning` naming its line
-        number; its run counts as missing and is computed again.
+        ``key``: a disk error, a hand edit), or that ``check(row)`` refuses
+        (it returns what is wrong: a forged or truncated record), is skipped
+        with a :class:`~hybridplan.exceptions.HybridPlanWarning` naming its
+        line number; its run counts as missing and is computed again.
         """
         out = {}
-        if not self.journal.exists():
+        if self._fd is not None:
+            lines = self._read().splitlines(keepends=True)
+        elif self.journal.exists() or self.journal.is_symlink():
+            with os.fdopen(open_file(self.journal, os.O_RDONLY), "rb") as fh:
+                lines = fh.readlines()
+        else:
             return out
-        bad = []
-        with open(self.journal, "rb") as fh:
-            for n, raw in enumerate(fh, start=1):
-                if not raw.endswith(b"\n"):
-                    break  # torn tail of a writer that is not us; never read half a row
-                try:
-                    row = json.loads(raw.decode("utf-8"))
-                except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
-                    row = None
-                if not isinstance(row, dict) or not isinstance(row.get("key"), str):
-                    bad.append(n)
-                    continue
-                out.setdefault(row["key"], row)
+        bad, why = [], {}
+        for n, raw in enumerate(lines, start=1):
+            if not raw.endswith(b"\n"):
+                break  # torn tail of a writer that is not us; never read half a row
+            try:
+                row = json.loads(raw.decode("utf-8"))
+            except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
+                row = None
+            if not isinstance(row, dict) or not isinstance(row.get("key"), str):
+                bad.append(n)
+                continue
+            if row["key"] in out:
+                continue
+            wrong = check(row) if check is not None else None
+            if wrong:
+                why[n] = wrong
+                continue
+            out[row["key"]] = row
         if bad:
             lines = ", ".join(map(str, bad[:10])) + (f" and {len(bad) - 10} more" if len(bad) > 10 else "")
-            warnings.warn(f"{self.journal}: line(s) {lines} are not run records; skipped (those runs are computed "
-                          f"again)", HybridPlanWarning, stacklevel=2)
+            warnings.warn(f"{shown(self.journal)}: line(s) {lines} are not run records; skipped (those runs are "
+                          f"computed again)", HybridPlanWarning, stacklevel=2)
+        for k, (n, wrong) in enumerate(why.items()):
+            if k == 10:
+                warnings.warn(f"{shown(self.journal)}: {len(why) - 10} more records refused", HybridPlanWarning,
+                              stacklevel=2)
+                break
+            warnings.warn(f"{shown(self.journal)}:{n}: not a record of this run: {wrong}; it is computed again",
+                          HybridPlanWarning, stacklevel=2)
         return out
 
     def append(self, row: dict):
-        """Write one finished run and flush it to the OS (a kill of this process cannot lose it)."""
-        data = (json.dumps(row, default=json_default) + "\n").encode()
+        """Write one finished run and flush it to the OS (a kill of this process cannot lose it).
+
+        The line is strict JSON: a NaN or an infinity is written as ``null``.
+        """
+        data = (strict_json(row) + "\n").encode()
         while data:  # a regular file takes it whole; loop in case the OS takes a part
             data = data[os.write(self._fd, data):]
 
     def write_table(self, df: pd.DataFrame):
-        """Replace the table atomically (temporary file, then rename)."""
-        tmp = self.table.with_name(self.table.name + ".tmp")
+        """Replace the table atomically (a temporary file made safely in the folder, then a rename)."""
         if self.format == "csv":
-            df.to_csv(tmp, index=False)
+            replace_file(self.table, lambda fh: df.to_csv(fh, index=False, encoding="utf-8"))
         else:
             require("pyarrow", "sweep", "a parquet table")
-            df.to_parquet(tmp, index=False)
-        os.replace(tmp, self.table)
-
-
-def json_default(v):
-    if hasattr(v, "item"):  # numpy scalars
-        return v.item()
-    return str(v)
+            replace_file(self.table, lambda fh: df.to_parquet(fh, index=False))
 
 
 def frame(rows: list[dict], first: list[str]) -> pd.DataFrame:
@@ -166,7 +226,7 @@ class MemoryStore:
     def __init__(self):
         self._rows = {}
 
-    def rows(self):
+    def rows(self, check=None):
         return dict(self._rows)
 
     def append(self, row):

@@ -21,7 +21,6 @@ into memory or a resumable journal (:mod:`.backends`, :mod:`.journal`).
 
 from __future__ import annotations
 
-import hashlib
 import itertools
 import json
 import math
@@ -33,14 +32,16 @@ from pathlib import Path
 
 import pandas as pd
 
-from ..checks import choice, number, whole
+from ..checks import as_path, choice, number, whole
 from ..exceptions import ParameterError
 from ..planners.problem import Problem
 from ..planners.registry import as_problem, get_spec, plan
 from ..planners.result import METRIC_COLUMNS
-from ..world.scene import Scene, load_scene, scene_from_dict
+from ..text import label_text, shown
+from ..world.scene import Scene, load_scene, scene_from_dict, scene_inputs
 from .backends import run_tasks
-from .journal import canonical, run_key
+from .journal import canonical, files_digest, run_key
+from .records import check_plan_row
 
 __all__ = ["run_experiment", "experiment_tasks", "parameter_grid", "scene_specs", "planner_entries",
            "ROW_COLUMNS", "IDENTITY_COLUMNS", "MAX_RUNS"]
@@ -121,22 +122,27 @@ def scene_specs(scenes=None, random: int | None = None, seed: int = 0, scene_opt
     ``i``-th from seed ``[seed, i]`` with ``scene_options`` passed to
     :func:`hybridplan.world.random_scenes.random_scene_dict`.  The identity (a
     file's content hash, a mapping's hash, the seed and options) goes into the
-    run key, so a journal recognises the same run again.
+    run key, so a journal recognises the same run again.  A file scene's
+    identity hashes the content of every file it reads (:func:`~hybridplan.world.scene.scene_inputs`: its
+    ``map:`` file and a map_server image too), so an edited map is a new run.  Labels are text any table can
+    hold (:func:`label_text`).
     """
     specs = []
     if isinstance(scenes, (str, Path, Mapping, Scene, Problem)):
         scenes = [scenes]
     for i, s in enumerate(scenes or []):
-        if isinstance(s, Mapping):
-            specs.append((str(s.get("name", "scene")), ["dict", run_key(dict(s))], ("dict", dict(s))))
+        if isinstance(s, Mapping):  # a map: file it names is read too, so its content is in the key
+            specs.append((label_text(s.get("name", "scene")),
+                          ["dict", run_key(dict(s)), files_digest(scene_inputs(dict(s)))], ("dict", dict(s))))
         elif isinstance(s, (Scene, Problem)):
-            specs.append((s.name or f"problem-{i}", ["object", s.name, i], ("object", s)))
+            specs.append((label_text(s.name or f"problem-{i}"), ["object", s.name, i], ("object", s)))
         else:
-            p = Path(s)
+            p = Path(as_path(s, "scene"))
             if not p.is_file():
-                raise ParameterError(f"scene file not found: {p}")
-            digest = hashlib.sha1(p.read_bytes()).hexdigest()[:12]
-            specs.append((p.stem, ["file", p.name, digest], ("file", str(p.resolve()))))
+                raise ParameterError(f"scene file not found: {shown(p)}")
+            # the content of everything the run reads: the scene file, its map file and a map_server image
+            digest = files_digest(scene_inputs(p))
+            specs.append((label_text(p.stem), ["file", p.name, digest], ("file", str(p.resolve()))))
     if random is not None:
         random = whole(random, "random (a number of scenes)", low=0, high=MAX_RUNS)
         seed = whole(seed, "seed (of the random scenes)", low=0)
@@ -347,7 +353,7 @@ def run_experiment(planners, scenes=None, *, params=None, queries=None, runs: in
     swept = list(tasks[0]["swept"])
     first = list(IDENTITY_COLUMNS) + swept + list(METRIC_COLUMNS) + list(info_columns) + ["run_ms", "error"]
     what = desc or f"{', '.join(dict.fromkeys(t['planner'] for t in tasks))} runs"
-    df = run_tasks(tasks, plan_task, first, out, table, workers, scheduler, progress, what)
+    df = run_tasks(tasks, plan_task, first, out, table, workers, scheduler, progress, what, check=check_plan_row)
     if "seed" in df:
         df["seed"] = df["seed"].astype("Int64")
     if keep_results and "result" in df:

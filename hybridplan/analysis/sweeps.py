@@ -20,16 +20,24 @@ run is journaled at once and a rerun computes only what is missing.
 from __future__ import annotations
 
 import json
+import os
+import shutil
+import tempfile
 import time
 import traceback
 from pathlib import Path
 
 import pandas as pd
 
+from ..checks import as_path
 from ..exceptions import HybridPlanError, ParameterError
 from ..optional import require
+from ..safefiles import open_file, refuse_link
+from ..text import encodable, excerpt, label_text, shown
+from ..world.scene import scene_inputs
 from .backends import run_tasks
-from .journal import run_key
+from .journal import files_digest, run_key
+from .records import check_notebook_row
 from .runner import parameter_grid, run_experiment
 from .statistics import SuccessRate, success_rate
 
@@ -180,43 +188,74 @@ def _number(v):
 
 
 def _notebook_task(task) -> dict:
-    """Execute one notebook run with papermill; an error in a cell becomes the row's ``error``."""
+    """Execute one notebook run with papermill; an error in a cell becomes the row's ``error``.
+
+    The run writes its results file and executed notebook in a private folder of its own (made by
+    :func:`tempfile.mkdtemp`, so nobody can plant a link there), and the notebook is then renamed into
+    ``OUT/notebooks/``, which replaces whatever name is there instead of writing through it.
+    """
     pm = require("papermill", "sweep", "a notebook sweep")
 
     nb = Path(task["notebook"])
-    results = Path(task["results_file"])
-    results.parent.mkdir(parents=True, exist_ok=True)
-    results.unlink(missing_ok=True)  # a run killed before it finished left part of a file
-    Path(task["figures_dir"]).mkdir(parents=True, exist_ok=True)
-    row = {"key": task["key"], "notebook": nb.name, **task["params"], "status": "ok", "error": ""}
+    figures = Path(task["figures_dir"])
+    row = {"key": task["key"], "notebook": task["name"], **task["params"], "status": "ok", "error": ""}
     t0 = time.perf_counter()
+    work = Path(tempfile.mkdtemp(prefix=".run-", dir=Path(task["output"]).parent.parent))
+    results = work / "results.jsonl"
     try:
+        for folder in (figures.parent, figures):
+            refuse_link(folder)
+        figures.mkdir(parents=True, exist_ok=True)
         from ..repro.kernels import papermill_options  # jupyter_client comes with papermill
 
-        pm.execute_notebook(str(nb), task["output"], cwd=str(nb.parent), progress_bar=False,
+        pm.execute_notebook(str(nb), str(work / "run.ipynb"), cwd=str(nb.parent), progress_bar=False,
                             parameters={**task["params"], "results_file": str(results),
-                                        "figures_dir": task["figures_dir"]}, **papermill_options())
+                                        "figures_dir": str(figures)}, **papermill_options())
     except Exception as e:
         ename = getattr(e, "ename", type(e).__name__)
         evalue = getattr(e, "evalue", str(e))
-        row.update(status="error", error=f"{ename}: {evalue}".replace("\n", " ")[:500])
+        row.update(status="error", error=label_text(f"{ename}: {evalue}".replace("\n", " ")[:500]))
         if not hasattr(e, "ename"):
-            row["error"] += " | " + traceback.format_exc(limit=1).replace("\n", " ")[:300]
+            row["error"] += " | " + label_text(traceback.format_exc(limit=1).replace("\n", " ")[:300])
     row["time_s"] = round(time.perf_counter() - t0, 3)
-    if results.exists():
-        for n, line in enumerate(results.read_text(encoding="utf-8", errors="replace").splitlines(), start=1):
-            try:
-                rec = json.loads(line)
-                measured = [(str(name), value) for name, value in rec["measured"]]
-                target, verdict = str(rec["target"]), rec.get("verdict")
-            except (ValueError, TypeError, KeyError, AttributeError, RecursionError):
-                row.update(status="error", error=f"{results.name}:{n}: not a record of report_target")
-                continue
-            if verdict is not None:
-                row[f"{target} verdict"] = verdict
-            for name, value in measured:
-                row[f"{target}: {name}"] = _number(value)
+    try:
+        if (work / "run.ipynb").exists():
+            os.replace(work / "run.ipynb", task["output"])
+        if results.exists():
+            with os.fdopen(open_file(results, os.O_RDONLY), "rb") as fh:
+                text = fh.read().decode("utf-8", errors="replace")
+            for n, line in enumerate(text.splitlines(), start=1):
+                try:
+                    rec = json.loads(line)
+                    measured = [(label_text(name), value) for name, value in rec["measured"]]
+                    target, verdict = label_text(rec["target"]), rec.get("verdict")
+                except (ValueError, TypeError, KeyError, AttributeError, RecursionError):
+                    row.update(status="error", error=f"results_file:{n}: not a record of report_target")
+                    continue
+                if verdict is not None:
+                    row[f"{target} verdict"] = label_text(verdict)
+                for name, value in measured:
+                    value = _number(value)
+                    row[f"{target}: {name}"] = label_text(value) if isinstance(value, str) else value
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
     return row
+
+
+#: Parameters a notebook sweep gives every run itself.
+RESERVED_PARAMS = ("results_file", "figures_dir")
+
+
+def _inputs_digest(notebook: Path, params: dict) -> str:
+    """The content of what a run reads: the notebook, and every parameter that names a file (from the
+    notebook's folder, where it runs), a scene with its map files."""
+    files = [notebook]
+    for value in params.values():
+        if isinstance(value, str) and value and "\0" not in value:
+            f = notebook.parent / value
+            if f.is_file():
+                files += scene_inputs(f) if f.suffix.lower() in (".yaml", ".yml") else [f]
+    return files_digest(files)
 
 
 def notebook_sweep(notebook, params, out, *, workers: int | None = None, scheduler: str | None = None,
@@ -226,8 +265,11 @@ def notebook_sweep(notebook, params, out, *, workers: int | None = None, schedul
     Each run gets its parameters, ``results_file`` (where the notebook's
     :func:`~hybridplan.repro.report.report_target` calls append their records) and
     ``figures_dir`` (its own folder, so runs do not overwrite each other's or
-    the project's figures).  The executed notebooks are kept as
-    ``OUT/notebooks/<name>-<key>.ipynb``.
+    the project's figures); those two names are the sweep's, not a parameter.
+    The executed notebooks are kept as ``OUT/notebooks/<name>-<key>.ipynb``.
+    A run's key hashes the notebook's content, not its name, and the content of
+    every file a parameter names (a scene with its map), so an edited notebook
+    or map is run again.
 
     Returns
     -------
@@ -237,18 +279,29 @@ def notebook_sweep(notebook, params, out, *, workers: int | None = None, schedul
         the notebook reports, ``"<target> verdict"`` and one column
         ``"<target>: <measured name>"`` per measured number.
     """
-    nb = Path(notebook)
+    nb = Path(as_path(notebook, "notebook", error=HybridPlanError))
     if not nb.is_file() or nb.suffix != ".ipynb":
-        raise HybridPlanError(f"{nb}: not a notebook file (.ipynb)")
+        raise HybridPlanError(f"{shown(nb)}: not a notebook file (.ipynb)")
+    for name in RESERVED_PARAMS:
+        if name in (params or {}):
+            raise ParameterError(f"{name}: the sweep gives each run its own {name}; it cannot be swept")
+    for name, values in (params or {}).items():
+        for v in values if isinstance(values, (list, tuple)) else []:
+            if isinstance(v, str) and not encodable(v):
+                raise ParameterError(f"{name}: {excerpt(v)} is not text a notebook can hold (a lone surrogate: "
+                                     f"bytes that are not UTF-8?)")
     grid = parameter_grid(params)
     out = Path(out).resolve()
     tasks = []
     for p in grid:
-        key = run_key("notebook", nb.name, p)
-        tasks.append({"key": key, "notebook": str(nb.resolve()), "params": p,
+        key = run_key("notebook", _inputs_digest(nb, p), p)
+        tasks.append({"key": key, "notebook": str(nb.resolve()), "name": label_text(nb.name), "params": p,
                       "output": str(out / "notebooks" / f"{nb.stem}-{key}.ipynb"),
-                      "results_file": str(out / "results" / f"{key}.jsonl"),
                       "figures_dir": str(out / "figures" / key)})
-    (out / "notebooks").mkdir(parents=True, exist_ok=True)
+    out.mkdir(parents=True, exist_ok=True)
+    for folder in ("notebooks", "figures"):
+        refuse_link(out / folder)
+    (out / "notebooks").mkdir(exist_ok=True)
     first = ["key", "notebook", *(grid[0] if grid else {}), "status", "error", "time_s"]
-    return run_tasks(tasks, _notebook_task, first, out, table, workers, scheduler, progress, f"{nb.stem} runs")
+    return run_tasks(tasks, _notebook_task, first, out, table, workers, scheduler, progress, f"{nb.stem} runs",
+                     check=check_notebook_row)

@@ -17,6 +17,7 @@ import re
 import sys
 from pathlib import Path
 
+from ..text import strict_json
 from .criteria import VERDICTS, get
 
 __all__ = ["report_target", "record_numbers", "collect_verdicts", "write_report", "read_targets", "VERDICTS", "MIME"]
@@ -103,7 +104,7 @@ def report_target(target: str, claim: str, measured: dict, evidence: dict, note:
         # sweeps read this file: numbers go in unrounded, as numbers
         raw = dict(record, measured=[[k, _raw(v)] for k, v in measured.items()])
         with open(results_file, "a") as fh:
-            fh.write(json.dumps(raw) + "\n")
+            fh.write(strict_json(raw) + "\n")  # a NaN as null: strict JSON
     return record
 
 
@@ -125,7 +126,7 @@ def record_numbers(label: str, measured: dict, results_file: str | None = None) 
     print("\n".join(f"{label}: {k} = {_fmt(v)}" for k, v in measured.items()))
     if results_file:
         with open(results_file, "a") as fh:
-            fh.write(json.dumps(record) + "\n")
+            fh.write(strict_json(record) + "\n")
     return record
 
 

@@ -56,7 +56,7 @@ from .grid import BORDERS, MIN_RESOLUTION, GridMap, check_cells
 from .shapes import MAX_MOVING, moving_from_dict, shape_from_dict, shapes_distance
 from .vehicle import Vehicle
 
-__all__ = ["Scene", "load_scene", "scene_from_dict", "endpoint_cell"]
+__all__ = ["Scene", "load_scene", "scene_from_dict", "endpoint_cell", "scene_inputs"]
 
 
 @dataclass(eq=False)
@@ -393,4 +393,39 @@ def load_scene(path) -> Scene:
     scene.source = path
     return scene
 
+
+def scene_inputs(source, base_dir: Path | None = None) -> list[Path]:
+    """The files a scene reads: the scene file itself (when ``source`` is a path), its ``map:`` file and, for a
+    map_server map, the image.  What a cache of runs on the scene must hash; a file that cannot be read or
+    parsed ends the list (loading the scene then fails with the reason).
+
+    Examples
+    --------
+    >>> from hybridplan import data_path
+    >>> [p.name for p in scene_inputs(data_path("warehouse.yaml"))]
+    ['warehouse.yaml', 'warehouse.yaml', 'warehouse.pgm']
+    """
+    files = []
+    try:
+        if isinstance(source, dict):
+            data, folder = source, base_dir
+        else:
+            path = Path(source)
+            files.append(path)
+            data, folder = load_yaml(read_text(path, "scene file", error=SceneError), str(path)), path.parent
+        mp = data.get("map") if isinstance(data, dict) else None
+        if not isinstance(mp, str) or not mp.strip():
+            return files
+        mp = Path(mp)
+        if not mp.is_absolute() and folder is not None:
+            mp = folder / mp
+        files.append(mp)
+        if mp.suffix.lower() in (".yaml", ".yml"):
+            meta = load_yaml(read_text(mp, "map file"), str(mp))
+            image = meta.get("image") if isinstance(meta, dict) else None
+            if isinstance(image, str) and image.strip():
+                files.append(Path(image) if Path(image).is_absolute() else mp.parent / image)
+    except (MapError, ValueError, OSError):
+        pass
+    return files
 
