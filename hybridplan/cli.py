@@ -290,6 +290,11 @@ def _sweep(args) -> int:
     if args.notebook:
         if args.planner or args.scenes or args.random is not None:
             raise HybridPlanError("a notebook sweep takes no --planner, --scenes or --random")
+        from .analysis.sweeps import RESERVED_PARAMS
+
+        for name in RESERVED_PARAMS:
+            if name in params:
+                raise HybridPlanError(f"-p {name}: the sweep gives each run its own {name}; it cannot be swept")
         if not args.out:  # the executed notebooks need a home
             args.out = str(Path("sweeps") / Path(args.notebook).stem)
         df = notebook_sweep(args.notebook, params, args.out, **common)

@@ -38,6 +38,7 @@ ROS_YAML = ("image: m.pgm\nresolution: 1.0\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n
             "free_thresh: 0.196\n")
 PGM = b"P5\n4 3\n255\n" + bytes([254] * 12)
 SCENE = yaml.safe_load(open(UT))
+NOTEBOOK = json.dumps({"nbformat": 4, "nbformat_minor": 5, "metadata": {}, "cells": []})
 
 
 def scene_text(**change):
@@ -171,6 +172,9 @@ CASES = {
     "moving disc of radius 1e-300": (lambda f: ["plan", f("md.yaml", scene_text(moving_obstacles=[
         {"circle": [50, 10, 1e-300], "track": [[50, 10], [50, 20]], "speed": 1}]))],
         r"md\.yaml: moving obstacle 0: its track of 10 m, checked every .* more than 1,000,000 samples"),
+    # issue 29: the command line
+    "sweep -p results_file": (lambda f: ["sweep", f("n.ipynb", NOTEBOOK), "-p", "results_file", "mine.jsonl"],
+                              r"-p results_file: the sweep gives each run its own results_file; it cannot be swept"),
     # argparse's own errors, in the same format
     "unknown command": (lambda f: ["frobnicate"], r"command: invalid choice: 'frobnicate'"),
     "no command": (lambda f: [], r"command: required"),

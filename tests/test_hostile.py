@@ -251,3 +251,38 @@ def test_the_journal_and_the_json_output_are_strict_json(tmp_path, capsys):
     assert main(["scen", str(tmp_path / "wall.map.scen"), "--json"]) == 1
     row, = strict(capsys.readouterr().out)["rows"]
     assert row["length"] is None and row["rel_error"] is None and row["ok"] is False
+
+
+# ------------------------------------------------------------------------------------ run keys
+
+
+OPEN_MAP = "type octile\nheight 3\nwidth 6\nmap\n......\n......\n......\n"
+
+
+def test_a_sweep_runs_again_when_the_scenes_map_file_changes(tmp_path):
+    (tmp_path / "m.map").write_text(OPEN_MAP)
+    scene = tmp_path / "s.yaml"
+    scene.write_text("name: s\nmap: m.map\nstart: [0.5, 1.5]\ngoal: [5.5, 1.5]\n")
+    out = tmp_path / "runs"
+    first = sweep("astar", [scene], out=out, progress=False)
+    assert first.attrs["computed"] == 1 and first.reached.tolist() == [True]
+    (tmp_path / "m.map").write_text(OPEN_MAP.replace("......\n" * 3, "...@..\n" * 3))  # a wall across
+    again = sweep("astar", [scene], out=out, progress=False)
+    assert again.attrs["computed"] == 1 and again.reached.tolist() == [False]
+
+
+def test_a_notebook_sweep_keys_by_the_notebooks_content_not_its_name(tmp_path):
+    from hybridplan.analysis import notebook_sweep
+
+    body = "from hybridplan.repro.report import record_numbers\nrecord_numbers('r', {'v': %d}, results_file)"
+    nb = _notebook(tmp_path / "n.ipynb", body % 1)
+    out = tmp_path / "out"
+    assert notebook_sweep(nb, {"k": [1]}, out, progress=False)["r: v"].tolist() == [1]
+    _notebook(nb, body % 2)  # edited: run again
+    df = notebook_sweep(nb, {"k": [1]}, out, progress=False)
+    assert df.attrs["computed"] == 1 and df["r: v"].tolist() == [2]
+    (tmp_path / "other").mkdir()  # another notebook of the same name
+    df = notebook_sweep(_notebook(tmp_path / "other" / "n.ipynb", body % 3), {"k": [1]}, out, progress=False)
+    assert df.attrs["computed"] == 1 and df["r: v"].tolist() == [3]
+    with pytest.raises(HybridPlanError, match="results_file: the sweep gives each run its own results_file"):
+        notebook_sweep(nb, {"results_file": ["mine.jsonl"]}, out, progress=False)

@@ -212,7 +212,8 @@ def experiment_tasks(planners, scenes=None, *, params=None, queries=None, runs: 
                         tasks.append({"key": key, "scene": scene_label, "query": q, "planner": label,
                                       "algorithm": name, "run": run, "seed": call.get("seed") if spec.seeded
                                       else None, "swept": p, "params": call,
-                                      "dilation": r, "endpoints": query, "spec": scene_spec, "effort_unit": unit})
+                                      "dilation": r, "endpoints": query, "spec": scene_spec, "effort_unit": unit,
+                                      "scene_id": identity})
     if len({t["key"] for t in tasks}) != len(tasks):
         raise ParameterError("the experiment names the same run twice (a scene, planner or value repeated)")
     return tasks
@@ -225,10 +226,10 @@ _SCENES: OrderedDict = OrderedDict()
 _SCENES_LOCK = threading.Lock()
 
 
-def _cached_scene(kind, payload_json) -> Scene:
+def _cached_scene(kind, payload_json, identity_json="") -> Scene:
     from ..world.random_scenes import random_scene
 
-    key = (kind, payload_json)
+    key = (kind, payload_json, identity_json)  # the identity hashes the files' content: an edited map is reloaded
     with _SCENES_LOCK:
         if key in _SCENES:
             _SCENES.move_to_end(key)
@@ -253,7 +254,7 @@ def _cached_scene(kind, payload_json) -> Scene:
 def task_problem(task) -> Problem:
     """The :class:`Problem` one task plans on (scenes are loaded once per worker and kept)."""
     kind, payload = task["spec"]
-    where = payload if kind == "object" else _cached_scene(kind, canonical(payload))
+    where = payload if kind == "object" else _cached_scene(kind, canonical(payload), canonical(task.get("scene_id")))
     problem = as_problem(where, dilation=task["dilation"])
     return problem if task["endpoints"] is None else problem.with_endpoints(*task["endpoints"])
 
