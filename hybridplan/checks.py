@@ -30,12 +30,27 @@ import os
 from .exceptions import ParameterError
 from .text import excerpt as _excerpt
 
-__all__ = ["is_number", "number", "whole", "numbers", "choice", "point", "number_list", "range_text", "as_path"]
+__all__ = ["is_number", "is_finite", "number", "whole", "numbers", "choice", "point", "number_list", "range_text",
+           "as_path"]
 
 
 def is_number(value) -> bool:
     """True for a real number that is not a bool (ints, floats, numpy scalars)."""
     return isinstance(value, _abc.Real) and not isinstance(value, bool) and not hasattr(value, "__len__")
+
+
+def is_finite(value) -> bool:
+    """True for a real number (not a bool) that is finite as a float: an int of 400 digits is not.
+
+    >>> is_finite(3), is_finite(float("inf")), is_finite(10**400), is_finite(True)
+    (True, False, False, False)
+    """
+    if not is_number(value):
+        return False
+    try:
+        return math.isfinite(float(value))
+    except OverflowError:
+        return False
 
 
 def _num_text(v) -> str:
@@ -63,10 +78,10 @@ def number(value, what: str, *, low=None, high=None, low_open=False, high_open=F
     """``value`` as a finite float in the range, or ``error`` naming ``what``."""
     rng = range_text(low, high, low_open, high_open)
     want = "a finite number" + (f"{unit}" if unit else "") + (f" {rng}" if rng else "")
-    if not is_number(value):
+    if not is_finite(value):
         _fail(error, what, want, value)
     v = float(value)
-    if not math.isfinite(v) or (low is not None and (v < low or (low_open and v == low))) \
+    if (low is not None and (v < low or (low_open and v == low))) \
             or (high is not None and (v > high or (high_open and v == high))):
         _fail(error, what, want, value)
     return v
@@ -76,7 +91,7 @@ def whole(value, what: str, *, low=None, high=None, error=ParameterError) -> int
     """``value`` as an int (``3`` or ``3.0``, never ``3.5`` or ``True``) in ``[low, high]``."""
     rng = range_text(low, high)
     want = "a whole number" + (f" {rng}" if rng else "")
-    if not is_number(value) or not math.isfinite(float(value)) or float(value) != int(value):
+    if not is_finite(value) or float(value) != int(value):
         _fail(error, what, want, value)
     v = int(value)
     if (low is not None and v < low) or (high is not None and v > high):
@@ -91,7 +106,7 @@ def numbers(value, n: int, what: str, *, at_least: int | None = None, error=Para
         _fail(error, what, f"a list of {want} finite numbers", value)
     vals = list(value)
     ok = len(vals) == n if at_least is None else at_least <= len(vals) <= n
-    if not ok or not all(is_number(v) and math.isfinite(float(v)) for v in vals):
+    if not ok or not all(is_finite(v) for v in vals):
         _fail(error, what, f"{want} finite numbers", value)
     return [float(v) for v in vals]
 
@@ -99,7 +114,7 @@ def numbers(value, n: int, what: str, *, at_least: int | None = None, error=Para
 def choice(value, allowed, what: str, *, error=ParameterError):
     """``value`` if it is one of ``allowed``."""
     if isinstance(value, bool) or value not in tuple(allowed):
-        raise error(f"{what} must be one of {', '.join(map(repr, allowed))}, got {value!r}")
+        raise error(f"{what} must be one of {', '.join(map(repr, allowed))}, got {_excerpt(value)}")
     return value
 
 
@@ -113,10 +128,10 @@ def number_list(values, what: str, check=None) -> list[float]:
     if is_number(values):
         values = [values]
     if isinstance(values, (str, bytes, dict)) or not hasattr(values, "__iter__"):
-        raise ParameterError(f"{what} must be a non-empty list of numbers, got {values!r}")
+        raise ParameterError(f"{what} must be a non-empty list of numbers, got {_excerpt(values)}")
     vals = list(values)
     if not vals:
-        raise ParameterError(f"{what} must be a non-empty list of numbers, got {values!r}")
+        raise ParameterError(f"{what} must be a non-empty list of numbers, got {_excerpt(values)}")
     check = check or number
     return [check(v, what) for v in vals]
 

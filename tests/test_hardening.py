@@ -71,6 +71,13 @@ def ros_scene(files, name, pgm=PGM, meta=ROS_YAML):
     return files(f"{name}/s.yaml", "name: r\nmap: m.yaml\nrobot_radius: 0.1\nstart: [0.5, 0.5]\ngoal: [3.5, 2.5]\n")
 
 
+def linked_map(files, target):
+    """A scene whose map file ``e.map`` is a link to ``target``."""
+    scene = files("env/s.yaml", scene_text(map="e.map", size=None, obstacles=None))
+    os.symlink(target, files.dir / "env" / "e.map")
+    return scene
+
+
 # Each case: a function of the files fixture giving argv, and a regex the one error line must match after
 # "hybridplan: error: ".  The first group is issue 13's list; the rest the other holes found the same way.
 CASES = {
@@ -175,6 +182,27 @@ CASES = {
     # issue 29: the command line
     "sweep -p results_file": (lambda f: ["sweep", f("n.ipynb", NOTEBOOK), "-p", "results_file", "mine.jsonl"],
                               r"-p results_file: the sweep gives each run its own results_file; it cannot be swept"),
+    "start: [1:05, 25] (YAML 1.1 read 65)": (lambda f: ["plan", f("y1.yaml", open(UT).read().replace(
+        "start: [10, 25, 0.0]", "start: [1:05, 25]"))], r"y1\.yaml: start must be 2 to 3 finite numbers, got "
+                                                  r"\['1:05', 25\]"),
+    "start: [0b10100, 25]": (lambda f: ["plan", f("y2.yaml", open(UT).read().replace(
+        "start: [10, 25, 0.0]", "start: [0b10100, 25]"))], r"y2\.yaml: start must be .* got \['0b10100', 25\]"),
+    "start: [2_0, 25]": (lambda f: ["plan", f("y3.yaml", open(UT).read().replace(
+        "start: [10, 25, 0.0]", "start: [2_0, 25]"))], r"y3\.yaml: start must be .* got \['2_0', 25\]"),
+    "--max-steps 0b11 (not a YAML 1.2 number)": (lambda f: ["plan", UT, "--planner", "apf", "--max-steps", "0b11"],
+                                                 r"--max-steps: max_steps must be a whole number .* got '0b11'"),
+    "400-digit start": (lambda f: ["plan", f("d1.yaml", open(UT).read().replace("start: [10, 25, 0.0]",
+                                                                               f"start: [{'9' * 400}, 25]"))],
+                        r"d1\.yaml: start must be 2 to 3 finite numbers, got \[9{20,40}\.\.\.9{20,40}, 25\]"),
+    "400-digit size": (lambda f: ["plan", f("d2.yaml", scene_text(size=[int("9" * 400), 50]))],
+                       r"d2\.yaml: size must be \[width, height\], two whole numbers of cells >= 1"),
+    "NUL in map:": (lambda f: ["plan", f("nul.yaml", scene_text(map="a\0b.map"))],
+                    r"nul\.yaml: map file must be a file name without NUL bytes"),
+    "map_server negate: true": (lambda f: ["plan", ros_scene(f, "r7", meta=ROS_YAML.replace("negate: 0",
+                                                                                          "negate: true"))],
+                                r"m\.yaml: negate must be 0 or 1, got True"),
+    "a map that is /proc/self/environ": (lambda f: ["plan", linked_map(f, "/proc/self/environ")],
+                                         r"e\.map: not a text file: a NUL byte at offset \d+$"),
     # argparse's own errors, in the same format
     "unknown command": (lambda f: ["frobnicate"], r"command: invalid choice: 'frobnicate'"),
     "no command": (lambda f: [], r"command: required"),

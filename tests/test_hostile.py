@@ -286,3 +286,63 @@ def test_a_notebook_sweep_keys_by_the_notebooks_content_not_its_name(tmp_path):
     assert df.attrs["computed"] == 1 and df["r: v"].tolist() == [3]
     with pytest.raises(HybridPlanError, match="results_file: the sweep gives each run its own results_file"):
         notebook_sweep(nb, {"results_file": ["mine.jsonl"]}, out, progress=False)
+
+
+# ------------------------------------------------------------------------- YAML 1.2 and library calls
+
+
+def test_yaml_is_read_as_yaml_12(tmp_path):
+    from hybridplan.cli_args import scalar
+    from hybridplan.world.formats import load_yaml
+    from hybridplan.world.scene import load_scene
+
+    assert [scalar(t, "x") for t in ("010", "020", "0o17", "0x1F", "1e3", "yes", "1:05", "2_0", "2001-12-14")] == \
+        [10, 20, 15, 31, 1000.0, "yes", "1:05", "2_0", "2001-12-14"]
+    scene = tmp_path / "s.yaml"
+    scene.write_text(open(UT).read().replace("start: [10, 25, 0.0]", "start: [020, 25]"))
+    assert load_scene(scene).start == (20.0, 25.0)  # YAML 1.1 read 16
+    with pytest.raises(HybridPlanError, match="'yes' is not a YAML 1.2 truth value"):
+        load_yaml("a: !!bool yes", "x")
+
+
+def test_a_billion_laughs_within_the_alias_limit_is_refused_in_a_short_message(tmp_path, capsys):
+    levels = ["l0: &l0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]"]
+    levels += [f"l{k}: &l{k} [{', '.join([f'*l{k - 1}'] * 10)}]" for k in range(1, 7)]  # 60 aliases, 10**7 items
+    scene = tmp_path / "laughs.yaml"
+    scene.write_text("\n".join(levels) + "\nsize: [10, 10]\nstart: *l6\ngoal: [1, 1]\n")
+    assert len(scene.read_bytes()) < 600
+    assert main(["plan", str(scene)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and len(err[0]) < 400, err[0][:300]
+    assert "its aliases expand to" in err[0] and "more than the 100000 allowed" in err[0]
+
+
+def test_the_cell_limit_variable_is_ascii_digits(monkeypatch, capsys):
+    for text in ("²", "1" * 400, "-5", "1e6"):
+        monkeypatch.setenv("HYBRIDPLAN_MAX_CELLS", text)
+        assert main(["plan", UT]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "$HYBRIDPLAN_MAX_CELLS must be a whole number of cells >= 1" in err[0]
+
+
+def test_library_calls_take_what_the_loaders_take_and_refuse_the_rest():
+    import numpy as np
+
+    from hybridplan.exceptions import MapError, ParameterError
+    from hybridplan.world.grid import GridMap
+    from hybridplan.world.scene import load_scene
+
+    assert load_scene(UT.encode()).name == "u-trap"  # a bytes path, as open() takes
+    with pytest.raises(ParameterError, match="scene file must be a file name"):
+        load_scene(3)
+    occ = np.zeros((2, 3), dtype=bool)
+    for kw, message in [(dict(origin="12"), "origin"), (dict(resolution="0.5"), "resolution"),
+                        (dict(resolution=True), "resolution"), (dict(origin=(1, 2, 3)), "origin"),
+                        (dict(occupancy=occ.astype(complex)), "occupancy"),
+                        (dict(occupancy=occ.astype(str)), "occupancy")]:
+        with pytest.raises((MapError, ParameterError), match=message):
+            GridMap(kw.pop("occupancy", occ), **kw)
+    g = GridMap(occ, resolution=np.float32(0.5), origin=np.array([1, 2]))
+    assert (g.resolution, g.origin) == (0.5, (1.0, 2.0))
+    with pytest.raises(ParameterError, match="two whole numbers"):
+        g.check_free((np.int64(0), 10**400))  # numpy's isfinite raised TypeError on it

@@ -354,7 +354,8 @@ def run_experiment(planners, scenes=None, *, params=None, queries=None, runs: in
     swept = list(tasks[0]["swept"])
     first = list(IDENTITY_COLUMNS) + swept + list(METRIC_COLUMNS) + list(info_columns) + ["run_ms", "error"]
     what = desc or f"{', '.join(dict.fromkeys(t['planner'] for t in tasks))} runs"
-    df = run_tasks(tasks, plan_task, first, out, table, workers, scheduler, progress, what, check=check_plan_row)
+    df = run_tasks(tasks, plan_task, first, out, table, workers, scheduler, progress, what,
+                   check=check_plan_row)
     if "seed" in df:
         df["seed"] = df["seed"].astype("Int64")
     if keep_results and "result" in df:

@@ -25,8 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..checks import is_number
+from ..checks import as_path, is_finite, is_number
 from ..exceptions import MapError
+from ..text import excerpt, shown
 from ..world.grid import MIN_RESOLUTION, GridMap, check_cells, max_cells
 
 __all__ = ["read_text", "load_yaml", "read_movingai_map", "read_movingai_scen", "Scenario", "read_ros_map",
@@ -51,6 +52,8 @@ def _regular_file(path: Path, what: str, error) -> os.stat_result:
         raise error(f"{what} not found: {path}") from None
     except OSError as e:
         raise error(f"{path}: cannot read it ({e.strerror})") from None
+    except ValueError:  # a NUL byte in the name: no file can have it
+        raise error(f"{excerpt(str(path))}: not a usable file name (it holds a NUL byte)") from None
     if stat.S_ISDIR(st.st_mode):
         raise error(f"{path}: is a directory; give the {what}")
     if not stat.S_ISREG(st.st_mode):
@@ -70,7 +73,7 @@ def read_text(path, what: str = "file", *, error=MapError, encoding: str = "utf-
     ...
     hybridplan.exceptions.MapError: /: is a directory; give the file
     """
-    path = Path(path)
+    path = Path(as_path(path, what, error=error))
     st = _regular_file(path, what, error)
     if st.st_size > max_bytes:
         raise error(f"{path}: {st.st_size} bytes is more than the {max_bytes} a {what} may have")
@@ -82,16 +85,89 @@ def read_text(path, what: str = "file", *, error=MapError, encoding: str = "utf-
     if len(data) > max_bytes:  # it grew while we looked
         raise error(f"{path}: more than the {max_bytes} bytes a {what} may have")
     try:
-        return data.decode(encoding)
+        text = data.decode(encoding)
     except UnicodeDecodeError as e:
         raise error(f"{path}: not a text file ({encoding}): byte {data[e.start]:#04x} at offset {e.start}") from None
+    nul = text.find("\0")
+    if nul >= 0:  # no text format here has one (/proc/self/environ does: its content is never quoted)
+        raise error(f"{path}: not a text file: a NUL byte at offset {nul}")
+    return text
+
+
+#: How many nodes the aliases of a YAML document may add when expanded: a few shared lists, never a
+#: "billion laughs" (64 aliases in 438 bytes made 140 MB of data).
+_MAX_ALIAS_EXPANSION = 100_000
+
+# YAML 1.2's core schema, which the README promises: 020 is 20, 0o17 octal, 0x1F hexadecimal; 1:05, 0b101,
+# 2_0, yes and 2001-12-14 are text (PyYAML reads YAML 1.1: 16, 65, 5, 20, True and a date).
+_CORE_RESOLVERS = (
+    ("tag:yaml.org,2002:null", r"~|null|Null|NULL|", ["~", "n", "N", ""]),
+    ("tag:yaml.org,2002:bool", r"true|True|TRUE|false|False|FALSE", list("tTfF")),
+    ("tag:yaml.org,2002:int", r"[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+", list("-+0123456789")),
+    ("tag:yaml.org,2002:float", r"[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
+                                r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN)", list("-+.0123456789")),
+)
+_YAML11_TAGS = {"tag:yaml.org,2002:" + t for t in ("null", "bool", "int", "float", "timestamp", "value", "merge")}
+
+
+def _core_int(loader, node):
+    text = loader.construct_scalar(node)
+    if not re.fullmatch(_CORE_RESOLVERS[2][1], text):
+        raise ValueError(f"{excerpt(text)} is not a YAML 1.2 integer")
+    if text.startswith(("0o", "0x")):
+        return int(text[2:], 8 if text[1] == "o" else 16)
+    return int(text)  # decimal, leading zeros and all: 020 is 20
+
+
+def _core_float(loader, node):
+    text = loader.construct_scalar(node)
+    if not re.fullmatch(_CORE_RESOLVERS[3][1] + r"|[-+]?[0-9]+", text):
+        raise ValueError(f"{excerpt(text)} is not a YAML 1.2 number")
+    if text.lower().lstrip("+-") == ".inf":
+        return -math.inf if text.startswith("-") else math.inf
+    return math.nan if text.lower() == ".nan" else float(text)
+
+
+def _core_bool(loader, node):
+    text = loader.construct_scalar(node)
+    if text.lower() not in ("true", "false"):
+        raise ValueError(f"{excerpt(text)} is not a YAML 1.2 truth value (true or false)")
+    return text.lower() == "true"
+
+
+def _expansion(root) -> int:
+    """How many nodes the document holds once every alias is expanded, beyond the nodes written in it; a
+    ``ValueError`` for an alias that contains itself."""
+    import yaml
+
+    size, distinct, stack = {}, 0, [(root, False)]
+    while stack:
+        node, done = stack.pop()
+        key = id(node)
+        if done:
+            kids = node.value if isinstance(node, yaml.SequenceNode) else \
+                [n for pair in node.value for n in pair] if isinstance(node, yaml.MappingNode) else []
+            size[key] = 1 + sum(size[id(k)] for k in kids)
+            continue
+        if key in size:
+            if size[key] is None:
+                raise ValueError("an alias refers to a node that contains it")
+            continue
+        size[key] = None
+        distinct += 1
+        stack.append((node, True))
+        if isinstance(node, yaml.SequenceNode):
+            stack.extend((k, False) for k in node.value)
+        elif isinstance(node, yaml.MappingNode):
+            stack.extend((k, False) for pair in node.value for k in pair)
+    return size[id(root)] - distinct
 
 
 def _yaml_loader():
     import yaml
 
     class Loader(yaml.SafeLoader):
-        """Safe YAML with 1.2 floats, no repeated keys and few aliases."""
+        """Safe YAML 1.2 (core schema), no repeated keys, few aliases and a bounded expansion of them."""
 
         def compose_node(self, parent, index):
             if self.check_event(yaml.AliasEvent):
@@ -100,6 +176,18 @@ def _yaml_loader():
                     raise yaml.YAMLError(f"more than {_MAX_ALIASES} aliases")
             return super().compose_node(parent, index)
 
+        def compose_document(self):
+            node = super().compose_document()
+            if getattr(self, "_aliases", 0):
+                try:
+                    extra = _expansion(node)
+                except ValueError as e:
+                    raise yaml.YAMLError(str(e)) from None
+                if extra > _MAX_ALIAS_EXPANSION:
+                    raise yaml.YAMLError(f"its aliases expand to {extra} more nodes than written, more than the "
+                                         f"{_MAX_ALIAS_EXPANSION} allowed")
+            return node
+
         def construct_mapping(self, node, deep=False):
             if isinstance(node, yaml.MappingNode):
                 seen = set()
@@ -107,14 +195,20 @@ def _yaml_loader():
                     key = self.construct_object(key_node, deep=True)
                     if isinstance(key, (str, int, float, bool)) or key is None:
                         if key in seen:
-                            raise yaml.YAMLError(f"key {key!r} is given twice (line {key_node.start_mark.line + 1})")
+                            raise yaml.YAMLError(f"key {excerpt(key)} is given twice "
+                                                 f"(line {key_node.start_mark.line + 1})")
                         seen.add(key)
             return super().construct_mapping(node, deep=deep)
 
-    # YAML 1.2's floats: PyYAML (YAML 1.1) reads 1e5 and 1.0e308 as text
-    Loader.add_implicit_resolver(
-        "tag:yaml.org,2002:float",
-        re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"), list("-+0123456789."))
+    # the 1.1 resolvers out, the 1.2 core schema's in (int before float: "20" matches both)
+    Loader.yaml_implicit_resolvers = {
+        first: [(tag, rx) for tag, rx in resolvers if tag not in _YAML11_TAGS]
+        for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+    for tag, rx, first in _CORE_RESOLVERS:
+        Loader.add_implicit_resolver(tag, re.compile(f"^(?:{rx})$"), first)
+    for tag, fn in (("int", _core_int), ("float", _core_float), ("bool", _core_bool)):
+        Loader.add_constructor("tag:yaml.org,2002:" + tag, fn)
+    Loader.add_constructor("tag:yaml.org,2002:timestamp", yaml.SafeLoader.construct_yaml_str)
     return Loader
 
 
@@ -166,7 +260,7 @@ def read_movingai_map(path, resolution: float = 1.0) -> GridMap:
         On a missing or bad header, a map beyond the size limit, a row of the
         wrong length, a wrong number of rows, or an unknown terrain character.
     """
-    path = Path(path)
+    path = Path(as_path(path, "map file", error=MapError))
     limit = 2 * max_cells() + 4096  # a character per cell, a line ending per row
     lines = read_text(path, "map file", encoding="ascii", max_bytes=limit).splitlines()
     keys = ("type", "height", "width")
@@ -174,16 +268,18 @@ def read_movingai_map(path, resolution: float = 1.0) -> GridMap:
         parts = lines[i].split() if i < len(lines) else []
         if len(parts) != 2 or parts[0].lower() != key:
             raise MapError(f"{path}:{i + 1}: expected '{key} ...' (the header is type octile, height H, width W, "
-                           f"map), got {lines[i] if i < len(lines) else ''!r}: not a MovingAI map file")
+                           f"map), got {excerpt(lines[i] if i < len(lines) else '', 40)}: not a MovingAI map "
+                           f"file")
     if lines[0].split()[1] != "octile":
-        raise MapError(f"{path}:1: map type must be 'octile', got {lines[0].split()[1]!r}")
+        raise MapError(f"{path}:1: map type must be 'octile', got {excerpt(lines[0].split()[1], 40)}")
     hw = [lines[k].split()[1] for k in (1, 2)]
     if not all(_WHOLE.fullmatch(v) and int(v) > 0 for v in hw):
-        raise MapError(f"{path}: height and width must be positive whole numbers, got {hw[0]!r} x {hw[1]!r}")
+        raise MapError(f"{path}: height and width must be positive whole numbers, got {excerpt(hw[0], 40)} x "
+                       f"{excerpt(hw[1], 40)}")
     h, w = int(hw[0]), int(hw[1])
     if len(lines) < 4 or lines[3].strip().lower() != "map":
         raise MapError(f"{path}:4: expected the line 'map' after the header, got "
-                       f"{lines[3] if len(lines) > 3 else ''!r}")
+                       f"{excerpt(lines[3] if len(lines) > 3 else '', 40)}")
     check_cells(w, h, str(path))
     rows = lines[4: 4 + h]
     if len(rows) != h or any(line.strip() for line in lines[4 + h:]):
@@ -260,10 +356,10 @@ def read_movingai_scen(path) -> list[Scenario]:
     MapError
         Naming the file and line of the first thing that does not fit.
     """
-    path = Path(path)
+    path = Path(as_path(path, "scenario file", error=MapError))
     lines = read_text(path, "scenario file").splitlines()
     if not lines or not re.fullmatch(r"\s*version\s+1(\.0)?\s*", lines[0], flags=re.IGNORECASE):
-        raise MapError(f"{path}:1: first line must be 'version 1', got {lines[0][:60] if lines else ''!r}")
+        raise MapError(f"{path}:1: first line must be 'version 1', got {excerpt(lines[0] if lines else '', 40)}")
     out = []
     for n, line in enumerate(lines[1:], start=2):
         if not line.strip():
@@ -275,7 +371,7 @@ def read_movingai_scen(path) -> list[Scenario]:
         ints = [parts[k] for k in (0, 2, 3, 4, 5, 6, 7)]
         if not all(_WHOLE.fullmatch(v) for v in ints) or not _DECIMAL.fullmatch(parts[8]):
             raise MapError(f"{path}:{n}: fields 1 and 3-8 must be whole numbers >= 0 and field 9 a decimal "
-                           f"number, got {line[:120]!r}")
+                           f"number, got {excerpt(line, 80)}")
         b, w, h, sx, sy, gx, gy = (int(v) for v in ints)
         opt = float(parts[8])
         if w < 1 or h < 1:
@@ -284,7 +380,7 @@ def read_movingai_scen(path) -> list[Scenario]:
             if not (x < w and y < h):
                 raise MapError(f"{path}:{n}: {what} ({x}, {y}) is off the {w} x {h} map")
         if not math.isfinite(opt):
-            raise MapError(f"{path}:{n}: optimal length must be a finite number >= 0, got {parts[8]!r}")
+            raise MapError(f"{path}:{n}: optimal length must be a finite number >= 0, got {excerpt(parts[8])}")
         out.append(Scenario(b, parts[1], w, h, (sx, sy), (gx, gy), opt, parts[8], n))
     return out
 
@@ -324,9 +420,9 @@ _ROS_KEYS = _ROS_REQUIRED + ("mode",)
 
 def _ros_number(meta, key, path, low=0.0, high=math.inf, low_open=False):
     v = meta[key]
-    if not is_number(v) or not math.isfinite(v) or v < low or v > high or (low_open and v == low):
+    if not is_finite(v) or v < low or v > high or (low_open and v == low):
         rng = f"in [{low:g}, {high:g}]" if math.isfinite(high) else f"{'>' if low_open else '>='} {low:g}"
-        raise MapError(f"{path}: {key} must be a number {rng}, got {v!r}")
+        raise MapError(f"{path}: {key} must be a number {rng}, got {excerpt(v)}")
     return float(v)
 
 
@@ -344,7 +440,7 @@ def read_ros_map(path, unknown_is_obstacle: bool = True) -> GridMap:
     Unknown cells count as obstacles unless ``unknown_is_obstacle`` is False.
     A non-zero yaw is rejected (grids here are axis-aligned).
     """
-    path = Path(path)
+    path = Path(as_path(path, "map file", error=MapError))
     meta = load_yaml(read_text(path, "map file"), str(path))
     if not isinstance(meta, dict):
         raise MapError(f"{path}: expected a mapping of map_server keys ({', '.join(_ROS_KEYS)})")
@@ -356,21 +452,21 @@ def read_ros_map(path, unknown_is_obstacle: bool = True) -> GridMap:
         raise MapError(f"{path}: map_server YAML lacks {missing} (required: {', '.join(_ROS_REQUIRED)})")
     mode = meta.get("mode", "trinary")
     if mode not in ("trinary", "scale", "raw"):
-        raise MapError(f"{path}: unknown mode {mode!r} (trinary, scale or raw)")
+        raise MapError(f"{path}: unknown mode {excerpt(mode)} (trinary, scale or raw)")
     if not isinstance(meta["image"], str) or not meta["image"].strip():
-        raise MapError(f"{path}: image must be a file name, got {meta['image']!r}")
+        raise MapError(f"{path}: image must be a file name, got {excerpt(meta['image'])}")
     res = _ros_number(meta, "resolution", path, low=MIN_RESOLUTION)
     origin = meta["origin"]
-    if not isinstance(origin, list) or len(origin) != 3 or not all(is_number(v) and math.isfinite(v)
+    if not isinstance(origin, list) or len(origin) != 3 or not all(is_finite(v)
                                                                     for v in origin):
-        raise MapError(f"{path}: origin must be [x, y, yaw], three finite numbers, got {origin!r}")
+        raise MapError(f"{path}: origin must be [x, y, yaw], three finite numbers, got {excerpt(origin)}")
     if abs(origin[2]) > 1e-9:
         raise MapError(f"{path}: rotated maps (origin yaw {origin[2]}) are not supported")
     occ_t = _ros_number(meta, "occupied_thresh", path, high=1.0)
     free_t = _ros_number(meta, "free_thresh", path, high=1.0)
     negate = meta["negate"]
-    if negate not in (0, 1) or isinstance(negate, float):
-        raise MapError(f"{path}: negate must be 0 or 1, got {negate!r}")
+    if type(negate) is not int or negate not in (0, 1):  # true is not 1, 1.0 is not 1
+        raise MapError(f"{path}: negate must be 0 or 1, got {excerpt(negate)}")
     if not free_t <= occ_t:
         raise MapError(f"{path}: need 0 <= free_thresh <= occupied_thresh <= 1")
     image = Path(meta["image"])
@@ -392,7 +488,7 @@ def read_ros_map(path, unknown_is_obstacle: bool = True) -> GridMap:
 
 def read_map(path, resolution: float | None = None) -> GridMap:
     """Read a MovingAI ``.map`` or ROS map_server ``.yaml`` file by its suffix."""
-    path = Path(os.fspath(path))
+    path = Path(as_path(path, "map file", error=MapError))
     suffix = path.suffix.lower()
     if suffix == ".map":
         return read_movingai_map(path, 1.0 if resolution is None else resolution)

@@ -32,12 +32,14 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..checks import is_number, whole
+from ..checks import is_finite, number, numbers, whole
 from ..exceptions import InvalidEndpointError, MapError, ParameterError
+from ..text import excerpt
 
 __all__ = ["GridMap", "BORDERS", "MIN_RESOLUTION", "cell_floor", "random_free_pairs", "DEFAULT_MAX_CELLS", "MAX_CELLS_ENV", "max_cells", "check_cells"]
 
@@ -67,8 +69,9 @@ def max_cells() -> int:
     text = os.environ.get(MAX_CELLS_ENV)
     if text is None:
         return DEFAULT_MAX_CELLS
-    if not text.strip().isdigit() or int(text) < 1:
-        raise ParameterError(f"${MAX_CELLS_ENV} must be a whole number of cells >= 1, got {text!r}")
+    # ASCII digits only: "²" passes str.isdigit but not int(), and 400 digits would pass both
+    if not re.fullmatch(r"[0-9]{1,18}", text.strip()) or int(text) < 1:
+        raise ParameterError(f"${MAX_CELLS_ENV} must be a whole number of cells >= 1, got {excerpt(text)}")
     return int(text)
 
 
@@ -142,26 +145,22 @@ class GridMap:
             raise MapError(f"occupancy must be a non-empty 2-D array, got shape {occ.shape}")
         check_cells(occ.shape[1], occ.shape[0], "occupancy")
         if occ.dtype != bool:
-            if not np.issubdtype(occ.dtype, np.number) or not np.isin(occ, (0, 1)).all():
+            # whole or real numbers that are all 0 or 1; a complex, text or object array is no occupancy
+            if occ.dtype.kind not in "iuf" or not np.isin(occ, (0, 1)).all():
                 raise MapError("occupancy must be boolean (or 0/1): True marks an obstacle")
         occ = np.array(occ, dtype=bool, order="C")
         occ.setflags(write=False)
         object.__setattr__(self, "occupancy", occ)
-        res = float(self.resolution)
-        if not np.isfinite(res) or res < MIN_RESOLUTION:
-            raise ParameterError(f"resolution must be a number of metres per cell >= {MIN_RESOLUTION:g}, "
-                                 f"got {self.resolution!r}")
+        # the checks the scene loader makes: a number is a number ("0.5" and True are not)
+        res = number(self.resolution, "resolution", low=MIN_RESOLUTION, unit=" of metres per cell")
         object.__setattr__(self, "resolution", res)
-        try:
-            ox, oy = (float(v) for v in self.origin)
-        except (TypeError, ValueError):
-            raise MapError(f"origin must be two numbers (x, y), got {self.origin!r}") from None
+        ox, oy = numbers(self.origin, 2, "origin (x, y)", error=MapError)
         if not all(np.isfinite([ox, oy, ox + occ.shape[1] * res, oy + occ.shape[0] * res])):
-            raise MapError(f"origin {self.origin!r} and resolution {res!r} put the map's extent beyond "
+            raise MapError(f"origin {excerpt(self.origin)} and resolution {excerpt(res)} put the map's extent beyond "
                            f"floating point")
         object.__setattr__(self, "origin", (ox, oy))
-        if self.border not in BORDERS:
-            raise MapError(f"border must be one of {', '.join(BORDERS)}, got {self.border!r}")
+        if not isinstance(self.border, str) or self.border not in BORDERS:
+            raise MapError(f"border must be one of {', '.join(BORDERS)}, got {excerpt(self.border)}")
 
     # -- shape ---------------------------------------------------------------
     @property
@@ -278,8 +277,8 @@ class GridMap:
         if type(cell) is tuple and len(cell) == 2 and type(cell[0]) is int and type(cell[1]) is int:
             r, c = cell  # the common case, checked without the generic tests below (a query's set-up cost)
         elif isinstance(cell, (str, bytes, dict)) or not hasattr(cell, "__len__") or len(cell) != 2 \
-                or not all(is_number(v) and np.isfinite(v) and float(v).is_integer() for v in cell):
-            raise ParameterError(f"{what} cell must be (row, col), two whole numbers, got {cell!r}")
+                or not all(is_finite(v) and float(v).is_integer() for v in cell):
+            raise ParameterError(f"{what} cell must be (row, col), two whole numbers, got {excerpt(cell)}")
         else:
             r, c = (int(v) for v in cell)
         if not self.in_bounds((r, c)):
@@ -350,9 +349,9 @@ class GridMap:
 
     def __repr__(self):
         return (
-            f"GridMap(name={self.name!r}, shape={self.shape}, resolution={self.resolution}, "
+            f"GridMap(name={excerpt(self.name)}, shape={self.shape}, resolution={self.resolution}, "
             f"origin={self.origin}, occupied={int(self.occupancy.sum())}"
-            + (f", border={self.border!r})" if self.border != "free" else ")")
+            + (f", border={excerpt(self.border)})" if self.border != "free" else ")")
         )
 
 

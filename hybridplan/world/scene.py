@@ -1,6 +1,6 @@
 """Scenes: a map, obstacles, a robot radius, a start and a goal, read from YAML.
 
-A scene file (read with ``yaml.safe_load``)::
+A scene file (YAML 1.2, read by :func:`~hybridplan.world.formats.load_yaml`)::
 
     name: patrol-100x50
     size: [100, 50]          # width, height in cells
@@ -48,8 +48,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..checks import is_number, number, numbers
+from ..checks import as_path, is_finite, number, numbers
 from ..exceptions import InvalidEndpointError, MapError, ParameterError, SceneError
+from ..text import excerpt
 from .dilation import dilate, point_clearance
 from .formats import load_yaml, read_map, read_text
 from .grid import BORDERS, MIN_RESOLUTION, GridMap, check_cells
@@ -103,7 +104,7 @@ class Scene:
     def __post_init__(self):
         for what, v in (("robot_radius", self.robot_radius), ("dilation", self.dilation)):
             if not math.isfinite(v) or v < 0:
-                raise ParameterError(f"{what} must be a finite number >= 0 metres, got {v!r}")
+                raise ParameterError(f"{what} must be a finite number >= 0 metres, got {excerpt(v)}")
         if self.vehicle is None:  # a point robot of the scene's radius unless the file says otherwise
             self.vehicle = Vehicle(radius=self.robot_radius)
         self._planning = {}
@@ -123,7 +124,7 @@ class Scene:
         ('wall', 1.0)
         """
         if border not in BORDERS:
-            raise SceneError(f"border must be one of {', '.join(BORDERS)}, got {border!r}")
+            raise SceneError(f"border must be one of {', '.join(BORDERS)}, got {excerpt(border)}")
         scene = replace(self, grid=self.grid.replace(border=border))
         scene.source = self.source
         return scene
@@ -204,8 +205,8 @@ def endpoint_cell(grid: GridMap, real: GridMap, point, what: str, radius: float)
 
 def _scene_size(value) -> tuple[int, int]:
     if isinstance(value, (str, bytes, dict)) or not isinstance(value, (list, tuple)) or len(value) != 2 \
-            or not all(is_number(v) and math.isfinite(v) and v >= 1 and float(v).is_integer() for v in value):
-        raise SceneError(f"size must be [width, height], two whole numbers of cells >= 1, got {value!r}")
+            or not all(is_finite(v) and v >= 1 and float(v).is_integer() for v in value):
+        raise SceneError(f"size must be [width, height], two whole numbers of cells >= 1, got {excerpt(value)}")
     return check_cells(value[0], value[1], "size")
 
 
@@ -233,17 +234,17 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
         raise SceneError(f"unknown scene key(s) {sorted(unknown)}; known keys: {sorted(known)}")
     for key in ("start", "goal"):
         if key not in data:
-            raise SceneError(f"scene lacks {key!r}")
+            raise SceneError(f"scene lacks {excerpt(key)}")
     for key in ("name", "description", "paper"):
         if isinstance(data.get(key), (dict, list)):
-            raise SceneError(f"{key} must be text, got {data[key]!r}")
+            raise SceneError(f"{key} must be text, got {excerpt(data[key])}")
     res = number(data.get("resolution", 1.0), "resolution", low=MIN_RESOLUTION, unit=" of metres per cell",
                  error=SceneError)
     origin = tuple(numbers(data.get("origin", [0.0, 0.0]), 2, "origin", error=SceneError))
     base = None
     if "map" in data:
         if not isinstance(data["map"], str) or not data["map"].strip():
-            raise SceneError(f"map must be a file name, got {data['map']!r}")
+            raise SceneError(f"map must be a file name, got {excerpt(data['map'])}")
         size = _scene_size(data["size"]) if "size" in data else None
         mp = Path(data["map"])
         if not mp.is_absolute() and base_dir is not None:
@@ -273,7 +274,7 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
     name = str(data.get("name", "scene"))
     border = data.get("border", "free")
     if not isinstance(border, str) or border not in BORDERS:
-        raise SceneError(f"border must be one of {', '.join(BORDERS)}, got {border!r}")
+        raise SceneError(f"border must be one of {', '.join(BORDERS)}, got {excerpt(border)}")
     radius = number(data.get("robot_radius", 0.0), "robot_radius", low=0, unit=" of metres", error=SceneError)
     dilation = number(data.get("dilation", radius), "dilation", low=0, unit=" of metres", error=SceneError)
     extra = {k: data[k] for k in ("description", "paper", "planner") if k in data}
@@ -368,10 +369,10 @@ def _check_planner_table(table):
     if table is None:
         return
     if not isinstance(table, dict):
-        raise SceneError(f"'planner:' must map planner names to parameter mappings, got {table!r}")
+        raise SceneError(f"'planner:' must map planner names to parameter mappings, got {excerpt(table)}")
     for name, entry in table.items():
         if entry is not None and (not isinstance(entry, dict) or not all(isinstance(k, str) for k in entry)):
-            raise SceneError(f"'planner: {name}:' must be a mapping of parameter names to values, got {entry!r}")
+            raise SceneError(f"'planner: {name}:' must be a mapping of parameter names to values, got {excerpt(entry)}")
 
 
 def load_scene(path) -> Scene:
@@ -384,7 +385,7 @@ def load_scene(path) -> Scene:
     >>> scene.grid.shape
     (50, 100)
     """
-    path = Path(path)
+    path = Path(as_path(path, "scene file", error=SceneError))
     data = load_yaml(read_text(path, "scene file", error=SceneError), str(path), error=SceneError)
     try:
         scene = scene_from_dict(data, base_dir=path.parent)

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..checks import number, numbers
 from ..exceptions import SceneError
+from ..text import excerpt
 from .grid import GridMap, cell_floor
 
 __all__ = ["Rect", "Circle", "Polygon", "MovingDisc", "shape_from_dict", "moving_from_dict", "shapes_distance",
@@ -312,7 +313,7 @@ def shapes_distance(shapes, pts: np.ndarray) -> np.ndarray:
 def moving_from_dict(item) -> MovingDisc:
     """A :class:`MovingDisc` from a scene's ``moving_obstacles:`` entry; speeds are at most :data:`MAX_SPEED` m/s."""
     if not isinstance(item, dict) or "circle" not in item:
-        raise SceneError(f"a moving obstacle needs circle: [x, y, r] and a velocity or track, got {item!r}")
+        raise SceneError(f"a moving obstacle needs circle: [x, y, r] and a velocity or track, got {excerpt(item)}")
     unknown = set(item) - {"circle", "velocity", "track", "speed", "phase"}
     if unknown:
         raise SceneError(f"unknown moving-obstacle key(s) {sorted(unknown)}")
@@ -430,7 +431,7 @@ def _signed_area(v: np.ndarray) -> float:
 
 def shape_from_dict(item) -> Rect | Circle | Polygon:
     if not isinstance(item, dict) or len(item) != 1:
-        raise SceneError(f"each obstacle must be one of rect:, circle:, polygon:, got {item!r}")
+        raise SceneError(f"each obstacle must be one of rect:, circle:, polygon:, got {excerpt(item)}")
     (kind, value), = item.items()
     if kind == "rect":
         return Rect(*numbers(value, 4, "rect", error=SceneError))
@@ -440,5 +441,5 @@ def shape_from_dict(item) -> Rect | Circle | Polygon:
         if not isinstance(value, list):
             raise SceneError("polygon must be a list of [x, y] vertices")
         return Polygon(tuple(tuple(numbers(p, 2, "polygon vertex", error=SceneError)) for p in value))
-    raise SceneError(f"unknown obstacle kind {kind!r} (expected rect, circle or polygon)")
+    raise SceneError(f"unknown obstacle kind {excerpt(kind)} (expected rect, circle or polygon)")
 
