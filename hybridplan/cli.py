@@ -8,7 +8,7 @@ never a traceback; 130 interrupted.
 
 from __future__ import annotations
 
-import json
+import errno
 import math
 import os
 import sys
@@ -21,7 +21,7 @@ import numpy as np
 from .checks import number
 from .cli_args import build_parser, cell_limit, flag_name, os_message, scalar, show_warning, spec_flags
 from .exceptions import HybridPlanError, InvalidEndpointError, MapError, ParameterError
-from .text import strict_json
+from .text import MAX_MESSAGE, shown, strict_json
 from .world.catalog import resolve_scene
 
 __all__ = ["main"]
@@ -83,10 +83,10 @@ def _scen(args) -> int:
         timing = {"median_ms": round(float(np.median([r["time_ms"] for r in out])), 4)}
         said = f"median {timing['median_ms']:.3f} ms per query"
     if args.json:
-        print(strict_json({"scen": str(scen_path), "map": str(map_path), "method": args.method, "solved": len(out),
-                           "failures": bad, "max_rel_error": worst, **timing, "rows": out}))
+        print(strict_json({"scen": shown(scen_path), "map": shown(map_path), "method": args.method,
+                           "solved": len(out), "failures": bad, "max_rel_error": worst, **timing, "rows": out}))
     else:
-        print(f"{scen_path.name}: {len(out)} rows solved on {map_path.name}; "
+        print(f"{shown(scen_path.name)}: {len(out)} rows solved on {shown(map_path.name)}; "
               f"largest relative error {worst:.3g}; {said}; "
               f"{bad} beyond the file's precision")
     return 1 if bad else 0
@@ -210,7 +210,7 @@ def _plan(args) -> int:
         print(strict_json(d))
     else:
         m = res.metrics
-        print(f"{scene.name}: {res.planner} {res.outcome}; length {res.length:.3f} m, "
+        print(f"{shown(scene.name)}: {res.planner} {shown(res.outcome)}; length {res.length:.3f} m, "
               f"{m.expanded} {m.effort_unit}, {res.time_ms:.2f} ms, "
               f"min clearance {m.min_clearance:.3f} m, {m.turning_points} turning points")
         if smoothed is not None:
@@ -315,11 +315,11 @@ def _sweep(args) -> int:
         df = sweep(args.planner, scenes, params, random=args.random, seed=args.seed,
                    scene_options=options or None, out=args.out, **common)
         failed = int((df["outcome"] == "error").sum())
-    where = f"; table {Path(args.out) / ('results.' + args.format)}" if args.out else ""
+    where = f"; table {shown(Path(args.out) / ('results.' + args.format))}" if args.out else ""
     print(f"{len(df)} runs ({df.attrs['computed']} computed, {len(df) - df.attrs['computed']} already done), "
           f"{failed} failed{where}")
     if not args.out:
-        print(df.to_string(index=False))
+        print("\n".join(shown(line) for line in df.to_string(index=False).splitlines()))
     if failed and (failed == len(df) or args.strict):
         print(f"hybridplan: {failed} of {len(df)} runs failed; the table's error column says why", file=sys.stderr)
         return 1
@@ -347,7 +347,7 @@ def _reproduce(args) -> int:
 
     out = reproduce(notebooks=args.notebooks or None, figures_dir=args.figures,
                     output_dir=args.output_dir, jobs=args.jobs)
-    print(f"wrote {out}")
+    print(f"wrote {shown(out)}")
     return 0
 
 
@@ -376,23 +376,76 @@ COMMANDS = {"scen": _scen, "plan": _plan, "sweep": _sweep, "reproduce": _reprodu
             "scenes": _scenes}
 
 
+def _error(text: str) -> int:
+    """The one error line (escaped: a file's name or a scene's text cannot drive the terminal), exit status 2."""
+    print(f"hybridplan: error: {shown(' '.join(str(text).split()), MAX_MESSAGE)}", file=sys.stderr)
+    return 2
+
+
 def main(argv=None) -> int:
-    """Run the command line; bad input is one line on stderr and exit status 2."""
+    """Run the command line; bad input is one line on stderr and exit status 2.
+
+    The answer must reach standard output: with it closed, or a write or the final flush failing (a full disk,
+    a closed pipe), the command says so and exits 2 instead of 0 with nothing written.
+    """
     try:
-        with warnings.catch_warnings():
-            warnings.showwarning = show_warning
-            args = build_parser().parse_args(argv)
-            with cell_limit(getattr(args, "max_cells", None)):
-                return COMMANDS[args.command](args)
+        if sys.stdout is None:
+            raise OSError(errno.EBADF, "closed; the answer could not be written", "stdout")
+        out = sys.stdout
+        sys.stdout = _Answer(out)
+        try:
+            with warnings.catch_warnings():
+                warnings.showwarning = show_warning
+                args = build_parser().parse_args(argv)
+                with cell_limit(getattr(args, "max_cells", None)):
+                    code = COMMANDS[args.command](args)
+            sys.stdout.flush()
+        finally:
+            sys.stdout = out
+        return code
     except HybridPlanError as e:
-        print(f"hybridplan: error: {' '.join(str(e).split())}", file=sys.stderr)
-        return 2
+        return _error(str(e))
     except OSError as e:
-        print(f"hybridplan: error: {os_message(e)}", file=sys.stderr)
-        return 2
+        if e.filename == "stdout" or (e.filename is None and isinstance(e, BrokenPipeError)):
+            _quiet_stdout()
+        return _error(os_message(e))
     except KeyboardInterrupt:
         print("hybridplan: interrupted", file=sys.stderr)
         return 130
+
+
+class _Answer:
+    """Standard output whose failures say that they are standard output's (a full disk, a closed pipe)."""
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def _do(self, name, *args):
+        try:
+            return getattr(self._stream, name)(*args)
+        except (OSError, ValueError) as e:
+            raise OSError(getattr(e, "errno", None) or errno.EIO, f"the answer could not be written "
+                                                               f"({getattr(e, 'strerror', None) or e})",
+                          "stdout") from None
+
+    def write(self, text):
+        return self._do("write", text)
+
+    def flush(self):
+        return self._do("flush")
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
+def _quiet_stdout():
+    """Point standard output at /dev/null, so the interpreter's own flush at exit cannot fail a second time."""
+    try:
+        fd = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(fd, sys.stdout.fileno())
+        os.close(fd)
+    except (OSError, ValueError, AttributeError):
+        pass
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -17,6 +17,7 @@ import warnings
 
 from .checks import number, whole
 from .exceptions import HybridPlanError, HybridPlanWarning
+from .text import MAX_MESSAGE, encodable, excerpt, shown
 
 __all__ = ["build_parser", "Parser", "checked", "scalar", "flag_name", "spec_flags", "cell_limit", "os_message",
            "show_warning", "MAX_WORKERS", "MAX_TRACK_SPEED"]
@@ -42,6 +43,8 @@ def scalar(text: str, where: str):
     from .world.formats import load_yaml
 
     value = load_yaml(text, where, error=HybridPlanError)
+    if isinstance(value, str) and not encodable(value):  # "\udce9": no notebook, table or journal can hold it
+        raise HybridPlanError(f"{where}: {excerpt(value)} is not text UTF-8 can encode (a lone surrogate)")
     if isinstance(value, (list, dict)):
         raise HybridPlanError(f"{where}: {text!r} is not a YAML scalar (a number, true/false, null or text)")
     return value
@@ -213,6 +216,6 @@ def cell_limit(n):
 def show_warning(message, category, filename, lineno, file=None, line=None, _default=warnings.showwarning):
     """hybridplan's own warnings as one line each; others as Python prints them."""
     if issubclass(category, HybridPlanWarning):
-        print(f"hybridplan: warning: {message}", file=sys.stderr)
+        print(f"hybridplan: warning: {shown(message, MAX_MESSAGE)}", file=sys.stderr)
     else:
         _default(message, category, filename, lineno, file, line)

@@ -346,3 +346,59 @@ def test_library_calls_take_what_the_loaders_take_and_refuse_the_rest():
     assert (g.resolution, g.origin) == (0.5, (1.0, 2.0))
     with pytest.raises(ParameterError, match="two whole numbers"):
         g.check_free((np.int64(0), 10**400))  # numpy's isfinite raised TypeError on it
+
+
+# ----------------------------------------------------------------- what reaches the terminal
+
+
+def _cli(*argv, cwd=None, **kw):
+    """The installed command in a process of its own (its real stdout: an unencodable answer shows there)."""
+    argv = [os.fsencode(a) if isinstance(a, (str, Path)) else a for a in argv]
+    kw.setdefault("capture_output", True)
+    return subprocess.run([os.fsencode(sys.executable), b"-m", b"hybridplan.cli", *argv], timeout=300, cwd=cwd,
+                          **kw)
+
+
+def test_terminal_escapes_and_unencodable_text_are_printed_escaped(tmp_path):
+    scene = tmp_path / "s.yaml"
+    text = open(UT).read().replace("name: u-trap", 'name: "\\e[2J\\e]0;owned\\a\\ud800 room"')
+    assert text != open(UT).read()
+    scene.write_text(text)
+    p = _cli("plan", scene)
+    assert p.returncode == 0 and b"\x1b" not in p.stdout and b"\x07" not in p.stdout, p.stderr[-2000:]
+    assert p.stdout.startswith(b"\\x1b[2J\\x1b]0;owned\\x07\\ud800 room: astar reached")
+    missing = os.fsencode(tmp_path) + b"/\x1b[31mred\xff.yaml"  # an escape and a byte that is not UTF-8
+    p = _cli("plan", missing)
+    assert p.returncode == 2 and b"\x1b" not in p.stderr and p.stderr.count(b"\n") == 1, p.stderr
+    assert b"\\x1b[31mred\\udcff.yaml" in p.stderr
+
+
+def test_a_sweep_over_a_file_name_that_is_not_utf8_works_and_reruns(tmp_path):
+    odd = os.fsencode(tmp_path) + b"/caf\xe9.yaml"
+    with open(odd, "wb") as fh:
+        fh.write(open(UT, "rb").read())
+    out = tmp_path / "runs"
+    for computed in (1, 0):
+        p = _cli("sweep", "--planner", "astar", "--scenes", odd, "--out", out, "--no-progress")
+        assert p.returncode == 0 and f"({computed} computed".encode() in p.stdout, p.stderr[-2000:]
+    assert pd.read_csv(out / "results.csv").scene.tolist() == ["caf\\udce9"]
+
+
+def test_a_notebook_parameter_that_utf8_cannot_hold_is_one_error(tmp_path):
+    nb = _notebook(tmp_path / "n.ipynb")
+    for value in (b"caf\xe9", b'"caf\\udce9"'):  # bytes that are not UTF-8; a YAML escape of a lone surrogate
+        p = _cli("sweep", nb, "-p", "scene", value, "--out", tmp_path / "o", "--no-progress")
+        assert p.returncode == 2 and p.stderr.count(b"\n") == 1, p.stderr[-2000:]
+        assert p.stderr.startswith(b"hybridplan: error: -p scene: "), p.stderr
+
+
+@pytest.mark.parametrize("how", ["closed", "full"])
+def test_plan_says_when_its_answer_cannot_be_written(how):
+    if how == "closed":
+        p = _cli("plan", UT, preexec_fn=lambda: os.close(1))
+    else:
+        with open("/dev/full", "wb") as full:
+            p = _cli("plan", UT, "--json", stdout=full, stderr=subprocess.PIPE, capture_output=False)
+    assert p.returncode == 2, p.stderr
+    line, = p.stderr.decode().strip().splitlines()
+    assert line.startswith("hybridplan: error: stdout: ")

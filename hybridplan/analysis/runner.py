@@ -275,7 +275,7 @@ def plan_task(task) -> dict:
         if task.get("raise"):
             raise
         row.update(_ERROR_METRICS, effort_unit=task["effort_unit"],
-                   error=f"{type(e).__name__}: {e}".replace("\n", " "))
+                   error=label_text(f"{type(e).__name__}: {e}".replace("\n", " ")))
         row.update({k: None for k in task.get("info_columns", ())})
         if task.get("keep_results"):
             row["result"] = None
