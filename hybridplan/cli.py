@@ -283,6 +283,13 @@ def _sweep(args) -> int:
         params[name] = [scalar(v, f"-p {name}") for v in values]
     if args.workers is not None and args.scheduler:
         raise HybridPlanError("--workers: give --workers or --scheduler, not both")
+    if args.scheduler is not None:
+        from .analysis.backends import check_scheduler
+
+        try:
+            check_scheduler(args.scheduler)
+        except ParameterError as e:
+            raise HybridPlanError(f"--scheduler: {e}") from None
     if args.out and Path(args.out).exists() and not Path(args.out).is_dir():
         raise HybridPlanError(f"--out: {args.out} exists and is not a folder")
     common = {"workers": args.workers, "scheduler": args.scheduler, "table": args.format,

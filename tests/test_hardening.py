@@ -71,6 +71,14 @@ def ros_scene(files, name, pgm=PGM, meta=ROS_YAML):
     return files(f"{name}/s.yaml", "name: r\nmap: m.yaml\nrobot_radius: 0.1\nstart: [0.5, 0.5]\ngoal: [3.5, 2.5]\n")
 
 
+def free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
 def linked_map(files, target):
     """A scene whose map file ``e.map`` is a link to ``target``."""
     scene = files("env/s.yaml", scene_text(map="e.map", size=None, obstacles=None))
@@ -203,6 +211,11 @@ CASES = {
                                 r"m\.yaml: negate must be 0 or 1, got True"),
     "a map that is /proc/self/environ": (lambda f: ["plan", linked_map(f, "/proc/self/environ")],
                                          r"e\.map: not a text file: a NUL byte at offset \d+$"),
+    "--scheduler not-a-url": (lambda f: ["sweep", "--planner", "astar", "--scenes", UT, "--scheduler", "not-a-url"],
+                              r"--scheduler: scheduler must be an address tcp://HOST:PORT .*got 'not-a-url'"),
+    "--scheduler nobody there": (lambda f: ["sweep", "--planner", "astar", "--scenes", UT, "--no-progress",
+                                            "--scheduler", f"tcp://127.0.0.1:{free_port()}"],
+                                 r"scheduler tcp://127\.0\.0\.1:\d+: cannot connect"),
     # argparse's own errors, in the same format
     "unknown command": (lambda f: ["frobnicate"], r"command: invalid choice: 'frobnicate'"),
     "no command": (lambda f: [], r"command: required"),

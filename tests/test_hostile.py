@@ -402,3 +402,13 @@ def test_plan_says_when_its_answer_cannot_be_written(how):
     assert p.returncode == 2, p.stderr
     line, = p.stderr.decode().strip().splitlines()
     assert line.startswith("hybridplan: error: stdout: ")
+
+
+def test_a_parquet_table_takes_a_column_that_mixes_numbers_and_text(tmp_path, capsys):
+    pytest.importorskip("pyarrow")
+    nb = _notebook(tmp_path / "n.ipynb", "from hybridplan.repro.report import record_numbers\n"
+                                         "record_numbers('r', {'v': k}, results_file)")
+    assert main(["sweep", str(nb), "-p", "k", "1", "abc", "--out", str(tmp_path / "nb"), "--format", "parquet",
+                 "--no-progress"]) == 0
+    table = pd.read_parquet(tmp_path / "nb" / "results.parquet")
+    assert table["k"].tolist() == ["1", "abc"] and table["r: v"].tolist() == ["1", "abc"]

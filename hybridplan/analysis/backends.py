@@ -8,15 +8,37 @@ it arrives, so a killed run set loses at most the runs in flight.
 from __future__ import annotations
 
 import math
+import re
 import time
 
 from ..checks import whole
-from ..exceptions import ParameterError
+from ..exceptions import HybridPlanError, ParameterError
 from ..optional import require
 from ..progress import progress_bar
+from ..text import excerpt, shown
 from .journal import MemoryStore, ResultStore, frame
 
-__all__ = ["execute", "local_cluster", "run_tasks"]
+__all__ = ["execute", "local_cluster", "run_tasks", "check_scheduler"]
+
+
+_ADDRESS = re.compile(r"(?:(?:tcp|tls|ws|wss|ucx)://)?(?:\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):[0-9]{1,5}")
+
+
+def check_scheduler(address) -> str:
+    """A Dask scheduler's address, ``[tcp|tls|ws|wss|ucx://]HOST:PORT``, or a :class:`ParameterError`.
+
+    >>> check_scheduler("tcp://127.0.0.1:8786")
+    'tcp://127.0.0.1:8786'
+    >>> check_scheduler("not-a-url")
+    Traceback (most recent call last):
+    ...
+    hybridplan.exceptions.ParameterError: scheduler must be an address tcp://HOST:PORT (a port 1 to 65535), got 'not-a-url'
+    """
+    if not isinstance(address, str) or not _ADDRESS.fullmatch(address) \
+            or not 1 <= int(address.rsplit(":", 1)[1]) <= 65535:
+        raise ParameterError(f"scheduler must be an address tcp://HOST:PORT (a port 1 to 65535), got "
+                             f"{excerpt(address)}")
+    return address
 
 
 def _chunks(seq, n):
@@ -92,7 +114,10 @@ def _execute_dask(todo, fn, finished, workers, scheduler):
     Client, as_completed = distributed.Client, distributed.as_completed
     cluster = None
     if scheduler:
-        client = Client(scheduler)
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, ValueError, TimeoutError, AssertionError) as e:  # Dask's ways of saying "not there"
+            raise HybridPlanError(f"scheduler {shown(scheduler)}: cannot connect ({excerpt(str(e), 120)})") from None
     else:
         cluster = local_cluster(int(workers))
         client = Client(cluster)
@@ -125,6 +150,8 @@ def run_tasks(tasks, fn, first, out=None, table="csv", workers=None, scheduler=N
         workers = whole(workers, "workers", low=1)
     if workers and scheduler:
         raise ParameterError("give workers (a local cluster) or scheduler (a running one), not both")
+    if scheduler is not None:
+        check_scheduler(scheduler)
     order = [t["key"] for t in tasks]
 
     def table_of(done):

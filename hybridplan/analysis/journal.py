@@ -15,11 +15,14 @@ from __future__ import annotations
 import fcntl
 import hashlib
 import json
+import math
+import numbers
 import os
 import stat
 import warnings
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from ..exceptions import HybridPlanError, HybridPlanWarning, ParameterError
@@ -27,7 +30,7 @@ from ..optional import require
 from ..safefiles import open_file, refuse_link, replace_file
 from ..text import shown, strict_json
 
-__all__ = ["canonical", "run_key", "files_digest", "ResultStore", "MemoryStore", "frame"]
+__all__ = ["canonical", "run_key", "files_digest", "ResultStore", "MemoryStore", "frame", "parquet_ready"]
 
 
 def canonical(obj) -> str:
@@ -211,7 +214,35 @@ class ResultStore:
             replace_file(self.table, lambda fh: df.to_csv(fh, index=False, encoding="utf-8"))
         else:
             require("pyarrow", "sweep", "a parquet table")
-            replace_file(self.table, lambda fh: df.to_parquet(fh, index=False))
+            typed = parquet_ready(df)
+            replace_file(self.table, lambda fh: typed.to_parquet(fh, index=False))
+
+
+def _kind(v) -> str:
+    if isinstance(v, (bool, np.bool_)):
+        return "bool"
+    if isinstance(v, numbers.Number):
+        return "number"
+    return "text" if isinstance(v, str) else "other"
+
+
+def parquet_ready(df: pd.DataFrame) -> pd.DataFrame:
+    """``df`` with every column that mixes kinds of values (numbers and text, truth values and numbers, lists)
+    as text, which parquet's typed columns can hold; missing values stay missing.
+
+    >>> t = parquet_ready(pd.DataFrame({"v": [1, "a", None], "n": [1, 2.5, None]}))
+    >>> t["v"].tolist()[:2], bool(t["v"].isna()[2]), t["n"].tolist()[:2]
+    (['1', 'a'], True, [1.0, 2.5])
+    """
+    out = df.copy()
+    for name in out.columns:
+        col = out[name]
+        if col.dtype != object:
+            continue
+        kinds = {_kind(v) for v in col if v is not None and not (isinstance(v, float) and math.isnan(v))}
+        if len(kinds) > 1 or "other" in kinds:
+            out[name] = [None if v is None or (isinstance(v, float) and math.isnan(v)) else str(v) for v in col]
+    return out
 
 
 def frame(rows: list[dict], first: list[str]) -> pd.DataFrame:
