@@ -124,15 +124,18 @@ def _planner_params(args) -> dict:
 
 
 def _plan(args) -> int:
+    from .cli_plot import plot_target, refuse_inputs, write_figure
     from .planners import plan
-    from .world.scene import load_scene
+    from .world.scene import load_scene, scene_inputs
 
     from .planners import get_spec
 
-    plot = _plot_target(args.plot) if args.plot else None
+    plot = plot_target(args.plot, args.overwrite) if args.plot else None
     if args.degree is not None and args.smooth not in ("poly", "bspline"):
         raise HybridPlanError("--degree: applies to --smooth poly (the degree) and bspline (the order) only")
     scene = load_scene(resolve_scene(args.scene))
+    if plot is not None:  # the scene file, its map file, a map_server image
+        refuse_inputs(plot, scene_inputs(scene.source))
     params = _planner_params(args)
     try:  # the scene file's suggestions are checked as the file's, before anything runs
         get_spec(args.planner).bind(scene.suggested_params(args.planner))
@@ -175,7 +178,7 @@ def _plan(args) -> int:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        from .viz.plotting import plot_path, plot_scene, save_figure
+        from .viz.plotting import plot_path, plot_scene
 
         fig, ax = plt.subplots(figsize=(9, 5))
         plot_scene(scene, ax, dilation=args.dilation)
@@ -186,9 +189,7 @@ def _plan(args) -> int:
             plot_path(tracked["trajectory"][:, :2], ax, label=f"driven ({args.track})", color="#1a9850")
         ax.legend(loc="best", fontsize=8)
         try:
-            save_figure(fig, plot.name, plot.parent)
-        except OSError as e:
-            raise HybridPlanError(f"--plot: cannot write {plot}: {e.strerror or e}") from None
+            write_figure(fig, plot, args.overwrite)
         finally:
             plt.close(fig)
     if args.json:
@@ -228,26 +229,6 @@ def _plan(args) -> int:
     if tracked is not None and not tracked["reached"]:
         return 1
     return 0 if res.reached else 1
-
-
-def _plot_target(text: str) -> Path:
-    """The ``--plot`` file, checked before any work: a known image format, not a directory or a FIFO."""
-    from matplotlib.backend_bases import FigureCanvasBase
-
-    p = Path(text)
-    formats = FigureCanvasBase.get_supported_filetypes()
-    suffix = p.suffix.lower().lstrip(".")
-    if suffix not in formats:
-        raise HybridPlanError(f"--plot: {text}: give a file name ending in one of "
-                              f"{', '.join('.' + f for f in sorted(formats))}")
-    if p.exists() and not p.is_file():
-        raise HybridPlanError(f"--plot: {text}: exists and is not a regular file")
-    folder = p.absolute().parent
-    while not folder.exists():  # the folders save_figure would create: the nearest existing one must take them
-        folder = folder.parent
-    if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
-        raise HybridPlanError(f"--plot: cannot write {text}: {folder} is not a folder we may write in")
-    return p
 
 
 def _curve_feasibility(smoothed, scene) -> dict:

@@ -137,7 +137,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--track-speed", type=checked(number, low=0, low_open=True, high=MAX_TRACK_SPEED), default=1.0,
                    metavar="V", help=f"tracking speed, m/s, in (0, {MAX_TRACK_SPEED:g}] (default 1)")
     s.add_argument("--json", action="store_true", help="print one JSON object")
-    s.add_argument("--plot", metavar="FILE.png", help="save a figure of the scene and path")
+    s.add_argument("--plot", metavar="FILE.png", help="save a figure of the scene and path (in the format of the "
+                                                      "file's suffix; never over a file the run reads)")
+    s.add_argument("--overwrite", action="store_true", help="let --plot replace an existing file")
 
     s = sub.add_parser("sweep", parents=[common],
                        help="run a notebook (papermill) or a planner over a product of parameter values",

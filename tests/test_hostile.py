@@ -412,3 +412,36 @@ def test_a_parquet_table_takes_a_column_that_mixes_numbers_and_text(tmp_path, ca
                  "--no-progress"]) == 0
     table = pd.read_parquet(tmp_path / "nb" / "results.parquet")
     assert table["k"].tolist() == ["1", "abc"] and table["r: v"].tolist() == ["1", "abc"]
+
+
+# ------------------------------------------------------------------------------------------ --plot
+
+
+def test_plot_never_replaces_an_input_and_replaces_another_file_only_when_told(tmp_path, capsys):
+    from PIL import Image
+
+    Image.new("L", (6, 4), 254).save(tmp_path / "m.png")
+    (tmp_path / "m.yaml").write_text("image: m.png\nresolution: 1.0\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
+                                     "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
+    scene = tmp_path / "s.yaml"
+    scene.write_text("name: r\nmap: m.yaml\nstart: [0.5, 0.5]\ngoal: [5.5, 3.5]\n")
+    image = (tmp_path / "m.png").read_bytes()
+    for extra in ([], ["--overwrite"]):
+        assert main(["plan", str(scene), "--plot", str(tmp_path / "m.png"), *extra]) == 2
+        err = capsys.readouterr().err
+        assert ("which this run reads" if extra else "exists; give --overwrite") in err
+    (tmp_path / "alias.png").hardlink_to(tmp_path / "m.png")  # the map image by another name
+    assert main(["plan", str(scene), "--plot", str(tmp_path / "alias.png"), "--overwrite"]) == 2
+    assert "m.png, which this run reads" in capsys.readouterr().err
+    assert (tmp_path / "m.png").read_bytes() == image
+    out = tmp_path / "figs" / "out.pdf"
+    assert main(["plan", str(scene), "--plot", str(out)]) == 0
+    assert out.read_bytes().startswith(b"%PDF")  # the format its name says (it was a PNG under any name)
+    assert main(["plan", str(scene), "--plot", str(out)]) == 2
+    assert "out.pdf: exists; give --overwrite to replace it" in capsys.readouterr().err
+    assert main(["plan", str(scene), "--plot", str(out), "--overwrite"]) == 0
+    victim = tmp_path / "victim.png"
+    victim.write_bytes(b"precious")
+    (tmp_path / "link.png").symlink_to(victim)
+    assert main(["plan", str(scene), "--plot", str(tmp_path / "link.png"), "--overwrite"]) == 2
+    assert victim.read_bytes() == b"precious"
