@@ -445,3 +445,30 @@ def test_plot_never_replaces_an_input_and_replaces_another_file_only_when_told(t
     (tmp_path / "link.png").symlink_to(victim)
     assert main(["plan", str(scene), "--plot", str(tmp_path / "link.png"), "--overwrite"]) == 2
     assert victim.read_bytes() == b"precious"
+
+
+# ------------------------------------------------------------------------------------------- maps
+
+
+@pytest.mark.parametrize("kind", ["pgm-65535", "pgm-1000", "png-16"])
+def test_a_16_bit_map_is_read_at_its_depth(tmp_path, kind):
+    """A dark wall (1000 of 65535) across a white 16-bit map: map_server reads it as occupied."""
+    import numpy as np
+    from PIL import Image
+
+    from hybridplan import plan
+    from hybridplan.world.scene import load_scene
+
+    top = 1000 if kind == "pgm-1000" else 65535
+    pix = np.full((3, 6), top, dtype=">u2")
+    pix[:, 3] = top // 65  # 1000 of 65535, 15 of 1000: dark
+    if kind == "png-16":
+        Image.fromarray(pix.astype(np.uint16)).save(tmp_path / "m.png")
+    else:
+        (tmp_path / "m.png").write_bytes(f"P5\n6 3\n{top}\n".encode() + pix.tobytes())  # a PGM, named .png
+    (tmp_path / "m.yaml").write_text("image: m.png\nresolution: 1.0\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
+                                     "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
+    (tmp_path / "s.yaml").write_text("name: r\nmap: m.yaml\nstart: [0.5, 1.5]\ngoal: [5.5, 1.5]\n")
+    scene = load_scene(tmp_path / "s.yaml")
+    assert scene.grid.occupancy[:, 3].all() and scene.grid.occupancy.sum() == 3
+    assert plan(scene, "astar").reached is False

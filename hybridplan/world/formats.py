@@ -389,7 +389,25 @@ def read_movingai_scen(path) -> list[Scenario]:
 _IMAGE_FORMATS = ("PPM", "PNG", "BMP")
 
 
-def _read_pgm(path: Path) -> np.ndarray:
+def _shade(im, mode: str) -> tuple[np.ndarray, np.ndarray | None]:
+    """The image's shade in [0, 1] at its own depth (a 16-bit image's 1000 is 1000/65535, not clipped to 8
+    bits), the mean of its colour channels as map_server takes it; and its opacity in [0, 1] (None without
+    an alpha channel)."""
+    if mode.startswith("I"):  # 16-bit grey (PNG I;16, PGM with maxval > 255, which PIL scales to 0..65535)
+        return np.asarray(im, dtype=np.float64) / 65535.0, None
+    if mode == "P":
+        im = im.convert("RGBA" if "transparency" in im.info else "RGB")
+    elif mode == "1":
+        im = im.convert("L")
+    a = np.asarray(im, dtype=np.float64) / 255.0
+    if a.ndim == 2:
+        return a, None
+    colour, alpha = (a[..., :-1], a[..., -1]) if im.mode in ("LA", "RGBA") else (a, None)
+    return colour.mean(axis=-1), alpha
+
+
+def _read_pgm(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
+    """The map image's shade and opacity (:func:`_shade`), checked against the map-size limit before decoding."""
     import warnings
 
     from PIL import Image, UnidentifiedImageError
@@ -400,9 +418,9 @@ def _read_pgm(path: Path) -> np.ndarray:
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)  # our own cell limit applies
             with Image.open(path, formats=_IMAGE_FORMATS) as im:
                 check_cells(im.size[0], im.size[1], str(path))
-                if im.mode not in ("L", "I", "I;16", "I;16B", "1", "P", "RGB", "RGBA", "LA"):
+                if im.mode not in ("L", "I", "I;16", "I;16B", "I;16L", "1", "P", "RGB", "RGBA", "LA"):
                     raise MapError(f"{path}: unsupported image mode {im.mode}")
-                return np.asarray(im.convert("L"), dtype=np.float64)
+                return _shade(im, im.mode)
     except MapError:
         raise
     except UnidentifiedImageError:
@@ -410,7 +428,7 @@ def _read_pgm(path: Path) -> np.ndarray:
     except Image.DecompressionBombError:
         raise MapError(f"{path}: the image header claims more pixels than the map-size limit") from None
     except (OSError, ValueError, SyntaxError, EOFError) as e:  # PIL's errors for bad or truncated files
-        raise MapError(f"{path}: a broken or truncated image ({e})") from None
+        raise MapError(f"{path}: a broken or truncated image ({excerpt(str(e), 80)})") from None
 
 
 #: map_server's keys: the required ones and the optional ``mode``.
@@ -434,9 +452,13 @@ def read_ros_map(path, unknown_is_obstacle: bool = True) -> GridMap:
     ``negate`` (0 or 1), ``occupied_thresh`` and ``free_thresh`` (in
     ``[0, 1]``), all required, and the optional ``mode`` (``trinary``, the
     default, ``scale`` or ``raw``); any other key is an error.  As in
-    map_server, a pixel value ``v`` gives occupancy probability ``p = (255 -
-    v) / 255`` (``v / 255`` when ``negate`` is set); ``p > occupied_thresh``
-    is an obstacle, ``p < free_thresh`` free, anything between unknown.
+    map_server, a pixel's shade ``s`` in [0, 1] (its value over the largest
+    its depth holds: 255, or 65535 for a 16-bit PGM or PNG, so a dark 1000 of
+    65535 is dark; the mean of the colour channels, and in trinary mode the
+    opacity too) gives occupancy probability ``p = 1 - s`` (``s`` when
+    ``negate`` is 1); ``p > occupied_thresh`` is an obstacle, ``p <
+    free_thresh`` free, anything between unknown (and in scale mode a pixel
+    that is not opaque).
     Unknown cells count as obstacles unless ``unknown_is_obstacle`` is False.
     A non-zero yaw is rejected (grids here are axis-aligned).
     """
@@ -472,15 +494,21 @@ def read_ros_map(path, unknown_is_obstacle: bool = True) -> GridMap:
     image = Path(meta["image"])
     if not image.is_absolute():
         image = path.parent / image
-    pix = _read_pgm(image)
+    shade, opacity = _read_pgm(image)
     if mode == "raw":
-        # raw: pixel values are occupancy percentages (0..100), other values unknown
+        # raw: pixel values are occupancy percentages (0..100, on the 8-bit scale), other values unknown
+        pix = np.round(shade * 255.0)
         occupied = pix > occ_t * 100
         free = pix < free_t * 100
     else:
-        p = pix / 255.0 if negate else (255.0 - pix) / 255.0
+        if opacity is not None and mode == "trinary":  # map_server averages the opacity in with the colour
+            shade = (shade * 3 + opacity) / 4
+        p = shade if negate else 1.0 - shade
         occupied = p > occ_t
         free = p < free_t
+        if opacity is not None and mode == "scale":  # and takes a pixel that is not opaque as unknown
+            occupied &= opacity >= 1.0
+            free &= opacity >= 1.0
     unknown = ~occupied & ~free
     occ = occupied | (unknown & unknown_is_obstacle)
     return GridMap(occ[::-1], resolution=res, origin=(float(origin[0]), float(origin[1])), name=path.stem)
