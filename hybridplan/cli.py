@@ -195,6 +195,8 @@ def _plan(args) -> int:
     if args.json:
         d = res.to_dict()
         d.pop("cells", None)
+        if not res.reached:  # a path's length only when it reached the goal (a stalled APF drove some metres)
+            d["length"], d["driven_length"] = None, d["length"]
         d["vehicle"] = scene.vehicle.to_dict()
         d["feasibility"] = res.feasibility
         if scene.moving:  # body edge to disc edge; null for a planner that keeps no clock (it ignores them)
@@ -211,7 +213,9 @@ def _plan(args) -> int:
         print(strict_json(d))
     else:
         m = res.metrics
-        print(f"{shown(scene.name)}: {res.planner} {shown(res.outcome)}; length {res.length:.3f} m, "
+        length = f"length {res.length:.3f} m" if res.reached else \
+            f"no length (drove {res.length:.3f} m)" if len(res.points) else "no length"
+        print(f"{shown(scene.name)}: {res.planner} {shown(res.outcome)}; {length}, "
               f"{m.expanded} {m.effort_unit}, {res.time_ms:.2f} ms, "
               f"min clearance {m.min_clearance:.3f} m, {m.turning_points} turning points")
         if smoothed is not None:

@@ -472,3 +472,37 @@ def test_a_16_bit_map_is_read_at_its_depth(tmp_path, kind):
     scene = load_scene(tmp_path / "s.yaml")
     assert scene.grid.occupancy[:, 3].all() and scene.grid.occupancy.sum() == 3
     assert plan(scene, "astar").reached is False
+
+
+@pytest.mark.parametrize("obstacle", [{"polygon": [[0, 0], [1.7e308, 0], [0, 1.7e308]]},
+                                      {"polygon": [[-1.7e308, -1.7e308], [1.7e308, 0], [0, 1.7e308]]},
+                                      {"rect": [0, 0, 1.7e308, 1e308]}, {"circle": [1, 1, 1.7e308]}])
+def test_huge_coordinates_are_one_error_with_no_numpy_warning_before_it(tmp_path, capsys, obstacle):
+    import warnings
+
+    data = yaml.safe_load(open(UT))
+    data["obstacles"] = [obstacle]
+    scene = tmp_path / "huge.yaml"
+    scene.write_text(yaml.safe_dump(data))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)  # numpy's overflow warnings, which leaked before
+        assert main(["plan", str(scene)]) == 2
+    err, = capsys.readouterr().err.strip().splitlines()
+    assert "must be finite numbers of at most 1e+12 m in size" in err
+
+
+def test_unreached_runs_have_no_length_in_the_json(capsys):
+    assert main(["plan", str(data_path("u-trap.yaml")), "--planner", "apf", "--json"]) == 1
+    out = strict(capsys.readouterr().out)
+    assert out["reached"] is False and out["length"] is None and out["driven_length"] > 0
+
+
+def test_rrtconnect_from_the_goal_is_a_path_of_length_0():
+    from hybridplan import plan
+    from hybridplan.planners.problem import Problem
+    from hybridplan.world.scene import load_scene
+
+    problem = Problem.from_scene(load_scene(UT)).with_endpoints((10.0, 25.0), (10.0, 25.0))
+    for name in ("rrtconnect", "rrt"):
+        res = plan(problem, name)
+        assert res.reached and res.length == 0.0 and res.metrics.length == 0.0, (name, res.length)

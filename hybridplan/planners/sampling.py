@@ -22,6 +22,7 @@ trustworthy and repeatable:
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -35,6 +36,9 @@ from ..paths import polyline_length
 from .result import PlanResult
 from .warmup import register_warmup, warm_up
 from ._motion_kernel import segment_checks, square_free as _square_free
+
+#: A start this close to the goal (m) is the goal: the path is the point, of length 0.
+START_IS_GOAL = 1e-9
 
 __all__ = ["ompl_plan", "OMPL_PLANNERS", "square_free", "square_checker", "extent_bounds", "Budget"]
 
@@ -189,6 +193,15 @@ def ompl_plan(grid: GridMap, start, goal, planner: str = "rrt", *, seed: int = 1
     for what, p in (("start", start), ("goal", goal)):
         if not square_free(occ, grid, float(p[0]), float(p[1]), 0.0):
             raise InvalidEndpointError(f"{what} ({p[0]:g}, {p[1]:g}) is off the map or inside an obstacle")
+    if math.dist((float(start[0]), float(start[1])), (float(goal[0]), float(goal[1]))) <= START_IS_GOAL:
+        # the start already is the goal: RRTConnect did not look, and joined its two trees by a detour (8.9 m)
+        pts = np.array([[float(start[0]), float(start[1])], [float(goal[0]), float(goal[1])]])
+        info = {"seed": int(seed), "solve_ms": 0.0, "ompl_planner": OMPL_PLANNERS[name], "validity_checks": 0,
+                "stopped_by": "start_is_goal", "raw_length": 0.0}
+        if simplify:
+            info.update(simplify_ms=0.0, simplified_length=0.0, simplified_path=pts.tolist(), simplified_valid=True)
+        return PlanResult(name, True, "reached", points=pts, length=0.0, expanded=0,
+                          time_ms=(time.perf_counter() - t0) * 1e3, info=info)
     # re-seeding once OMPL's RNG exists works but logs an Error line: silence the log around it
     ou.setLogLevel(ou.LogLevel.LOG_NONE)
     ou.RNG.setSeed(int(seed))

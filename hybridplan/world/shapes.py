@@ -19,9 +19,20 @@ from .grid import GridMap, cell_floor
 
 __all__ = ["Rect", "Circle", "Polygon", "MovingDisc", "shape_from_dict", "moving_from_dict", "shapes_distance",
            "MAX_POLYGON_VERTICES",
-           "MAX_MOVING", "MAX_SPEED", "moving_gaps", "min_moving_clearance"]
+           "MAX_MOVING", "MAX_SPEED", "MAX_COORDINATE", "MAX_PHASE", "moving_gaps", "min_moving_clearance"]
 
 _EPS = 1e-9
+
+#: The largest coordinate or size of a shape, in metres (a billion kilometres): far beyond any map, and small
+#: enough that the simplicity and area tests (products of two coordinates) cannot overflow.
+MAX_COORDINATE = 1e12
+
+
+def _bounded(values, what: str) -> None:
+    """A :class:`SceneError` unless every value is finite and at most :data:`MAX_COORDINATE` in size."""
+    if not all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for v in values):
+        raise SceneError(f"{what} must be finite numbers of at most {MAX_COORDINATE:g} m in size, got "
+                         f"{excerpt(list(values))}")
 
 
 def _block(grid: GridMap, xmin, xmax, ymin, ymax):
@@ -66,8 +77,7 @@ class Rect:
     height: float
 
     def __post_init__(self):
-        if not all(math.isfinite(v) for v in (self.x, self.y, self.width, self.height)):
-            raise SceneError(f"rect must be four finite numbers, got {[self.x, self.y, self.width, self.height]}")
+        _bounded((self.x, self.y, self.width, self.height), "rect")
         if not (self.width > 0 and self.height > 0):
             raise SceneError(f"rect width and height must be positive, got {self.width} x {self.height}")
 
@@ -95,8 +105,7 @@ class Circle:
     radius: float
 
     def __post_init__(self):
-        if not all(math.isfinite(v) for v in (self.cx, self.cy, self.radius)):
-            raise SceneError(f"circle must be three finite numbers, got {[self.cx, self.cy, self.radius]}")
+        _bounded((self.cx, self.cy, self.radius), "circle")
         if not self.radius > 0:
             raise SceneError(f"circle radius must be positive, got {self.radius}")
 
@@ -150,8 +159,8 @@ class Polygon:
             raise SceneError("polygon needs at least three [x, y] vertices")
         if len(v) > MAX_POLYGON_VERTICES:
             raise SceneError(f"polygon has {len(v)} vertices, more than the {MAX_POLYGON_VERTICES} allowed")
-        if not np.isfinite(v).all():
-            raise SceneError("polygon vertices must be finite numbers")
+        if not np.isfinite(v).all() or np.abs(v).max() > MAX_COORDINATE:
+            raise SceneError(f"polygon vertices must be finite numbers of at most {MAX_COORDINATE:g} m in size")
         _check_simple(v)
         if abs(_signed_area(v)) < _EPS:
             raise SceneError("polygon has zero area")
@@ -231,6 +240,10 @@ class MovingDisc:
     def __post_init__(self):
         if not self.radius > 0:
             raise SceneError(f"moving obstacle radius must be positive, got {self.radius}")
+        _bounded((self.radius, *self.centre, *(self.velocity or ()), *(c for p in self.track or () for c in p)),
+                 "moving obstacle")
+        if not abs(self.phase) <= MAX_PHASE:
+            raise SceneError(f"moving obstacle phase must be at most {MAX_PHASE:g} s in size, got {self.phase}")
         if (self.velocity is None) == (self.track is None):
             raise SceneError("a moving obstacle needs exactly one of velocity: [vx, vy] or track: [[x0, y0], [x1, y1]]")
         if self.track is not None and not self.speed > 0:
@@ -278,6 +291,8 @@ class MovingDisc:
         return out
 
 
+#: The largest clock shift of a moving obstacle, in seconds (about 30 years).
+MAX_PHASE = 1e9
 #: The most moving obstacles a scene may have (potential-field planners keep each one's track per step).
 MAX_MOVING = 32
 #: The fastest a moving obstacle may go, m/s.
