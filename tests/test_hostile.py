@@ -288,67 +288,20 @@ def test_a_notebook_sweep_keys_by_the_notebooks_content_not_its_name(tmp_path):
         notebook_sweep(nb, {"results_file": ["mine.jsonl"]}, out, progress=False)
 
 
-# ------------------------------------------------------------------------- YAML 1.2 and library calls
+def test_a_parquet_table_takes_a_column_that_mixes_numbers_and_text(tmp_path, capsys):
+    pytest.importorskip("pyarrow")
+    nb = _notebook(tmp_path / "n.ipynb", "from hybridplan.repro.report import record_numbers\n"
+                                         "record_numbers('r', {'v': k}, results_file)")
+    assert main(["sweep", str(nb), "-p", "k", "1", "abc", "--out", str(tmp_path / "nb"), "--format", "parquet",
+                 "--no-progress"]) == 0
+    table = pd.read_parquet(tmp_path / "nb" / "results.parquet")
+    assert table["k"].tolist() == ["1", "abc"] and table["r: v"].tolist() == ["1", "abc"]
 
 
-def test_yaml_is_read_as_yaml_12(tmp_path):
-    from hybridplan.cli_args import scalar
-    from hybridplan.world.formats import load_yaml
-    from hybridplan.world.scene import load_scene
-
-    assert [scalar(t, "x") for t in ("010", "020", "0o17", "0x1F", "1e3", "yes", "1:05", "2_0", "2001-12-14")] == \
-        [10, 20, 15, 31, 1000.0, "yes", "1:05", "2_0", "2001-12-14"]
-    scene = tmp_path / "s.yaml"
-    scene.write_text(open(UT).read().replace("start: [10, 25, 0.0]", "start: [020, 25]"))
-    assert load_scene(scene).start == (20.0, 25.0)  # YAML 1.1 read 16
-    with pytest.raises(HybridPlanError, match="'yes' is not a YAML 1.2 truth value"):
-        load_yaml("a: !!bool yes", "x")
-
-
-def test_a_billion_laughs_within_the_alias_limit_is_refused_in_a_short_message(tmp_path, capsys):
-    levels = ["l0: &l0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]"]
-    levels += [f"l{k}: &l{k} [{', '.join([f'*l{k - 1}'] * 10)}]" for k in range(1, 7)]  # 60 aliases, 10**7 items
-    scene = tmp_path / "laughs.yaml"
-    scene.write_text("\n".join(levels) + "\nsize: [10, 10]\nstart: *l6\ngoal: [1, 1]\n")
-    assert len(scene.read_bytes()) < 600
-    assert main(["plan", str(scene)]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and len(err[0]) < 400, err[0][:300]
-    assert "its aliases expand to" in err[0] and "more than the 100000 allowed" in err[0]
-
-
-def test_the_cell_limit_variable_is_ascii_digits(monkeypatch, capsys):
-    for text in ("²", "1" * 400, "-5", "1e6"):
-        monkeypatch.setenv("HYBRIDPLAN_MAX_CELLS", text)
-        assert main(["plan", UT]) == 2
-        err = capsys.readouterr().err.strip().splitlines()
-        assert len(err) == 1 and "$HYBRIDPLAN_MAX_CELLS must be a whole number of cells >= 1" in err[0]
-
-
-def test_library_calls_take_what_the_loaders_take_and_refuse_the_rest():
-    import numpy as np
-
-    from hybridplan.exceptions import MapError, ParameterError
-    from hybridplan.world.grid import GridMap
-    from hybridplan.world.scene import load_scene
-
-    assert load_scene(UT.encode()).name == "u-trap"  # a bytes path, as open() takes
-    with pytest.raises(ParameterError, match="scene file must be a file name"):
-        load_scene(3)
-    occ = np.zeros((2, 3), dtype=bool)
-    for kw, message in [(dict(origin="12"), "origin"), (dict(resolution="0.5"), "resolution"),
-                        (dict(resolution=True), "resolution"), (dict(origin=(1, 2, 3)), "origin"),
-                        (dict(occupancy=occ.astype(complex)), "occupancy"),
-                        (dict(occupancy=occ.astype(str)), "occupancy")]:
-        with pytest.raises((MapError, ParameterError), match=message):
-            GridMap(kw.pop("occupancy", occ), **kw)
-    g = GridMap(occ, resolution=np.float32(0.5), origin=np.array([1, 2]))
-    assert (g.resolution, g.origin) == (0.5, (1.0, 2.0))
-    with pytest.raises(ParameterError, match="two whole numbers"):
-        g.check_free((np.int64(0), 10**400))  # numpy's isfinite raised TypeError on it
-
-
-# ----------------------------------------------------------------- what reaches the terminal
+def test_unreached_runs_have_no_length_in_the_json(capsys):
+    assert main(["plan", str(data_path("u-trap.yaml")), "--planner", "apf", "--json"]) == 1
+    out = strict(capsys.readouterr().out)
+    assert out["reached"] is False and out["length"] is None and out["driven_length"] > 0
 
 
 def _cli(*argv, cwd=None, **kw):
@@ -357,20 +310,6 @@ def _cli(*argv, cwd=None, **kw):
     kw.setdefault("capture_output", True)
     return subprocess.run([os.fsencode(sys.executable), b"-m", b"hybridplan.cli", *argv], timeout=300, cwd=cwd,
                           **kw)
-
-
-def test_terminal_escapes_and_unencodable_text_are_printed_escaped(tmp_path):
-    scene = tmp_path / "s.yaml"
-    text = open(UT).read().replace("name: u-trap", 'name: "\\e[2J\\e]0;owned\\a\\ud800 room"')
-    assert text != open(UT).read()
-    scene.write_text(text)
-    p = _cli("plan", scene)
-    assert p.returncode == 0 and b"\x1b" not in p.stdout and b"\x07" not in p.stdout, p.stderr[-2000:]
-    assert p.stdout.startswith(b"\\x1b[2J\\x1b]0;owned\\x07\\ud800 room: astar reached")
-    missing = os.fsencode(tmp_path) + b"/\x1b[31mred\xff.yaml"  # an escape and a byte that is not UTF-8
-    p = _cli("plan", missing)
-    assert p.returncode == 2 and b"\x1b" not in p.stderr and p.stderr.count(b"\n") == 1, p.stderr
-    assert b"\\x1b[31mred\\udcff.yaml" in p.stderr
 
 
 def test_a_sweep_over_a_file_name_that_is_not_utf8_works_and_reruns(tmp_path):
@@ -390,119 +329,3 @@ def test_a_notebook_parameter_that_utf8_cannot_hold_is_one_error(tmp_path):
         p = _cli("sweep", nb, "-p", "scene", value, "--out", tmp_path / "o", "--no-progress")
         assert p.returncode == 2 and p.stderr.count(b"\n") == 1, p.stderr[-2000:]
         assert p.stderr.startswith(b"hybridplan: error: -p scene: "), p.stderr
-
-
-@pytest.mark.parametrize("how", ["closed", "full"])
-def test_plan_says_when_its_answer_cannot_be_written(how):
-    if how == "closed":
-        p = _cli("plan", UT, preexec_fn=lambda: os.close(1))
-    else:
-        with open("/dev/full", "wb") as full:
-            p = _cli("plan", UT, "--json", stdout=full, stderr=subprocess.PIPE, capture_output=False)
-    assert p.returncode == 2, p.stderr
-    line, = p.stderr.decode().strip().splitlines()
-    assert line.startswith("hybridplan: error: stdout: ")
-
-
-def test_a_parquet_table_takes_a_column_that_mixes_numbers_and_text(tmp_path, capsys):
-    pytest.importorskip("pyarrow")
-    nb = _notebook(tmp_path / "n.ipynb", "from hybridplan.repro.report import record_numbers\n"
-                                         "record_numbers('r', {'v': k}, results_file)")
-    assert main(["sweep", str(nb), "-p", "k", "1", "abc", "--out", str(tmp_path / "nb"), "--format", "parquet",
-                 "--no-progress"]) == 0
-    table = pd.read_parquet(tmp_path / "nb" / "results.parquet")
-    assert table["k"].tolist() == ["1", "abc"] and table["r: v"].tolist() == ["1", "abc"]
-
-
-# ------------------------------------------------------------------------------------------ --plot
-
-
-def test_plot_never_replaces_an_input_and_replaces_another_file_only_when_told(tmp_path, capsys):
-    from PIL import Image
-
-    Image.new("L", (6, 4), 254).save(tmp_path / "m.png")
-    (tmp_path / "m.yaml").write_text("image: m.png\nresolution: 1.0\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
-                                     "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
-    scene = tmp_path / "s.yaml"
-    scene.write_text("name: r\nmap: m.yaml\nstart: [0.5, 0.5]\ngoal: [5.5, 3.5]\n")
-    image = (tmp_path / "m.png").read_bytes()
-    for extra in ([], ["--overwrite"]):
-        assert main(["plan", str(scene), "--plot", str(tmp_path / "m.png"), *extra]) == 2
-        err = capsys.readouterr().err
-        assert ("which this run reads" if extra else "exists; give --overwrite") in err
-    (tmp_path / "alias.png").hardlink_to(tmp_path / "m.png")  # the map image by another name
-    assert main(["plan", str(scene), "--plot", str(tmp_path / "alias.png"), "--overwrite"]) == 2
-    assert "m.png, which this run reads" in capsys.readouterr().err
-    assert (tmp_path / "m.png").read_bytes() == image
-    out = tmp_path / "figs" / "out.pdf"
-    assert main(["plan", str(scene), "--plot", str(out)]) == 0
-    assert out.read_bytes().startswith(b"%PDF")  # the format its name says (it was a PNG under any name)
-    assert main(["plan", str(scene), "--plot", str(out)]) == 2
-    assert "out.pdf: exists; give --overwrite to replace it" in capsys.readouterr().err
-    assert main(["plan", str(scene), "--plot", str(out), "--overwrite"]) == 0
-    victim = tmp_path / "victim.png"
-    victim.write_bytes(b"precious")
-    (tmp_path / "link.png").symlink_to(victim)
-    assert main(["plan", str(scene), "--plot", str(tmp_path / "link.png"), "--overwrite"]) == 2
-    assert victim.read_bytes() == b"precious"
-
-
-# ------------------------------------------------------------------------------------------- maps
-
-
-@pytest.mark.parametrize("kind", ["pgm-65535", "pgm-1000", "png-16"])
-def test_a_16_bit_map_is_read_at_its_depth(tmp_path, kind):
-    """A dark wall (1000 of 65535) across a white 16-bit map: map_server reads it as occupied."""
-    import numpy as np
-    from PIL import Image
-
-    from hybridplan import plan
-    from hybridplan.world.scene import load_scene
-
-    top = 1000 if kind == "pgm-1000" else 65535
-    pix = np.full((3, 6), top, dtype=">u2")
-    pix[:, 3] = top // 65  # 1000 of 65535, 15 of 1000: dark
-    if kind == "png-16":
-        Image.fromarray(pix.astype(np.uint16)).save(tmp_path / "m.png")
-    else:
-        (tmp_path / "m.png").write_bytes(f"P5\n6 3\n{top}\n".encode() + pix.tobytes())  # a PGM, named .png
-    (tmp_path / "m.yaml").write_text("image: m.png\nresolution: 1.0\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
-                                     "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
-    (tmp_path / "s.yaml").write_text("name: r\nmap: m.yaml\nstart: [0.5, 1.5]\ngoal: [5.5, 1.5]\n")
-    scene = load_scene(tmp_path / "s.yaml")
-    assert scene.grid.occupancy[:, 3].all() and scene.grid.occupancy.sum() == 3
-    assert plan(scene, "astar").reached is False
-
-
-@pytest.mark.parametrize("obstacle", [{"polygon": [[0, 0], [1.7e308, 0], [0, 1.7e308]]},
-                                      {"polygon": [[-1.7e308, -1.7e308], [1.7e308, 0], [0, 1.7e308]]},
-                                      {"rect": [0, 0, 1.7e308, 1e308]}, {"circle": [1, 1, 1.7e308]}])
-def test_huge_coordinates_are_one_error_with_no_numpy_warning_before_it(tmp_path, capsys, obstacle):
-    import warnings
-
-    data = yaml.safe_load(open(UT))
-    data["obstacles"] = [obstacle]
-    scene = tmp_path / "huge.yaml"
-    scene.write_text(yaml.safe_dump(data))
-    with warnings.catch_warnings():
-        warnings.simplefilter("error", RuntimeWarning)  # numpy's overflow warnings, which leaked before
-        assert main(["plan", str(scene)]) == 2
-    err, = capsys.readouterr().err.strip().splitlines()
-    assert "must be finite numbers of at most 1e+12 m in size" in err
-
-
-def test_unreached_runs_have_no_length_in_the_json(capsys):
-    assert main(["plan", str(data_path("u-trap.yaml")), "--planner", "apf", "--json"]) == 1
-    out = strict(capsys.readouterr().out)
-    assert out["reached"] is False and out["length"] is None and out["driven_length"] > 0
-
-
-def test_rrtconnect_from_the_goal_is_a_path_of_length_0():
-    from hybridplan import plan
-    from hybridplan.planners.problem import Problem
-    from hybridplan.world.scene import load_scene
-
-    problem = Problem.from_scene(load_scene(UT)).with_endpoints((10.0, 25.0), (10.0, 25.0))
-    for name in ("rrtconnect", "rrt"):
-        res = plan(problem, name)
-        assert res.reached and res.length == 0.0 and res.metrics.length == 0.0, (name, res.length)

@@ -31,10 +31,13 @@ from ..text import excerpt, shown
 from ..world.grid import MIN_RESOLUTION, GridMap, check_cells, max_cells
 
 __all__ = ["read_text", "load_yaml", "read_movingai_map", "read_movingai_scen", "Scenario", "read_ros_map",
-           "read_map", "MAX_TEXT_BYTES"]
+           "read_map", "MAX_TEXT_BYTES", "MAX_YAML_BYTES"]
 
-#: The largest scene, scenario or map_server YAML file read (a ``.map`` may be as large as the cell limit).
+#: The largest scenario file read (a ``.map`` may be as large as the cell limit).
 MAX_TEXT_BYTES = 16 << 20
+#: The largest scene or map_server YAML file read: parsing YAML costs about 5 s a megabyte here (libyaml and
+#: PyYAML's constructors), and 10,000 obstacles take a third of it.
+MAX_YAML_BYTES = 1 << 20
 #: Aliases (``*name``) a YAML file may use: enough to share a few lists, too few for a "billion laughs".
 _MAX_ALIASES = 100
 
@@ -135,12 +138,16 @@ def _core_bool(loader, node):
     return text.lower() == "true"
 
 
-def _expansion(root) -> int:
-    """How many nodes the document holds once every alias is expanded, beyond the nodes written in it; a
-    ``ValueError`` for an alias that contains itself."""
+def _check_aliases(root) -> None:
+    """A ``YAMLError`` if the document uses more than :data:`_MAX_ALIASES` aliases, if an alias contains
+    itself, or if expanding the aliases would add more than :data:`_MAX_ALIAS_EXPANSION` nodes.
+
+    Counted on the composed node graph, where an alias is a second reference to a node: the same for PyYAML's
+    Python parser and libyaml's.
+    """
     import yaml
 
-    size, distinct, stack = {}, 0, [(root, False)]
+    size, distinct, aliases, stack = {}, 0, 0, [(root, False)]
     while stack:
         node, done = stack.pop()
         key = id(node)
@@ -151,41 +158,35 @@ def _expansion(root) -> int:
             continue
         if key in size:
             if size[key] is None:
-                raise ValueError("an alias refers to a node that contains it")
+                raise yaml.YAMLError("an alias refers to a node that contains it")
+            aliases += 1
             continue
         size[key] = None
         distinct += 1
         stack.append((node, True))
         if isinstance(node, yaml.SequenceNode):
-            stack.extend((k, False) for k in node.value)
+            stack.extend((k, False) for k in reversed(node.value))
         elif isinstance(node, yaml.MappingNode):
-            stack.extend((k, False) for pair in node.value for k in pair)
-    return size[id(root)] - distinct
+            stack.extend((k, False) for pair in reversed(node.value) for k in reversed(pair))
+    if aliases > _MAX_ALIASES:
+        raise yaml.YAMLError(f"more than {_MAX_ALIASES} aliases")
+    extra = size[id(root)] - distinct
+    if extra > _MAX_ALIAS_EXPANSION:
+        raise yaml.YAMLError(f"its aliases expand to {extra} more nodes than written, more than the "
+                             f"{_MAX_ALIAS_EXPANSION} allowed")
 
 
 def _yaml_loader():
     import yaml
 
-    class Loader(yaml.SafeLoader):
+    # libyaml's parser where PyYAML has it (four times faster); the checks below work on what either composes
+    class Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
         """Safe YAML 1.2 (core schema), no repeated keys, few aliases and a bounded expansion of them."""
 
-        def compose_node(self, parent, index):
-            if self.check_event(yaml.AliasEvent):
-                self._aliases = getattr(self, "_aliases", 0) + 1
-                if self._aliases > _MAX_ALIASES:
-                    raise yaml.YAMLError(f"more than {_MAX_ALIASES} aliases")
-            return super().compose_node(parent, index)
-
-        def compose_document(self):
-            node = super().compose_document()
-            if getattr(self, "_aliases", 0):
-                try:
-                    extra = _expansion(node)
-                except ValueError as e:
-                    raise yaml.YAMLError(str(e)) from None
-                if extra > _MAX_ALIAS_EXPANSION:
-                    raise yaml.YAMLError(f"its aliases expand to {extra} more nodes than written, more than the "
-                                         f"{_MAX_ALIAS_EXPANSION} allowed")
+        def get_single_node(self):
+            node = super().get_single_node()
+            if node is not None:
+                _check_aliases(node)
             return node
 
         def construct_mapping(self, node, deep=False):
@@ -463,7 +464,7 @@ def read_ros_map(path, unknown_is_obstacle: bool = True) -> GridMap:
     A non-zero yaw is rejected (grids here are axis-aligned).
     """
     path = Path(as_path(path, "map file", error=MapError))
-    meta = load_yaml(read_text(path, "map file"), str(path))
+    meta = load_yaml(read_text(path, "map file", max_bytes=MAX_YAML_BYTES), str(path))
     if not isinstance(meta, dict):
         raise MapError(f"{path}: expected a mapping of map_server keys ({', '.join(_ROS_KEYS)})")
     unknown = [k for k in meta if k not in _ROS_KEYS]

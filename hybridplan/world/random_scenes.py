@@ -111,7 +111,7 @@ def random_scene_dict(seed, *, size=(100, 50), resolution: float = 1.0, density:
                 sw, sh = rng.uniform(lo, hi, size=2) * short
                 shape = Rect(r3(rng.uniform(0, W - sw)), r3(rng.uniform(0, H - sh)), max(r3(sw), 1e-3),
                              max(r3(sh), 1e-3))
-            occ |= shape.rasterise(grid)
+            shape.paint(occ, grid)
             obstacles.append(shape.to_dict())
         planning = dilate(GridMap(occ, float(resolution)), dilation) if dilation > 0 else GridMap(occ, resolution)
         labels, count = ndimage.label(~planning.occupancy)

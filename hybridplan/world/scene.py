@@ -52,12 +52,28 @@ from ..checks import as_path, is_finite, number, numbers
 from ..exceptions import InvalidEndpointError, MapError, ParameterError, SceneError
 from ..text import excerpt
 from .dilation import dilate, point_clearance
-from .formats import load_yaml, read_map, read_text
-from .grid import BORDERS, MIN_RESOLUTION, GridMap, check_cells
-from .shapes import MAX_MOVING, moving_from_dict, shape_from_dict, shapes_distance
+from .formats import MAX_YAML_BYTES, load_yaml, read_map, read_text
+from .grid import BORDERS, MIN_RESOLUTION, GridMap, check_cells, max_cells
+from .raster import raster_work
+from .shapes import MAX_MOVING, Polygon, moving_from_dict, shape_from_dict, shapes_distance
 from .vehicle import Vehicle
 
-__all__ = ["Scene", "load_scene", "scene_from_dict", "endpoint_cell", "scene_inputs"]
+__all__ = ["Scene", "load_scene", "scene_from_dict", "endpoint_cell", "scene_inputs", "MAX_OBSTACLES",
+           "MAX_TOTAL_VERTICES", "RASTER_WORK_PER_CELL", "raster_limit"]
+
+#: The most static obstacles a scene may have (each costs its own rasterising and clearance terms).
+MAX_OBSTACLES = 10_000
+#: The most polygon vertices a scene may have in all: each polygon's simplicity test compares its edges pairwise
+#: (0.2-0.3 s for one of 1000 vertices), so this bounds it to a few seconds.
+MAX_TOTAL_VERTICES = 10_000
+#: Cell tests the rasterising of a scene's shapes may make, per cell of the map-size limit.
+RASTER_WORK_PER_CELL = 4
+
+
+def raster_limit() -> int:
+    """The most cell tests rasterising a scene's shapes may make: :data:`RASTER_WORK_PER_CELL` times the
+    map-size limit (:func:`~hybridplan.world.grid.max_cells`)."""
+    return RASTER_WORK_PER_CELL * max_cells()
 
 
 @dataclass(eq=False)
@@ -268,9 +284,21 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
     obstacles = [] if obstacles is None else obstacles
     if not isinstance(obstacles, list):
         raise SceneError("obstacles must be a list")
+    if len(obstacles) > MAX_OBSTACLES:
+        raise SceneError(f"obstacles: {len(obstacles)} is more than the {MAX_OBSTACLES} a scene may have")
+    # counted before any polygon is built: each one's simplicity test compares its edges pairwise
+    vertices = sum(len(o["polygon"]) for o in obstacles if isinstance(o, dict) and isinstance(o.get("polygon"), list))
+    if vertices > MAX_TOTAL_VERTICES:
+        raise SceneError(f"obstacles: the polygons have {vertices} vertices in all, more than the "
+                         f"{MAX_TOTAL_VERTICES} a scene may have")
     shapes = [shape_from_dict(o) for o in obstacles]
+    work = sum(raster_work(grid, s.box(), len(s.vertices) if isinstance(s, Polygon) else 0) for s in shapes)
+    if work > raster_limit():
+        raise SceneError(f"obstacles: rasterising them would test {work} cells, more than the {raster_limit()} "
+                         f"allowed ({RASTER_WORK_PER_CELL} per cell of the map-size limit; the sum over the shapes "
+                         f"of the map cells under each one's bounding box)")
     for s in shapes:
-        occ |= s.rasterise(grid)
+        s.paint(occ, grid)
     name = str(data.get("name", "scene"))
     border = data.get("border", "free")
     if not isinstance(border, str) or border not in BORDERS:
@@ -386,7 +414,8 @@ def load_scene(path) -> Scene:
     (50, 100)
     """
     path = Path(as_path(path, "scene file", error=SceneError))
-    data = load_yaml(read_text(path, "scene file", error=SceneError), str(path), error=SceneError)
+    data = load_yaml(read_text(path, "scene file", error=SceneError, max_bytes=MAX_YAML_BYTES), str(path),
+                     error=SceneError)
     try:
         scene = scene_from_dict(data, base_dir=path.parent)
     except (SceneError, MapError, ParameterError) as e:  # every error says which file it is about
@@ -413,7 +442,8 @@ def scene_inputs(source, base_dir: Path | None = None) -> list[Path]:
         else:
             path = Path(source)
             files.append(path)
-            data, folder = load_yaml(read_text(path, "scene file", error=SceneError), str(path)), path.parent
+            data = load_yaml(read_text(path, "scene file", error=SceneError, max_bytes=MAX_YAML_BYTES), str(path))
+            folder = path.parent
         mp = data.get("map") if isinstance(data, dict) else None
         if not isinstance(mp, str) or not mp.strip():
             return files
@@ -422,7 +452,7 @@ def scene_inputs(source, base_dir: Path | None = None) -> list[Path]:
             mp = folder / mp
         files.append(mp)
         if mp.suffix.lower() in (".yaml", ".yml"):
-            meta = load_yaml(read_text(mp, "map file"), str(mp))
+            meta = load_yaml(read_text(mp, "map file", max_bytes=MAX_YAML_BYTES), str(mp))
             image = meta.get("image") if isinstance(meta, dict) else None
             if isinstance(image, str) and image.strip():
                 files.append(Path(image) if Path(image).is_absolute() else mp.parent / image)

@@ -15,7 +15,8 @@ import numpy as np
 from ..checks import number, numbers
 from ..exceptions import SceneError
 from ..text import excerpt
-from .grid import GridMap, cell_floor
+from . import raster
+from .grid import GridMap
 
 __all__ = ["Rect", "Circle", "Polygon", "MovingDisc", "shape_from_dict", "moving_from_dict", "shapes_distance",
            "MAX_POLYGON_VERTICES",
@@ -35,35 +36,10 @@ def _bounded(values, what: str) -> None:
                          f"{excerpt(list(values))}")
 
 
-def _block(grid: GridMap, xmin, xmax, ymin, ymax):
-    """The rows and columns (as slices) of the cells that may meet the box, one cell of margin each side."""
-    ox, oy = grid.origin
-    res = grid.resolution
-
-    def span(lo, hi, o, n):
-        a = max(cell_floor(lo, o, res) - 1, 0)
-        b = min(cell_floor(hi, o, res) + 2, n)
-        return slice(a, max(a, b))
-
-    return span(ymin, ymax, oy, grid.height), span(xmin, xmax, ox, grid.width)
-
-
-def _cell_bounds(grid: GridMap, rows=slice(None), cols=slice(None)):
-    """Lower-left corners (x0, y0) of the cells of a block (default all) as 2-D arrays."""
-    ox, oy = grid.origin
-    res = grid.resolution
-    x0 = ox + np.arange(grid.width)[cols] * res
-    y0 = oy + np.arange(grid.height)[rows] * res
-    return np.meshgrid(x0, y0)
-
-
-def _on_block(grid: GridMap, box, test) -> np.ndarray:
-    """The whole-map mask of ``test(x0, y0)`` evaluated only on the cells near ``box`` (others are False):
-    rasterising costs the shape's area, not the map's."""
-    rows, cols = _block(grid, *box)
+def _rasterised(shape, grid: GridMap) -> np.ndarray:
+    """The whole-map mask of the cells ``shape`` overlaps (:mod:`.raster` paints only the shape's own cells)."""
     out = np.zeros(grid.shape, dtype=bool)
-    if rows.stop > rows.start and cols.stop > cols.start:
-        out[rows, cols] = test(*_cell_bounds(grid, rows, cols))
+    shape.paint(out, grid)
     return out
 
 
@@ -82,10 +58,14 @@ class Rect:
             raise SceneError(f"rect width and height must be positive, got {self.width} x {self.height}")
 
     def rasterise(self, grid: GridMap) -> np.ndarray:
-        res = grid.resolution
-        return _on_block(grid, (self.x, self.x + self.width, self.y, self.y + self.height), lambda x0, y0: (
-            (x0 < self.x + self.width - _EPS) & (x0 + res > self.x + _EPS)
-            & (y0 < self.y + self.height - _EPS) & (y0 + res > self.y + _EPS)))
+        return _rasterised(self, grid)
+
+    def paint(self, occ: np.ndarray, grid: GridMap) -> None:
+        """Mark the cells this shape overlaps in ``occ`` (``grid``'s shape), in place."""
+        raster.paint_rect(occ, grid, self.x, self.y, self.width, self.height)
+
+    def box(self) -> tuple:
+        return (self.x, self.x + self.width, self.y, self.y + self.height)
 
     def distance(self, pts: np.ndarray) -> np.ndarray:
         cx, cy = self.x + self.width / 2, self.y + self.height / 2
@@ -110,14 +90,14 @@ class Circle:
             raise SceneError(f"circle radius must be positive, got {self.radius}")
 
     def rasterise(self, grid: GridMap) -> np.ndarray:
-        res, r = grid.resolution, self.radius
+        return _rasterised(self, grid)
 
-        def test(x0, y0):
-            dx = np.maximum(np.maximum(x0 - self.cx, self.cx - (x0 + res)), 0.0)
-            dy = np.maximum(np.maximum(y0 - self.cy, self.cy - (y0 + res)), 0.0)
-            return np.hypot(dx, dy) < r - _EPS
+    def paint(self, occ: np.ndarray, grid: GridMap) -> None:
+        """Mark the cells this shape overlaps in ``occ`` (``grid``'s shape), in place."""
+        raster.paint_circle(occ, grid, self.cx, self.cy, self.radius)
 
-        return _on_block(grid, (self.cx - r, self.cx + r, self.cy - r, self.cy + r), test)
+    def box(self) -> tuple:
+        return (self.cx - self.radius, self.cx + self.radius, self.cy - self.radius, self.cy + self.radius)
 
     def distance(self, pts: np.ndarray) -> np.ndarray:
         return np.maximum(np.hypot(pts[:, 0] - self.cx, pts[:, 1] - self.cy) - self.radius, 0.0)
@@ -176,34 +156,15 @@ class Polygon:
         return MplPath(self._v).contains_points(pts)
 
     def rasterise(self, grid: GridMap) -> np.ndarray:
-        res = grid.resolution
+        return _rasterised(self, grid)
+
+    def paint(self, occ: np.ndarray, grid: GridMap) -> None:
+        """Mark the cells this shape overlaps in ``occ`` (``grid``'s shape), in place."""
+        raster.paint_polygon(occ, grid, self._v)
+
+    def box(self) -> tuple:
         v = self._v
-        rows, cols = _block(grid, v[:, 0].min(), v[:, 0].max(), v[:, 1].min(), v[:, 1].max())
-        out = np.zeros(grid.shape, dtype=bool)
-        if rows.stop > rows.start and cols.stop > cols.start:  # cell centres inside (only near the polygon)
-            block = np.ones((rows.stop - rows.start, cols.stop - cols.start), dtype=bool)
-            centres = grid.cell_to_world(np.argwhere(block) + [rows.start, cols.start])
-            out[rows, cols] = self.contains(centres).reshape(block.shape)
-        ox, oy = grid.origin
-        # Cells whose open square an edge crosses (separating-axis test).
-        for p, q in zip(v, np.roll(v, -1, axis=0)):
-            c0 = max(cell_floor(min(p[0], q[0]), ox, res), 0)
-            c1 = min(cell_floor(max(p[0], q[0]), ox, res), grid.width - 1)
-            r0 = max(cell_floor(min(p[1], q[1]), oy, res), 0)
-            r1 = min(cell_floor(max(p[1], q[1]), oy, res), grid.height - 1)
-            if c0 > c1 or r0 > r1:
-                continue
-            cols, rows = np.meshgrid(np.arange(c0, c1 + 1), np.arange(r0, r1 + 1))
-            x0, y0 = ox + cols * res, oy + rows * res
-            sep = ((x0 >= max(p[0], q[0]) - _EPS) | (x0 + res <= min(p[0], q[0]) + _EPS)
-                   | (y0 >= max(p[1], q[1]) - _EPS) | (y0 + res <= min(p[1], q[1]) + _EPS))
-            n = np.array([q[1] - p[1], p[0] - q[0]])
-            s = n @ p
-            proj = np.stack([n[0] * (x0 + dx) + n[1] * (y0 + dy) for dx in (0, res) for dy in (0, res)])
-            scale = _EPS * max(np.abs(n).max(), 1.0)
-            sep |= (proj.min(axis=0) >= s - scale) | (proj.max(axis=0) <= s + scale)
-            out[r0:r1 + 1, c0:c1 + 1] |= ~sep
-        return out
+        return (v[:, 0].min(), v[:, 0].max(), v[:, 1].min(), v[:, 1].max())
 
     def distance(self, pts: np.ndarray) -> np.ndarray:
         v = self._v
