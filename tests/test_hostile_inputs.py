@@ -309,3 +309,17 @@ def test_fuzz_rasterising_marks_exactly_the_cells_a_shape_overlaps(data):
     except HybridPlanError:
         return  # not simple, or no area
     assert np.array_equal(shape.rasterise(grid), _oracle(shape, grid))
+
+
+def test_the_dilation_takes_a_bounded_memory_per_cell():
+    """The planners' peak at the map-size limit was the dilation's (3.5 GB at 25 million cells): measured here on
+    4 million cells in a process of its own, above what the process held before."""
+    code = ("import resource\nimport numpy as np\nfrom hybridplan.world.grid import GridMap\n"
+            "from hybridplan.world.dilation import dilate\n"
+            "occ = np.zeros((2000, 2000), dtype=bool); occ[500:1500, 1000] = True\n"
+            "grid = GridMap(occ, 0.5)\nbefore = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
+            "dilate(grid, 1.0)\nprint((resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) * 1024)")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    per_cell = int(p.stdout.split()[-1]) / 4e6
+    assert per_cell < 80, f"{per_cell:.0f} bytes a cell"

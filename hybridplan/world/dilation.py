@@ -66,8 +66,22 @@ def clearance_field(grid: GridMap) -> np.ndarray:
     else:
         fine = _fine_obstacles(occ)
         from scipy import ndimage
-        dist = ndimage.distance_transform_edt(~fine, sampling=grid.resolution / 2.0)
-        out = dist[1::2, 1::2].copy()
+        half = grid.resolution / 2.0
+        # only the nearest obstacle point of every lattice point (scipy's feature transform), and the distance at
+        # the cell centres alone, by scipy's own formula: the same numbers as its distance transform of the whole
+        # lattice, without its five float64 lattice-sized temporaries (3.5 GB at 25 million cells, now 1.3)
+        nearest = ndimage.distance_transform_edt(~fine, sampling=half, return_distances=False, return_indices=True)
+        del fine
+        dy = (nearest[0, 1::2, 1::2] - np.arange(1, nearest.shape[1], 2, dtype=np.int32)[:, None]).astype(np.float64)
+        dx = (nearest[1, 1::2, 1::2] - np.arange(1, nearest.shape[2], 2, dtype=np.int32)[None, :]).astype(np.float64)
+        del nearest
+        dy *= half
+        dx *= half
+        np.multiply(dy, dy, dy)
+        np.multiply(dx, dx, dx)
+        dy += dx
+        del dx
+        out = np.sqrt(dy, out=dy)
         out[occ] = 0.0
     if grid.border == "wall":
         rows, cols = np.indices(occ.shape)
