@@ -91,7 +91,9 @@ def whole(value, what: str, *, low=None, high=None, error=ParameterError) -> int
     """``value`` as an int (``3`` or ``3.0``, never ``3.5`` or ``True``) in ``[low, high]``."""
     rng = range_text(low, high)
     want = "a whole number" + (f" {rng}" if rng else "")
-    if not is_finite(value) or float(value) != int(value):
+    # an int is whole however large (a float cannot hold every int past 2**53, so compare only floats)
+    if not (isinstance(value, _abc.Integral) and not isinstance(value, bool)) and \
+            (not is_finite(value) or float(value) != int(value)):
         _fail(error, what, want, value)
     v = int(value)
     if (low is not None and v < low) or (high is not None and v > high):

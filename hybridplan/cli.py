@@ -401,6 +401,9 @@ def main(argv=None) -> int:
         if e.filename == "stdout" or (e.filename is None and isinstance(e, BrokenPipeError)):
             _quiet_stdout()
         return _error(os_message(e))
+    except MemoryError:  # an input within every limit that still needs more memory than there is
+        return _error("out of memory: the input needs more memory than this machine has (lower --max-cells, or "
+                      "shrink the map, the robot or the vehicle)")
     except KeyboardInterrupt:
         print("hybridplan: interrupted", file=sys.stderr)
         return 130

@@ -94,10 +94,10 @@ class Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     """The ``hybridplan`` parser: ``scen``, ``plan``, ``sweep``, ``reproduce`` and ``explore``, each with ``--max-cells``."""
     from .planners import planner_names
-    from .world.grid import DEFAULT_MAX_CELLS
+    from .world.grid import DEFAULT_MAX_CELLS, MAX_CELLS_LIMIT
 
     common = Parser(add_help=False)
-    common.add_argument("--max-cells", type=checked(whole, low=1), metavar="N",
+    common.add_argument("--max-cells", type=checked(whole, low=1, high=MAX_CELLS_LIMIT), metavar="N",
                         help=f"the largest map read or built, in cells (default {DEFAULT_MAX_CELLS}, or "
                              f"$HYBRIDPLAN_MAX_CELLS)")
     p = Parser(prog="hybridplan", description="Grid path planning for mobile robots: scen, plan, sweep, reproduce, explore, scenes.")

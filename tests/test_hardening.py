@@ -216,6 +216,10 @@ CASES = {
     "--scheduler nobody there": (lambda f: ["sweep", "--planner", "astar", "--scenes", UT, "--no-progress",
                                             "--scheduler", f"tcp://127.0.0.1:{free_port()}"],
                                  r"scheduler tcp://127\.0\.0\.1:\d+: cannot connect"),
+    # issue 29, round three (found by this round's own probe)
+    "--max-cells 20 digits (a whole number past a float)": (lambda f: ["plan", UT, "--max-cells", "9" * 20],
+                                                            r"--max-cells: must be a whole number in "
+                                                            r"\[1, 1000000000000\], got 9{20}"),
     # argparse's own errors, in the same format
     "unknown command": (lambda f: ["frobnicate"], r"command: invalid choice: 'frobnicate'"),
     "no command": (lambda f: [], r"command: required"),

@@ -59,7 +59,7 @@ def test_the_cell_limit_variable_is_ascii_digits(monkeypatch, capsys):
         monkeypatch.setenv("HYBRIDPLAN_MAX_CELLS", text)
         assert main(["plan", UT]) == 2
         err = capsys.readouterr().err.strip().splitlines()
-        assert len(err) == 1 and "$HYBRIDPLAN_MAX_CELLS must be a whole number of cells >= 1" in err[0]
+        assert len(err) == 1 and "$HYBRIDPLAN_MAX_CELLS must be a whole number of cells in [1, 1000000000000]" in err[0]
 
 
 def test_library_calls_take_what_the_loaders_take_and_refuse_the_rest():
@@ -323,3 +323,17 @@ def test_the_dilation_takes_a_bounded_memory_per_cell():
     assert p.returncode == 0, p.stderr[-2000:]
     per_cell = int(p.stdout.split()[-1]) / 4e6
     assert per_cell < 80, f"{per_cell:.0f} bytes a cell"
+
+
+def test_an_input_that_needs_more_memory_than_there_is_is_one_line(monkeypatch, capsys):
+    """A vehicle footprint of 10 km on a 100 m map made driving.feasibility ask for 2.6 TiB (a MemoryError
+    traceback after a minute); whatever the cause, the command says it in one line."""
+    from hybridplan import cli
+
+    def greedy(args):
+        raise MemoryError("Unable to allocate 2.62 TiB for an array")
+
+    monkeypatch.setitem(cli.COMMANDS, "plan", greedy)
+    assert main(["plan", UT]) == 2
+    err, = capsys.readouterr().err.strip().splitlines()
+    assert err.startswith("hybridplan: error: out of memory: the input needs more memory than this machine has")

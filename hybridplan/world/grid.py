@@ -41,7 +41,8 @@ from ..checks import is_finite, number, numbers, whole
 from ..exceptions import InvalidEndpointError, MapError, ParameterError
 from ..text import excerpt
 
-__all__ = ["GridMap", "BORDERS", "MIN_RESOLUTION", "cell_floor", "random_free_pairs", "DEFAULT_MAX_CELLS", "MAX_CELLS_ENV", "max_cells", "check_cells"]
+__all__ = ["GridMap", "BORDERS", "MIN_RESOLUTION", "cell_floor", "random_free_pairs", "DEFAULT_MAX_CELLS", "MAX_CELLS_ENV",
+           "MAX_CELLS_LIMIT", "max_cells", "check_cells"]
 
 #: The finest resolution, in metres per cell (a micrometre).  The shapes are rasterised with tolerances of 1e-9 m;
 #: at 1e-9 m per cell and below an obstacle of a few cells vanished and A* went straight through it.
@@ -51,6 +52,8 @@ MIN_RESOLUTION = 1e-6
 #: few arrays of the map's size (float64 distance fields, costs), so this is about 1 GB of work at most.
 DEFAULT_MAX_CELLS = 25_000_000
 MAX_CELLS_ENV = "HYBRIDPLAN_MAX_CELLS"
+#: The most the map-size limit may be raised to (a trillion cells: far past any machine's memory, but a number).
+MAX_CELLS_LIMIT = 10**12
 
 #: What may lie beyond a map's outer edge (:attr:`GridMap.border`).
 BORDERS = ("free", "wall")
@@ -70,8 +73,9 @@ def max_cells() -> int:
     if text is None:
         return DEFAULT_MAX_CELLS
     # ASCII digits only: "²" passes str.isdigit but not int(), and 400 digits would pass both
-    if not re.fullmatch(r"[0-9]{1,18}", text.strip()) or int(text) < 1:
-        raise ParameterError(f"${MAX_CELLS_ENV} must be a whole number of cells >= 1, got {excerpt(text)}")
+    if not re.fullmatch(r"[0-9]{1,13}", text.strip()) or not 1 <= int(text) <= MAX_CELLS_LIMIT:
+        raise ParameterError(f"${MAX_CELLS_ENV} must be a whole number of cells in [1, {MAX_CELLS_LIMIT}], got "
+                             f"{excerpt(text)}")
     return int(text)
 
 
