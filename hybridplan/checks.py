@@ -31,7 +31,7 @@ from .exceptions import ParameterError
 from .text import excerpt as _excerpt
 
 __all__ = ["is_number", "is_finite", "number", "whole", "numbers", "choice", "point", "number_list", "range_text",
-           "as_path"]
+           "as_path", "seed_value"]
 
 
 def is_number(value) -> bool:
@@ -156,4 +156,26 @@ def as_path(value, what: str = "path", *, error=ParameterError) -> str:
     if not text or "\0" in text:
         raise error(f"{what} must be a file name without NUL bytes, got {_excerpt(text)}")
     return text
+
+
+def seed_value(seed, what: str = "seed"):
+    """A seed for :func:`numpy.random.default_rng`: ``None``, a whole number >= 0, or a non-empty list of them.
+
+    >>> seed_value([3, 1])
+    [3, 1]
+    >>> seed_value(-1)
+    Traceback (most recent call last):
+    ...
+    hybridplan.exceptions.ParameterError: seed must be a whole number >= 0 or a list of them, got -1
+    """
+    if seed is None:
+        return None
+    items = list(seed) if isinstance(seed, (list, tuple)) else [seed]
+    try:
+        out = [whole(v, what, low=0) for v in items]
+    except ParameterError:
+        out = []
+    if not out:
+        raise ParameterError(f"{what} must be a whole number >= 0 or a list of them, got {_excerpt(seed)}")
+    return out if isinstance(seed, (list, tuple)) else out[0]
 

@@ -337,3 +337,25 @@ def test_an_input_that_needs_more_memory_than_there_is_is_one_line(monkeypatch, 
     assert main(["plan", UT]) == 2
     err, = capsys.readouterr().err.strip().splitlines()
     assert err.startswith("hybridplan: error: out of memory: the input needs more memory than this machine has")
+
+
+def test_library_calls_refuse_in_their_own_errors_round_three(tmp_path):
+    """Found by this round's probe of the library: each raised a TypeError, a ValueError or a numpy warning."""
+    import warnings
+
+    from hybridplan import smooth, sweep
+    from hybridplan.exceptions import ParameterError
+    from hybridplan.world.grid import GridMap
+    from hybridplan.world.random_scenes import random_scene_dict
+
+    assert len(sweep("astar", [UT], out=os.fsencode(tmp_path / "o"), progress=False)) == 1  # a bytes folder
+    with pytest.raises(ParameterError, match="out .* must be a file name"):
+        sweep("astar", [UT], out=3, progress=False)
+    with pytest.raises(ParameterError, match="seed must be a whole number >= 0 or a list of them, got -1"):
+        random_scene_dict(-1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        g = GridMap(np.zeros((5, 5), dtype=bool))
+        assert not g.on_map(g.world_to_cell(np.array([[np.nan, 0.0], [0.5, np.inf]]))).any()
+        with pytest.raises(ParameterError, match="coordinates of at most 1e12 m"):
+            smooth(np.array([[0, 0], [1e308, 1], [-1e308, 2.0]]), "bspline")

@@ -26,6 +26,7 @@ import numpy as np
 import pandas as pd
 
 from ..exceptions import HybridPlanError, HybridPlanWarning, ParameterError
+from ..checks import as_path
 from ..optional import require
 from ..safefiles import open_file, refuse_link, replace_file
 from ..text import shown, strict_json
@@ -94,7 +95,7 @@ class ResultStore:
     def __init__(self, out, table: str = "csv"):
         if table not in ("csv", "parquet"):
             raise ParameterError(f"table format must be 'csv' or 'parquet', got {table!r}")
-        self.dir = Path(out)
+        self.dir = Path(as_path(out, "out (the sweep's folder)"))
         self.journal = self.dir / "runs.jsonl"
         self.table = self.dir / f"results.{table}"
         self.format = table

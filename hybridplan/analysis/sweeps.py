@@ -291,7 +291,7 @@ def notebook_sweep(notebook, params, out, *, workers: int | None = None, schedul
                 raise ParameterError(f"{name}: {excerpt(v)} is not text a notebook can hold (a lone surrogate: "
                                      f"bytes that are not UTF-8?)")
     grid = parameter_grid(params)
-    out = Path(out).resolve()
+    out = Path(as_path(out, "out (the sweep's folder)", error=HybridPlanError)).resolve()
     tasks = []
     for p in grid:
         key = run_key("notebook", _inputs_digest(nb, p), p)

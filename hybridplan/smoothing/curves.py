@@ -57,8 +57,10 @@ _STRAIGHT_TOL = 1e-9
 
 def waypoints(points) -> np.ndarray:
     p = np.asarray(points, dtype=float)
-    if p.ndim != 2 or p.shape[1] != 2 or len(p) < 2 or not np.isfinite(p).all():
-        raise ParameterError(f"waypoints must be a finite (N >= 2, 2) array, got shape {p.shape}")
+    # bounded like the shapes' coordinates: the fits square differences of them, which must not overflow
+    if p.ndim != 2 or p.shape[1] != 2 or len(p) < 2 or not np.isfinite(p).all() or np.abs(p).max() > 1e12:
+        raise ParameterError(f"waypoints must be a finite (N >= 2, 2) array of coordinates of at most 1e12 m, "
+                             f"got shape {p.shape}")
     keep = np.r_[True, np.hypot(*np.diff(p, axis=0).T) > 1e-12]  # repeated points carry no direction
     return p[keep]
 

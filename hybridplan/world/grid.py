@@ -202,9 +202,10 @@ class GridMap:
         p = np.asarray(point, dtype=float)
         rc = (p[..., 1::-1] - (oy, ox)) / self.resolution  # (y, x): row, col
         np.floor(rc, out=rc)
-        # clipped before the cast: a far point (1e308) is off the map, not an int64 overflow
-        np.minimum(rc, 2.0**62, out=rc)
-        np.maximum(rc, -2.0**62, out=rc)
+        # clipped before the cast: a far point (1e308) is off the map, not an int64 overflow; and fmin, not minimum,
+        # so a NaN is off the map too instead of a garbage index (with numpy's warning)
+        np.fmin(rc, 2.0**62, out=rc)
+        np.fmax(rc, -2.0**62, out=rc)
         rc = rc.astype(np.int64)
         return (int(rc[0]), int(rc[1])) if p.ndim == 1 else rc
 

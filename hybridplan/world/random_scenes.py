@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from ..checks import number, numbers, whole
+from ..checks import number, numbers, seed_value, whole
 from ..exceptions import ParameterError
 from .dilation import dilate
 from .grid import GridMap, check_cells
@@ -90,7 +90,7 @@ def random_scene_dict(seed, *, size=(100, 50), resolution: float = 1.0, density:
     if not 0 < lo <= hi <= 1:
         raise ParameterError(f"obstacle_size must be 0 < low <= high <= 1, got {obstacle_size!r}")
     attempts = whole(attempts, "attempts", low=1)
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(seed_value(seed))
     grid = GridMap(np.zeros((h, w), dtype=bool), float(resolution))
     W, H, short = w * resolution, h * resolution, min(w, h) * resolution
     diag = math.hypot(W, H)
@@ -172,7 +172,7 @@ def random_queries(scene, n: int, *, seed=0, min_separation: float = 0.5, headin
     cells = np.argwhere(labels == 1 + int(np.argmax(sizes)))
     pts = planning.origin + (cells[:, ::-1] + 0.5) * planning.resolution
     diag = math.hypot(planning.width, planning.height) * planning.resolution
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(seed_value(seed))
     out = []
     for _ in range(1000 * n):
         if len(out) == n:
