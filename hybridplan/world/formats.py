@@ -3,7 +3,7 @@
 Every reader goes through :func:`read_text` (or checks the file the same
 way): only a regular file is read (a directory, a FIFO or a device is an
 error, so nothing blocks), at most a bounded number of bytes, decoded
-strictly.  YAML is read by :func:`load_yaml`: safe, YAML 1.2 numbers (``1e5``
+strictly.  YAML is read by :func:`~hybridplan.world.yaml12.load_yaml`: safe, YAML 1.2 numbers (``1e5``
 is a number, not text), no repeated keys, few aliases.
 
 All map readers return maps in hybridplan's convention (see
@@ -27,8 +27,9 @@ import numpy as np
 
 from ..checks import as_path, is_finite, is_number
 from ..exceptions import MapError
-from ..text import excerpt, shown
+from ..text import excerpt
 from ..world.grid import MIN_RESOLUTION, GridMap, check_cells, max_cells
+from .yaml12 import load_yaml
 
 __all__ = ["read_text", "load_yaml", "read_movingai_map", "read_movingai_scen", "Scenario", "read_ros_map",
            "read_map", "MAX_TEXT_BYTES", "MAX_YAML_BYTES"]
@@ -38,8 +39,6 @@ MAX_TEXT_BYTES = 16 << 20
 #: The largest scene or map_server YAML file read: parsing YAML costs about 5 s a megabyte here (libyaml and
 #: PyYAML's constructors), and 10,000 obstacles take a third of it.
 MAX_YAML_BYTES = 1 << 20
-#: Aliases (``*name``) a YAML file may use: enough to share a few lists, too few for a "billion laughs".
-_MAX_ALIASES = 100
 
 _MOVINGAI_PASSABLE = ".GS"
 _MOVINGAI_KNOWN = ".GS@OTW"
@@ -95,155 +94,6 @@ def read_text(path, what: str = "file", *, error=MapError, encoding: str = "utf-
     if nul >= 0:  # no text format here has one (/proc/self/environ does: its content is never quoted)
         raise error(f"{path}: not a text file: a NUL byte at offset {nul}")
     return text
-
-
-#: How many nodes the aliases of a YAML document may add when expanded: a few shared lists, never a
-#: "billion laughs" (64 aliases in 438 bytes made 140 MB of data).
-_MAX_ALIAS_EXPANSION = 100_000
-
-# YAML 1.2's core schema, which the README promises: 020 is 20, 0o17 octal, 0x1F hexadecimal; 1:05, 0b101,
-# 2_0, yes and 2001-12-14 are text (PyYAML reads YAML 1.1: 16, 65, 5, 20, True and a date).
-_CORE_RESOLVERS = (
-    ("tag:yaml.org,2002:null", r"~|null|Null|NULL|", ["~", "n", "N", ""]),
-    ("tag:yaml.org,2002:bool", r"true|True|TRUE|false|False|FALSE", list("tTfF")),
-    ("tag:yaml.org,2002:int", r"[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+", list("-+0123456789")),
-    ("tag:yaml.org,2002:float", r"[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
-                                r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN)", list("-+.0123456789")),
-)
-_YAML11_TAGS = {"tag:yaml.org,2002:" + t for t in ("null", "bool", "int", "float", "timestamp", "value", "merge")}
-
-
-def _core_int(loader, node):
-    text = loader.construct_scalar(node)
-    if not re.fullmatch(_CORE_RESOLVERS[2][1], text):
-        raise ValueError(f"{excerpt(text)} is not a YAML 1.2 integer")
-    if text.startswith(("0o", "0x")):
-        return int(text[2:], 8 if text[1] == "o" else 16)
-    return int(text)  # decimal, leading zeros and all: 020 is 20
-
-
-def _core_float(loader, node):
-    text = loader.construct_scalar(node)
-    if not re.fullmatch(_CORE_RESOLVERS[3][1] + r"|[-+]?[0-9]+", text):
-        raise ValueError(f"{excerpt(text)} is not a YAML 1.2 number")
-    if text.lower().lstrip("+-") == ".inf":
-        return -math.inf if text.startswith("-") else math.inf
-    return math.nan if text.lower() == ".nan" else float(text)
-
-
-def _core_bool(loader, node):
-    text = loader.construct_scalar(node)
-    if text.lower() not in ("true", "false"):
-        raise ValueError(f"{excerpt(text)} is not a YAML 1.2 truth value (true or false)")
-    return text.lower() == "true"
-
-
-def _check_aliases(root) -> None:
-    """A ``YAMLError`` if the document uses more than :data:`_MAX_ALIASES` aliases, if an alias contains
-    itself, or if expanding the aliases would add more than :data:`_MAX_ALIAS_EXPANSION` nodes.
-
-    Counted on the composed node graph, where an alias is a second reference to a node: the same for PyYAML's
-    Python parser and libyaml's.
-    """
-    import yaml
-
-    size, distinct, aliases, stack = {}, 0, 0, [(root, False)]
-    while stack:
-        node, done = stack.pop()
-        key = id(node)
-        if done:
-            kids = node.value if isinstance(node, yaml.SequenceNode) else \
-                [n for pair in node.value for n in pair] if isinstance(node, yaml.MappingNode) else []
-            size[key] = 1 + sum(size[id(k)] for k in kids)
-            continue
-        if key in size:
-            if size[key] is None:
-                raise yaml.YAMLError("an alias refers to a node that contains it")
-            aliases += 1
-            continue
-        size[key] = None
-        distinct += 1
-        stack.append((node, True))
-        if isinstance(node, yaml.SequenceNode):
-            stack.extend((k, False) for k in reversed(node.value))
-        elif isinstance(node, yaml.MappingNode):
-            stack.extend((k, False) for pair in reversed(node.value) for k in reversed(pair))
-    if aliases > _MAX_ALIASES:
-        raise yaml.YAMLError(f"more than {_MAX_ALIASES} aliases")
-    extra = size[id(root)] - distinct
-    if extra > _MAX_ALIAS_EXPANSION:
-        raise yaml.YAMLError(f"its aliases expand to {extra} more nodes than written, more than the "
-                             f"{_MAX_ALIAS_EXPANSION} allowed")
-
-
-def _yaml_loader():
-    import yaml
-
-    # libyaml's parser where PyYAML has it (four times faster); the checks below work on what either composes
-    class Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
-        """Safe YAML 1.2 (core schema), no repeated keys, few aliases and a bounded expansion of them."""
-
-        def get_single_node(self):
-            node = super().get_single_node()
-            if node is not None:
-                _check_aliases(node)
-            return node
-
-        def construct_mapping(self, node, deep=False):
-            if isinstance(node, yaml.MappingNode):
-                seen = set()
-                for key_node, _ in node.value:
-                    key = self.construct_object(key_node, deep=True)
-                    if isinstance(key, (str, int, float, bool)) or key is None:
-                        if key in seen:
-                            raise yaml.YAMLError(f"key {excerpt(key)} is given twice "
-                                                 f"(line {key_node.start_mark.line + 1})")
-                        seen.add(key)
-            return super().construct_mapping(node, deep=deep)
-
-    # the 1.1 resolvers out, the 1.2 core schema's in (int before float: "20" matches both)
-    Loader.yaml_implicit_resolvers = {
-        first: [(tag, rx) for tag, rx in resolvers if tag not in _YAML11_TAGS]
-        for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
-    for tag, rx, first in _CORE_RESOLVERS:
-        Loader.add_implicit_resolver(tag, re.compile(f"^(?:{rx})$"), first)
-    for tag, fn in (("int", _core_int), ("float", _core_float), ("bool", _core_bool)):
-        Loader.add_constructor("tag:yaml.org,2002:" + tag, fn)
-    Loader.add_constructor("tag:yaml.org,2002:timestamp", yaml.SafeLoader.construct_yaml_str)
-    return Loader
-
-
-_LOADER = None
-
-
-def load_yaml(text: str, where: str, *, error=MapError):
-    """The data of a YAML document (see the module docstring), or ``error`` naming ``where``.
-
-    Examples
-    --------
-    >>> from hybridplan.world.formats import load_yaml
-    >>> load_yaml("k_rep: 1e3\\nstart: [1, 2]", "scene")
-    {'k_rep': 1000.0, 'start': [1, 2]}
-    >>> load_yaml("a: 1\\na: 2", "scene")
-    Traceback (most recent call last):
-    ...
-    hybridplan.exceptions.MapError: scene: invalid YAML: key 'a' is given twice (line 2)
-    """
-    import yaml
-
-    global _LOADER
-    if _LOADER is None:
-        _LOADER = _yaml_loader()
-    try:
-        return yaml.load(text, Loader=_LOADER)  # noqa: S506 (a SafeLoader subclass)
-    except yaml.MarkedYAMLError as e:  # the problem and where, without PyYAML's quoted context
-        mark = e.problem_mark or e.context_mark
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise error(f"{where}: invalid YAML: {e.problem or e.context}{at}") from None
-    except yaml.YAMLError as e:
-        raise error(f"{where}: invalid YAML: {' '.join(str(e).split())}") from None
-    except (ValueError, TypeError, RecursionError) as e:  # a scalar YAML's constructors cannot build
-        raise error(f"{where}: invalid YAML: {e}") from None
 
 
 def read_movingai_map(path, resolution: float = 1.0) -> GridMap:

@@ -1,6 +1,6 @@
 """Scenes: a map, obstacles, a robot radius, a start and a goal, read from YAML.
 
-A scene file (YAML 1.2, read by :func:`~hybridplan.world.formats.load_yaml`)::
+A scene file (YAML 1.2, read by :func:`~hybridplan.world.yaml12.load_yaml`)::
 
     name: patrol-100x50
     size: [100, 50]          # width, height in cells
