@@ -326,7 +326,9 @@ def test_corrupt_journal_lines_are_named_and_skipped(files, capsys):
 
 #: What a number in a file may be replaced by (mutation kind 5): the values that once got through.
 TOKENS = [b"-1", b"0", b"1e308", b"-1e308", b".nan", b".inf", b"99999999", b"0.9", b"1e-300", b"true", b"'25'",
-          b"[1, 2]", b"{}", b"", b"3", b"0.0"]
+          b"[1, 2]", b"{}", b"", b"3", b"0.0",
+          # issue 29: YAML 1.1 forms, a 400-digit number, a terminal escape, a NUL, an alias
+          b"020", b"1:05", b"0b101", b"2_0", b"9" * 400, b'"\\e[2J"', b'"a\\0b"', b"*x", b"1.7e308"]
 
 
 def mutate(data: bytes, ops) -> bytes:
