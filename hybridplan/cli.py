@@ -8,7 +8,7 @@ never a traceback; 130 interrupted.
 
 from __future__ import annotations
 
-import json
+import errno
 import math
 import os
 import sys
@@ -21,6 +21,7 @@ import numpy as np
 from .checks import number
 from .cli_args import build_parser, cell_limit, flag_name, os_message, scalar, show_warning, spec_flags
 from .exceptions import HybridPlanError, InvalidEndpointError, MapError, ParameterError
+from .text import MAX_MESSAGE, shown, strict_json
 from .world.catalog import resolve_scene
 
 __all__ = ["main"]
@@ -82,10 +83,10 @@ def _scen(args) -> int:
         timing = {"median_ms": round(float(np.median([r["time_ms"] for r in out])), 4)}
         said = f"median {timing['median_ms']:.3f} ms per query"
     if args.json:
-        print(json.dumps({"scen": str(scen_path), "map": str(map_path), "method": args.method, "solved": len(out),
-                          "failures": bad, "max_rel_error": worst, **timing, "rows": out}))
+        print(strict_json({"scen": shown(scen_path), "map": shown(map_path), "method": args.method,
+                           "solved": len(out), "failures": bad, "max_rel_error": worst, **timing, "rows": out}))
     else:
-        print(f"{scen_path.name}: {len(out)} rows solved on {map_path.name}; "
+        print(f"{shown(scen_path.name)}: {len(out)} rows solved on {shown(map_path.name)}; "
               f"largest relative error {worst:.3g}; {said}; "
               f"{bad} beyond the file's precision")
     return 1 if bad else 0
@@ -123,15 +124,18 @@ def _planner_params(args) -> dict:
 
 
 def _plan(args) -> int:
+    from .cli_plot import plot_target, refuse_inputs, write_figure
     from .planners import plan
-    from .world.scene import load_scene
+    from .world.scene import load_scene, scene_inputs
 
     from .planners import get_spec
 
-    plot = _plot_target(args.plot) if args.plot else None
+    plot = plot_target(args.plot, args.overwrite) if args.plot else None
     if args.degree is not None and args.smooth not in ("poly", "bspline"):
         raise HybridPlanError("--degree: applies to --smooth poly (the degree) and bspline (the order) only")
     scene = load_scene(resolve_scene(args.scene))
+    if plot is not None:  # the scene file, its map file, a map_server image
+        refuse_inputs(plot, scene_inputs(scene.source))
     params = _planner_params(args)
     try:  # the scene file's suggestions are checked as the file's, before anything runs
         get_spec(args.planner).bind(scene.suggested_params(args.planner))
@@ -175,7 +179,7 @@ def _plan(args) -> int:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        from .viz.plotting import plot_path, plot_scene, save_figure
+        from .viz.plotting import plot_path, plot_scene
 
         fig, ax = plt.subplots(figsize=(9, 5))
         plot_scene(scene, ax, dilation=args.dilation)
@@ -186,14 +190,14 @@ def _plan(args) -> int:
             plot_path(tracked["trajectory"][:, :2], ax, label=f"driven ({args.track})", color="#1a9850")
         ax.legend(loc="best", fontsize=8)
         try:
-            save_figure(fig, plot.name, plot.parent)
-        except OSError as e:
-            raise HybridPlanError(f"--plot: cannot write {plot}: {e.strerror or e}") from None
+            write_figure(fig, plot, args.overwrite)
         finally:
             plt.close(fig)
     if args.json:
         d = res.to_dict()
         d.pop("cells", None)
+        if not res.reached:  # a path's length only when it reached the goal (a stalled APF drove some metres)
+            d["length"], d["driven_length"] = None, d["length"]
         d["vehicle"] = scene.vehicle.to_dict()
         d["feasibility"] = res.feasibility
         if scene.moving:  # body edge to disc edge; null for a planner that keeps no clock (it ignores them)
@@ -207,10 +211,12 @@ def _plan(args) -> int:
             d["smoothing"] = {"method": smoothed.method, **smoothed.params, **smoothed.report,
                               "feasibility": _curve_feasibility(smoothed, scene),
                               "curve": [[round(float(x), 6), round(float(y), 6)] for x, y in smoothed.curve]}
-        print(json.dumps(_strict(d), allow_nan=False))
+        print(strict_json(d))
     else:
         m = res.metrics
-        print(f"{scene.name}: {res.planner} {res.outcome}; length {res.length:.3f} m, "
+        length = f"length {res.length:.3f} m" if res.reached else \
+            f"no length (drove {res.length:.3f} m)" if len(res.points) else "no length"
+        print(f"{shown(scene.name)}: {res.planner} {shown(res.outcome)}; {length}, "
               f"{m.expanded} {m.effort_unit}, {res.time_ms:.2f} ms, "
               f"min clearance {m.min_clearance:.3f} m, {m.turning_points} turning points")
         if smoothed is not None:
@@ -230,26 +236,6 @@ def _plan(args) -> int:
     return 0 if res.reached else 1
 
 
-def _plot_target(text: str) -> Path:
-    """The ``--plot`` file, checked before any work: a known image format, not a directory or a FIFO."""
-    from matplotlib.backend_bases import FigureCanvasBase
-
-    p = Path(text)
-    formats = FigureCanvasBase.get_supported_filetypes()
-    suffix = p.suffix.lower().lstrip(".")
-    if suffix not in formats:
-        raise HybridPlanError(f"--plot: {text}: give a file name ending in one of "
-                              f"{', '.join('.' + f for f in sorted(formats))}")
-    if p.exists() and not p.is_file():
-        raise HybridPlanError(f"--plot: {text}: exists and is not a regular file")
-    folder = p.absolute().parent
-    while not folder.exists():  # the folders save_figure would create: the nearest existing one must take them
-        folder = folder.parent
-    if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
-        raise HybridPlanError(f"--plot: cannot write {text}: {folder} is not a folder we may write in")
-    return p
-
-
 def _curve_feasibility(smoothed, scene) -> dict:
     """The drivability of a smoothed curve under the scene's vehicle (exact on the fitted curve)."""
     from .driving import feasibility
@@ -258,17 +244,6 @@ def _curve_feasibility(smoothed, scene) -> dict:
     return feasibility(smoothed.fitted if smoothed.fitted is not None else smoothed.curve, scene.vehicle,
                        kind="samples", clearance_fn=scene.clearance,
                        collision=CollisionModel.of_scene(scene))
-
-
-def _strict(obj):
-    """Non-finite numbers (a polyline corner's infinite curvature) as ``null``: strict JSON."""
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: _strict(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_strict(v) for v in obj]
-    return obj
 
 
 def _parse_params(items) -> dict:
@@ -296,6 +271,13 @@ def _sweep(args) -> int:
         params[name] = [scalar(v, f"-p {name}") for v in values]
     if args.workers is not None and args.scheduler:
         raise HybridPlanError("--workers: give --workers or --scheduler, not both")
+    if args.scheduler is not None:
+        from .analysis.backends import check_scheduler
+
+        try:
+            check_scheduler(args.scheduler)
+        except ParameterError as e:
+            raise HybridPlanError(f"--scheduler: {e}") from None
     if args.out and Path(args.out).exists() and not Path(args.out).is_dir():
         raise HybridPlanError(f"--out: {args.out} exists and is not a folder")
     common = {"workers": args.workers, "scheduler": args.scheduler, "table": args.format,
@@ -303,6 +285,11 @@ def _sweep(args) -> int:
     if args.notebook:
         if args.planner or args.scenes or args.random is not None:
             raise HybridPlanError("a notebook sweep takes no --planner, --scenes or --random")
+        from .analysis.sweeps import RESERVED_PARAMS
+
+        for name in RESERVED_PARAMS:
+            if name in params:
+                raise HybridPlanError(f"-p {name}: the sweep gives each run its own {name}; it cannot be swept")
         if not args.out:  # the executed notebooks need a home
             args.out = str(Path("sweeps") / Path(args.notebook).stem)
         df = notebook_sweep(args.notebook, params, args.out, **common)
@@ -323,11 +310,11 @@ def _sweep(args) -> int:
         df = sweep(args.planner, scenes, params, random=args.random, seed=args.seed,
                    scene_options=options or None, out=args.out, **common)
         failed = int((df["outcome"] == "error").sum())
-    where = f"; table {Path(args.out) / ('results.' + args.format)}" if args.out else ""
+    where = f"; table {shown(Path(args.out) / ('results.' + args.format))}" if args.out else ""
     print(f"{len(df)} runs ({df.attrs['computed']} computed, {len(df) - df.attrs['computed']} already done), "
           f"{failed} failed{where}")
     if not args.out:
-        print(df.to_string(index=False))
+        print("\n".join(shown(line) for line in df.to_string(index=False).splitlines()))
     if failed and (failed == len(df) or args.strict):
         print(f"hybridplan: {failed} of {len(df)} runs failed; the table's error column says why", file=sys.stderr)
         return 1
@@ -355,7 +342,7 @@ def _reproduce(args) -> int:
 
     out = reproduce(notebooks=args.notebooks or None, figures_dir=args.figures,
                     output_dir=args.output_dir, jobs=args.jobs)
-    print(f"wrote {out}")
+    print(f"wrote {shown(out)}")
     return 0
 
 
@@ -372,7 +359,7 @@ def _scenes(args) -> int:
 
     rows = scene_table()
     if args.json:
-        print(json.dumps({"folder": str(data_dir()), "scenes": rows}, indent=1))
+        print(strict_json({"folder": str(data_dir()), "scenes": rows}, indent=1))
     else:
         print(pd.DataFrame(rows).to_string(index=False, max_colwidth=70, justify="left",
                                            formatters={"description": "{:<70}".format}))
@@ -384,23 +371,79 @@ COMMANDS = {"scen": _scen, "plan": _plan, "sweep": _sweep, "reproduce": _reprodu
             "scenes": _scenes}
 
 
+def _error(text: str) -> int:
+    """The one error line (escaped: a file's name or a scene's text cannot drive the terminal), exit status 2."""
+    print(f"hybridplan: error: {shown(' '.join(str(text).split()), MAX_MESSAGE)}", file=sys.stderr)
+    return 2
+
+
 def main(argv=None) -> int:
-    """Run the command line; bad input is one line on stderr and exit status 2."""
+    """Run the command line; bad input is one line on stderr and exit status 2.
+
+    The answer must reach standard output: with it closed, or a write or the final flush failing (a full disk,
+    a closed pipe), the command says so and exits 2 instead of 0 with nothing written.
+    """
     try:
-        with warnings.catch_warnings():
-            warnings.showwarning = show_warning
-            args = build_parser().parse_args(argv)
-            with cell_limit(getattr(args, "max_cells", None)):
-                return COMMANDS[args.command](args)
+        if sys.stdout is None:
+            raise OSError(errno.EBADF, "closed; the answer could not be written", "stdout")
+        out = sys.stdout
+        sys.stdout = _Answer(out)
+        try:
+            with warnings.catch_warnings():
+                warnings.showwarning = show_warning
+                args = build_parser().parse_args(argv)
+                with cell_limit(getattr(args, "max_cells", None)):
+                    code = COMMANDS[args.command](args)
+            sys.stdout.flush()
+        finally:
+            sys.stdout = out
+        return code
     except HybridPlanError as e:
-        print(f"hybridplan: error: {' '.join(str(e).split())}", file=sys.stderr)
-        return 2
+        return _error(str(e))
     except OSError as e:
-        print(f"hybridplan: error: {os_message(e)}", file=sys.stderr)
-        return 2
+        if e.filename == "stdout" or (e.filename is None and isinstance(e, BrokenPipeError)):
+            _quiet_stdout()
+        return _error(os_message(e))
+    except MemoryError:  # an input within every limit that still needs more memory than there is
+        return _error("out of memory: the input needs more memory than this machine has (lower --max-cells, or "
+                      "shrink the map, the robot or the vehicle)")
     except KeyboardInterrupt:
         print("hybridplan: interrupted", file=sys.stderr)
         return 130
+
+
+class _Answer:
+    """Standard output whose failures say that they are standard output's (a full disk, a closed pipe)."""
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def _do(self, name, *args):
+        try:
+            return getattr(self._stream, name)(*args)
+        except (OSError, ValueError) as e:
+            raise OSError(getattr(e, "errno", None) or errno.EIO, f"the answer could not be written "
+                                                               f"({getattr(e, 'strerror', None) or e})",
+                          "stdout") from None
+
+    def write(self, text):
+        return self._do("write", text)
+
+    def flush(self):
+        return self._do("flush")
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
+def _quiet_stdout():
+    """Point standard output at /dev/null, so the interpreter's own flush at exit cannot fail a second time."""
+    try:
+        fd = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(fd, sys.stdout.fileno())
+        os.close(fd)
+    except (OSError, ValueError, AttributeError):
+        pass
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -17,6 +17,7 @@ import warnings
 
 from .checks import number, whole
 from .exceptions import HybridPlanError, HybridPlanWarning
+from .text import MAX_MESSAGE, encodable, excerpt, shown
 
 __all__ = ["build_parser", "Parser", "checked", "scalar", "flag_name", "spec_flags", "cell_limit", "os_message",
            "show_warning", "MAX_WORKERS", "MAX_TRACK_SPEED"]
@@ -42,6 +43,8 @@ def scalar(text: str, where: str):
     from .world.formats import load_yaml
 
     value = load_yaml(text, where, error=HybridPlanError)
+    if isinstance(value, str) and not encodable(value):  # "\udce9": no notebook, table or journal can hold it
+        raise HybridPlanError(f"{where}: {excerpt(value)} is not text UTF-8 can encode (a lone surrogate)")
     if isinstance(value, (list, dict)):
         raise HybridPlanError(f"{where}: {text!r} is not a YAML scalar (a number, true/false, null or text)")
     return value
@@ -91,10 +94,10 @@ class Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     """The ``hybridplan`` parser: ``scen``, ``plan``, ``sweep``, ``reproduce`` and ``explore``, each with ``--max-cells``."""
     from .planners import planner_names
-    from .world.grid import DEFAULT_MAX_CELLS
+    from .world.grid import DEFAULT_MAX_CELLS, MAX_CELLS_LIMIT
 
     common = Parser(add_help=False)
-    common.add_argument("--max-cells", type=checked(whole, low=1), metavar="N",
+    common.add_argument("--max-cells", type=checked(whole, low=1, high=MAX_CELLS_LIMIT), metavar="N",
                         help=f"the largest map read or built, in cells (default {DEFAULT_MAX_CELLS}, or "
                              f"$HYBRIDPLAN_MAX_CELLS)")
     p = Parser(prog="hybridplan", description="Grid path planning for mobile robots: scen, plan, sweep, reproduce, explore, scenes.")
@@ -134,7 +137,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--track-speed", type=checked(number, low=0, low_open=True, high=MAX_TRACK_SPEED), default=1.0,
                    metavar="V", help=f"tracking speed, m/s, in (0, {MAX_TRACK_SPEED:g}] (default 1)")
     s.add_argument("--json", action="store_true", help="print one JSON object")
-    s.add_argument("--plot", metavar="FILE.png", help="save a figure of the scene and path")
+    s.add_argument("--plot", metavar="FILE.png", help="save a figure of the scene and path (in the format of the "
+                                                      "file's suffix; never over a file the run reads)")
+    s.add_argument("--overwrite", action="store_true", help="let --plot replace an existing file")
 
     s = sub.add_parser("sweep", parents=[common],
                        help="run a notebook (papermill) or a planner over a product of parameter values",
@@ -213,6 +218,6 @@ def cell_limit(n):
 def show_warning(message, category, filename, lineno, file=None, line=None, _default=warnings.showwarning):
     """hybridplan's own warnings as one line each; others as Python prints them."""
     if issubclass(category, HybridPlanWarning):
-        print(f"hybridplan: warning: {message}", file=sys.stderr)
+        print(f"hybridplan: warning: {shown(message, MAX_MESSAGE)}", file=sys.stderr)
     else:
         _default(message, category, filename, lineno, file, line)

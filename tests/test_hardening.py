@@ -38,6 +38,7 @@ ROS_YAML = ("image: m.pgm\nresolution: 1.0\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n
             "free_thresh: 0.196\n")
 PGM = b"P5\n4 3\n255\n" + bytes([254] * 12)
 SCENE = yaml.safe_load(open(UT))
+NOTEBOOK = json.dumps({"nbformat": 4, "nbformat_minor": 5, "metadata": {}, "cells": []})
 
 
 def scene_text(**change):
@@ -68,6 +69,21 @@ def ros_scene(files, name, pgm=PGM, meta=ROS_YAML):
     files(f"{name}/m.pgm", pgm)
     files(f"{name}/m.yaml", meta)
     return files(f"{name}/s.yaml", "name: r\nmap: m.yaml\nrobot_radius: 0.1\nstart: [0.5, 0.5]\ngoal: [3.5, 2.5]\n")
+
+
+def free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def linked_map(files, target):
+    """A scene whose map file ``e.map`` is a link to ``target``."""
+    scene = files("env/s.yaml", scene_text(map="e.map", size=None, obstacles=None))
+    os.symlink(target, files.dir / "env" / "e.map")
+    return scene
 
 
 # Each case: a function of the files fixture giving argv, and a regex the one error line must match after
@@ -171,6 +187,39 @@ CASES = {
     "moving disc of radius 1e-300": (lambda f: ["plan", f("md.yaml", scene_text(moving_obstacles=[
         {"circle": [50, 10, 1e-300], "track": [[50, 10], [50, 20]], "speed": 1}]))],
         r"md\.yaml: moving obstacle 0: its track of 10 m, checked every .* more than 1,000,000 samples"),
+    # issue 29: the command line
+    "sweep -p results_file": (lambda f: ["sweep", f("n.ipynb", NOTEBOOK), "-p", "results_file", "mine.jsonl"],
+                              r"-p results_file: the sweep gives each run its own results_file; it cannot be swept"),
+    "start: [1:05, 25] (YAML 1.1 read 65)": (lambda f: ["plan", f("y1.yaml", open(UT).read().replace(
+        "start: [10, 25, 0.0]", "start: [1:05, 25]"))], r"y1\.yaml: start must be 2 to 3 finite numbers, got "
+                                                  r"\['1:05', 25\]"),
+    "start: [0b10100, 25]": (lambda f: ["plan", f("y2.yaml", open(UT).read().replace(
+        "start: [10, 25, 0.0]", "start: [0b10100, 25]"))], r"y2\.yaml: start must be .* got \['0b10100', 25\]"),
+    "start: [2_0, 25]": (lambda f: ["plan", f("y3.yaml", open(UT).read().replace(
+        "start: [10, 25, 0.0]", "start: [2_0, 25]"))], r"y3\.yaml: start must be .* got \['2_0', 25\]"),
+    "--max-steps 0b11 (not a YAML 1.2 number)": (lambda f: ["plan", UT, "--planner", "apf", "--max-steps", "0b11"],
+                                                 r"--max-steps: max_steps must be a whole number .* got '0b11'"),
+    "400-digit start": (lambda f: ["plan", f("d1.yaml", open(UT).read().replace("start: [10, 25, 0.0]",
+                                                                               f"start: [{'9' * 400}, 25]"))],
+                        r"d1\.yaml: start must be 2 to 3 finite numbers, got \[9{20,40}\.\.\.9{20,40}, 25\]"),
+    "400-digit size": (lambda f: ["plan", f("d2.yaml", scene_text(size=[int("9" * 400), 50]))],
+                       r"d2\.yaml: size must be \[width, height\], two whole numbers of cells >= 1"),
+    "NUL in map:": (lambda f: ["plan", f("nul.yaml", scene_text(map="a\0b.map"))],
+                    r"nul\.yaml: map file must be a file name without NUL bytes"),
+    "map_server negate: true": (lambda f: ["plan", ros_scene(f, "r7", meta=ROS_YAML.replace("negate: 0",
+                                                                                          "negate: true"))],
+                                r"m\.yaml: negate must be 0 or 1, got True"),
+    "a map that is /proc/self/environ": (lambda f: ["plan", linked_map(f, "/proc/self/environ")],
+                                         r"e\.map: not a text file: a NUL byte at offset \d+$"),
+    "--scheduler not-a-url": (lambda f: ["sweep", "--planner", "astar", "--scenes", UT, "--scheduler", "not-a-url"],
+                              r"--scheduler: scheduler must be an address tcp://HOST:PORT .*got 'not-a-url'"),
+    "--scheduler nobody there": (lambda f: ["sweep", "--planner", "astar", "--scenes", UT, "--no-progress",
+                                            "--scheduler", f"tcp://127.0.0.1:{free_port()}"],
+                                 r"scheduler tcp://127\.0\.0\.1:\d+: cannot connect"),
+    # issue 29, round three (found by this round's own probe)
+    "--max-cells 20 digits (a whole number past a float)": (lambda f: ["plan", UT, "--max-cells", "9" * 20],
+                                                            r"--max-cells: must be a whole number in "
+                                                            r"\[1, 1000000000000\], got 9{20}"),
     # argparse's own errors, in the same format
     "unknown command": (lambda f: ["frobnicate"], r"command: invalid choice: 'frobnicate'"),
     "no command": (lambda f: [], r"command: required"),
@@ -277,7 +326,9 @@ def test_corrupt_journal_lines_are_named_and_skipped(files, capsys):
 
 #: What a number in a file may be replaced by (mutation kind 5): the values that once got through.
 TOKENS = [b"-1", b"0", b"1e308", b"-1e308", b".nan", b".inf", b"99999999", b"0.9", b"1e-300", b"true", b"'25'",
-          b"[1, 2]", b"{}", b"", b"3", b"0.0"]
+          b"[1, 2]", b"{}", b"", b"3", b"0.0",
+          # issue 29: YAML 1.1 forms, a 400-digit number, a terminal escape, a NUL, an alias
+          b"020", b"1:05", b"0b101", b"2_0", b"9" * 400, b'"\\e[2J"', b'"a\\0b"', b"*x", b"1.7e308"]
 
 
 def mutate(data: bytes, ops) -> bytes:

@@ -8,15 +8,37 @@ it arrives, so a killed run set loses at most the runs in flight.
 from __future__ import annotations
 
 import math
+import re
 import time
 
 from ..checks import whole
-from ..exceptions import ParameterError
+from ..exceptions import HybridPlanError, ParameterError
 from ..optional import require
 from ..progress import progress_bar
+from ..text import excerpt, shown
 from .journal import MemoryStore, ResultStore, frame
 
-__all__ = ["execute", "local_cluster", "run_tasks"]
+__all__ = ["execute", "local_cluster", "run_tasks", "check_scheduler"]
+
+
+_ADDRESS = re.compile(r"(?:(?:tcp|tls|ws|wss|ucx)://)?(?:\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):[0-9]{1,5}")
+
+
+def check_scheduler(address) -> str:
+    """A Dask scheduler's address, ``[tcp|tls|ws|wss|ucx://]HOST:PORT``, or a :class:`ParameterError`.
+
+    >>> check_scheduler("tcp://127.0.0.1:8786")
+    'tcp://127.0.0.1:8786'
+    >>> check_scheduler("not-a-url")
+    Traceback (most recent call last):
+    ...
+    hybridplan.exceptions.ParameterError: scheduler must be an address tcp://HOST:PORT (a port 1 to 65535), got 'not-a-url'
+    """
+    if not isinstance(address, str) or not _ADDRESS.fullmatch(address) \
+            or not 1 <= int(address.rsplit(":", 1)[1]) <= 65535:
+        raise ParameterError(f"scheduler must be an address tcp://HOST:PORT (a port 1 to 65535), got "
+                             f"{excerpt(address)}")
+    return address
 
 
 def _chunks(seq, n):
@@ -28,9 +50,15 @@ def _run_batch(fn, tasks):
 
 
 def execute(tasks, fn, store: ResultStore, table_of, *, workers=None, scheduler=None, progress=True,
-             desc="runs", table_every: float = 5.0):
-    """Run the ``tasks`` (dicts with a ``key``) that the store lacks; return (table, computed)."""
-    done = store.rows()
+             desc="runs", table_every: float = 5.0, check=None):
+    """Run the ``tasks`` (dicts with a ``key``) that the store lacks; return (table, computed).
+
+    ``check(row, task)`` says what is wrong with a journal's record of a task (``None`` when nothing is); a
+    record it refuses is computed again.
+    """
+    by_key = {t["key"]: t for t in tasks}
+    done = store.rows(None if check is None else
+                      lambda row: check(row, by_key[row["key"]]) if row["key"] in by_key else None)
     todo = [t for t in tasks if t["key"] not in done]
     bar = progress_bar(total=len(tasks), initial=len(tasks) - len(todo), desc=desc, unit="run",
                        disable=not progress, smoothing=0.05)
@@ -86,7 +114,10 @@ def _execute_dask(todo, fn, finished, workers, scheduler):
     Client, as_completed = distributed.Client, distributed.as_completed
     cluster = None
     if scheduler:
-        client = Client(scheduler)
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, ValueError, TimeoutError, AssertionError) as e:  # Dask's ways of saying "not there"
+            raise HybridPlanError(f"scheduler {shown(scheduler)}: cannot connect ({excerpt(str(e), 120)})") from None
     else:
         cluster = local_cluster(int(workers))
         client = Client(cluster)
@@ -105,27 +136,34 @@ def _execute_dask(todo, fn, finished, workers, scheduler):
             cluster.close()
 
 
-def run_tasks(tasks, fn, first, out=None, table="csv", workers=None, scheduler=None, progress=False, desc="runs"):
+def run_tasks(tasks, fn, first, out=None, table="csv", workers=None, scheduler=None, progress=False, desc="runs",
+              check=None, links_refused=()):
     """Run ``fn`` on every task (a dict with a ``key``) the store lacks; the table of all, in the tasks' order.
 
     ``first`` names the columns that lead the table.  With ``out`` the runs
     are journaled there and a rerun computes only the missing keys;
-    ``df.attrs["computed"]`` is how many this call computed.
+    ``df.attrs["computed"]`` is how many this call computed.  ``check(row,
+    task)`` validates a journal's records (see :func:`execute`);
+    ``links_refused`` are more entries of ``out`` that must not be links.
     """
     if workers is not None:
         workers = whole(workers, "workers", low=1)
     if workers and scheduler:
         raise ParameterError("give workers (a local cluster) or scheduler (a running one), not both")
+    if scheduler is not None:
+        check_scheduler(scheduler)
     order = [t["key"] for t in tasks]
 
     def table_of(done):
         return frame([done[k] for k in order if k in done], first)
 
-    kw = dict(workers=workers, scheduler=scheduler, progress=progress, desc=desc)
+    kw = dict(workers=workers, scheduler=scheduler, progress=progress, desc=desc, check=check)
     if out is None:
         df, computed = execute(tasks, fn, MemoryStore(), table_of, **kw)
     else:
-        with ResultStore(out, table) as store:
+        store = ResultStore(out, table)
+        store.links_refused = tuple(links_refused)
+        with store:
             df, computed = execute(tasks, fn, store, table_of, **kw)
     df.attrs["computed"] = computed
     return df

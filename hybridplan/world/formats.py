@@ -3,7 +3,7 @@
 Every reader goes through :func:`read_text` (or checks the file the same
 way): only a regular file is read (a directory, a FIFO or a device is an
 error, so nothing blocks), at most a bounded number of bytes, decoded
-strictly.  YAML is read by :func:`load_yaml`: safe, YAML 1.2 numbers (``1e5``
+strictly.  YAML is read by :func:`~hybridplan.world.yaml12.load_yaml`: safe, YAML 1.2 numbers (``1e5``
 is a number, not text), no repeated keys, few aliases.
 
 All map readers return maps in hybridplan's convention (see
@@ -25,17 +25,20 @@ from pathlib import Path
 
 import numpy as np
 
-from ..checks import is_number
+from ..checks import as_path, is_finite, is_number
 from ..exceptions import MapError
+from ..text import excerpt
 from ..world.grid import MIN_RESOLUTION, GridMap, check_cells, max_cells
+from .yaml12 import load_yaml
 
 __all__ = ["read_text", "load_yaml", "read_movingai_map", "read_movingai_scen", "Scenario", "read_ros_map",
-           "read_map", "MAX_TEXT_BYTES"]
+           "read_map", "MAX_TEXT_BYTES", "MAX_YAML_BYTES"]
 
-#: The largest scene, scenario or map_server YAML file read (a ``.map`` may be as large as the cell limit).
+#: The largest scenario file read (a ``.map`` may be as large as the cell limit).
 MAX_TEXT_BYTES = 16 << 20
-#: Aliases (``*name``) a YAML file may use: enough to share a few lists, too few for a "billion laughs".
-_MAX_ALIASES = 100
+#: The largest scene or map_server YAML file read: parsing YAML costs about 5 s a megabyte here (libyaml and
+#: PyYAML's constructors), and 10,000 obstacles take a third of it.
+MAX_YAML_BYTES = 1 << 20
 
 _MOVINGAI_PASSABLE = ".GS"
 _MOVINGAI_KNOWN = ".GS@OTW"
@@ -51,6 +54,8 @@ def _regular_file(path: Path, what: str, error) -> os.stat_result:
         raise error(f"{what} not found: {path}") from None
     except OSError as e:
         raise error(f"{path}: cannot read it ({e.strerror})") from None
+    except ValueError:  # a NUL byte in the name: no file can have it
+        raise error(f"{excerpt(str(path))}: not a usable file name (it holds a NUL byte)") from None
     if stat.S_ISDIR(st.st_mode):
         raise error(f"{path}: is a directory; give the {what}")
     if not stat.S_ISREG(st.st_mode):
@@ -70,7 +75,7 @@ def read_text(path, what: str = "file", *, error=MapError, encoding: str = "utf-
     ...
     hybridplan.exceptions.MapError: /: is a directory; give the file
     """
-    path = Path(path)
+    path = Path(as_path(path, what, error=error))
     st = _regular_file(path, what, error)
     if st.st_size > max_bytes:
         raise error(f"{path}: {st.st_size} bytes is more than the {max_bytes} a {what} may have")
@@ -82,73 +87,13 @@ def read_text(path, what: str = "file", *, error=MapError, encoding: str = "utf-
     if len(data) > max_bytes:  # it grew while we looked
         raise error(f"{path}: more than the {max_bytes} bytes a {what} may have")
     try:
-        return data.decode(encoding)
+        text = data.decode(encoding)
     except UnicodeDecodeError as e:
         raise error(f"{path}: not a text file ({encoding}): byte {data[e.start]:#04x} at offset {e.start}") from None
-
-
-def _yaml_loader():
-    import yaml
-
-    class Loader(yaml.SafeLoader):
-        """Safe YAML with 1.2 floats, no repeated keys and few aliases."""
-
-        def compose_node(self, parent, index):
-            if self.check_event(yaml.AliasEvent):
-                self._aliases = getattr(self, "_aliases", 0) + 1
-                if self._aliases > _MAX_ALIASES:
-                    raise yaml.YAMLError(f"more than {_MAX_ALIASES} aliases")
-            return super().compose_node(parent, index)
-
-        def construct_mapping(self, node, deep=False):
-            if isinstance(node, yaml.MappingNode):
-                seen = set()
-                for key_node, _ in node.value:
-                    key = self.construct_object(key_node, deep=True)
-                    if isinstance(key, (str, int, float, bool)) or key is None:
-                        if key in seen:
-                            raise yaml.YAMLError(f"key {key!r} is given twice (line {key_node.start_mark.line + 1})")
-                        seen.add(key)
-            return super().construct_mapping(node, deep=deep)
-
-    # YAML 1.2's floats: PyYAML (YAML 1.1) reads 1e5 and 1.0e308 as text
-    Loader.add_implicit_resolver(
-        "tag:yaml.org,2002:float",
-        re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"), list("-+0123456789."))
-    return Loader
-
-
-_LOADER = None
-
-
-def load_yaml(text: str, where: str, *, error=MapError):
-    """The data of a YAML document (see the module docstring), or ``error`` naming ``where``.
-
-    Examples
-    --------
-    >>> from hybridplan.world.formats import load_yaml
-    >>> load_yaml("k_rep: 1e3\\nstart: [1, 2]", "scene")
-    {'k_rep': 1000.0, 'start': [1, 2]}
-    >>> load_yaml("a: 1\\na: 2", "scene")
-    Traceback (most recent call last):
-    ...
-    hybridplan.exceptions.MapError: scene: invalid YAML: key 'a' is given twice (line 2)
-    """
-    import yaml
-
-    global _LOADER
-    if _LOADER is None:
-        _LOADER = _yaml_loader()
-    try:
-        return yaml.load(text, Loader=_LOADER)  # noqa: S506 (a SafeLoader subclass)
-    except yaml.MarkedYAMLError as e:  # the problem and where, without PyYAML's quoted context
-        mark = e.problem_mark or e.context_mark
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise error(f"{where}: invalid YAML: {e.problem or e.context}{at}") from None
-    except yaml.YAMLError as e:
-        raise error(f"{where}: invalid YAML: {' '.join(str(e).split())}") from None
-    except (ValueError, TypeError, RecursionError) as e:  # a scalar YAML's constructors cannot build
-        raise error(f"{where}: invalid YAML: {e}") from None
+    nul = text.find("\0")
+    if nul >= 0:  # no text format here has one (/proc/self/environ does: its content is never quoted)
+        raise error(f"{path}: not a text file: a NUL byte at offset {nul}")
+    return text
 
 
 def read_movingai_map(path, resolution: float = 1.0) -> GridMap:
@@ -166,7 +111,7 @@ def read_movingai_map(path, resolution: float = 1.0) -> GridMap:
         On a missing or bad header, a map beyond the size limit, a row of the
         wrong length, a wrong number of rows, or an unknown terrain character.
     """
-    path = Path(path)
+    path = Path(as_path(path, "map file", error=MapError))
     limit = 2 * max_cells() + 4096  # a character per cell, a line ending per row
     lines = read_text(path, "map file", encoding="ascii", max_bytes=limit).splitlines()
     keys = ("type", "height", "width")
@@ -174,16 +119,18 @@ def read_movingai_map(path, resolution: float = 1.0) -> GridMap:
         parts = lines[i].split() if i < len(lines) else []
         if len(parts) != 2 or parts[0].lower() != key:
             raise MapError(f"{path}:{i + 1}: expected '{key} ...' (the header is type octile, height H, width W, "
-                           f"map), got {lines[i] if i < len(lines) else ''!r}: not a MovingAI map file")
+                           f"map), got {excerpt(lines[i] if i < len(lines) else '', 40)}: not a MovingAI map "
+                           f"file")
     if lines[0].split()[1] != "octile":
-        raise MapError(f"{path}:1: map type must be 'octile', got {lines[0].split()[1]!r}")
+        raise MapError(f"{path}:1: map type must be 'octile', got {excerpt(lines[0].split()[1], 40)}")
     hw = [lines[k].split()[1] for k in (1, 2)]
     if not all(_WHOLE.fullmatch(v) and int(v) > 0 for v in hw):
-        raise MapError(f"{path}: height and width must be positive whole numbers, got {hw[0]!r} x {hw[1]!r}")
+        raise MapError(f"{path}: height and width must be positive whole numbers, got {excerpt(hw[0], 40)} x "
+                       f"{excerpt(hw[1], 40)}")
     h, w = int(hw[0]), int(hw[1])
     if len(lines) < 4 or lines[3].strip().lower() != "map":
         raise MapError(f"{path}:4: expected the line 'map' after the header, got "
-                       f"{lines[3] if len(lines) > 3 else ''!r}")
+                       f"{excerpt(lines[3] if len(lines) > 3 else '', 40)}")
     check_cells(w, h, str(path))
     rows = lines[4: 4 + h]
     if len(rows) != h or any(line.strip() for line in lines[4 + h:]):
@@ -260,10 +207,10 @@ def read_movingai_scen(path) -> list[Scenario]:
     MapError
         Naming the file and line of the first thing that does not fit.
     """
-    path = Path(path)
+    path = Path(as_path(path, "scenario file", error=MapError))
     lines = read_text(path, "scenario file").splitlines()
     if not lines or not re.fullmatch(r"\s*version\s+1(\.0)?\s*", lines[0], flags=re.IGNORECASE):
-        raise MapError(f"{path}:1: first line must be 'version 1', got {lines[0][:60] if lines else ''!r}")
+        raise MapError(f"{path}:1: first line must be 'version 1', got {excerpt(lines[0] if lines else '', 40)}")
     out = []
     for n, line in enumerate(lines[1:], start=2):
         if not line.strip():
@@ -275,7 +222,7 @@ def read_movingai_scen(path) -> list[Scenario]:
         ints = [parts[k] for k in (0, 2, 3, 4, 5, 6, 7)]
         if not all(_WHOLE.fullmatch(v) for v in ints) or not _DECIMAL.fullmatch(parts[8]):
             raise MapError(f"{path}:{n}: fields 1 and 3-8 must be whole numbers >= 0 and field 9 a decimal "
-                           f"number, got {line[:120]!r}")
+                           f"number, got {excerpt(line, 80)}")
         b, w, h, sx, sy, gx, gy = (int(v) for v in ints)
         opt = float(parts[8])
         if w < 1 or h < 1:
@@ -284,7 +231,7 @@ def read_movingai_scen(path) -> list[Scenario]:
             if not (x < w and y < h):
                 raise MapError(f"{path}:{n}: {what} ({x}, {y}) is off the {w} x {h} map")
         if not math.isfinite(opt):
-            raise MapError(f"{path}:{n}: optimal length must be a finite number >= 0, got {parts[8]!r}")
+            raise MapError(f"{path}:{n}: optimal length must be a finite number >= 0, got {excerpt(parts[8])}")
         out.append(Scenario(b, parts[1], w, h, (sx, sy), (gx, gy), opt, parts[8], n))
     return out
 
@@ -293,7 +240,25 @@ def read_movingai_scen(path) -> list[Scenario]:
 _IMAGE_FORMATS = ("PPM", "PNG", "BMP")
 
 
-def _read_pgm(path: Path) -> np.ndarray:
+def _shade(im, mode: str) -> tuple[np.ndarray, np.ndarray | None]:
+    """The image's shade in [0, 1] at its own depth (a 16-bit image's 1000 is 1000/65535, not clipped to 8
+    bits), the mean of its colour channels as map_server takes it; and its opacity in [0, 1] (None without
+    an alpha channel)."""
+    if mode.startswith("I"):  # 16-bit grey (PNG I;16, PGM with maxval > 255, which PIL scales to 0..65535)
+        return np.asarray(im, dtype=np.float64) / 65535.0, None
+    if mode == "P":
+        im = im.convert("RGBA" if "transparency" in im.info else "RGB")
+    elif mode == "1":
+        im = im.convert("L")
+    a = np.asarray(im, dtype=np.float64) / 255.0
+    if a.ndim == 2:
+        return a, None
+    colour, alpha = (a[..., :-1], a[..., -1]) if im.mode in ("LA", "RGBA") else (a, None)
+    return colour.mean(axis=-1), alpha
+
+
+def _read_pgm(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
+    """The map image's shade and opacity (:func:`_shade`), checked against the map-size limit before decoding."""
     import warnings
 
     from PIL import Image, UnidentifiedImageError
@@ -304,9 +269,9 @@ def _read_pgm(path: Path) -> np.ndarray:
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)  # our own cell limit applies
             with Image.open(path, formats=_IMAGE_FORMATS) as im:
                 check_cells(im.size[0], im.size[1], str(path))
-                if im.mode not in ("L", "I", "I;16", "I;16B", "1", "P", "RGB", "RGBA", "LA"):
+                if im.mode not in ("L", "I", "I;16", "I;16B", "I;16L", "1", "P", "RGB", "RGBA", "LA"):
                     raise MapError(f"{path}: unsupported image mode {im.mode}")
-                return np.asarray(im.convert("L"), dtype=np.float64)
+                return _shade(im, im.mode)
     except MapError:
         raise
     except UnidentifiedImageError:
@@ -314,7 +279,7 @@ def _read_pgm(path: Path) -> np.ndarray:
     except Image.DecompressionBombError:
         raise MapError(f"{path}: the image header claims more pixels than the map-size limit") from None
     except (OSError, ValueError, SyntaxError, EOFError) as e:  # PIL's errors for bad or truncated files
-        raise MapError(f"{path}: a broken or truncated image ({e})") from None
+        raise MapError(f"{path}: a broken or truncated image ({excerpt(str(e), 80)})") from None
 
 
 #: map_server's keys: the required ones and the optional ``mode``.
@@ -324,9 +289,9 @@ _ROS_KEYS = _ROS_REQUIRED + ("mode",)
 
 def _ros_number(meta, key, path, low=0.0, high=math.inf, low_open=False):
     v = meta[key]
-    if not is_number(v) or not math.isfinite(v) or v < low or v > high or (low_open and v == low):
+    if not is_finite(v) or v < low or v > high or (low_open and v == low):
         rng = f"in [{low:g}, {high:g}]" if math.isfinite(high) else f"{'>' if low_open else '>='} {low:g}"
-        raise MapError(f"{path}: {key} must be a number {rng}, got {v!r}")
+        raise MapError(f"{path}: {key} must be a number {rng}, got {excerpt(v)}")
     return float(v)
 
 
@@ -338,14 +303,18 @@ def read_ros_map(path, unknown_is_obstacle: bool = True) -> GridMap:
     ``negate`` (0 or 1), ``occupied_thresh`` and ``free_thresh`` (in
     ``[0, 1]``), all required, and the optional ``mode`` (``trinary``, the
     default, ``scale`` or ``raw``); any other key is an error.  As in
-    map_server, a pixel value ``v`` gives occupancy probability ``p = (255 -
-    v) / 255`` (``v / 255`` when ``negate`` is set); ``p > occupied_thresh``
-    is an obstacle, ``p < free_thresh`` free, anything between unknown.
+    map_server, a pixel's shade ``s`` in [0, 1] (its value over the largest
+    its depth holds: 255, or 65535 for a 16-bit PGM or PNG, so a dark 1000 of
+    65535 is dark; the mean of the colour channels, and in trinary mode the
+    opacity too) gives occupancy probability ``p = 1 - s`` (``s`` when
+    ``negate`` is 1); ``p > occupied_thresh`` is an obstacle, ``p <
+    free_thresh`` free, anything between unknown (and in scale mode a pixel
+    that is not opaque).
     Unknown cells count as obstacles unless ``unknown_is_obstacle`` is False.
     A non-zero yaw is rejected (grids here are axis-aligned).
     """
-    path = Path(path)
-    meta = load_yaml(read_text(path, "map file"), str(path))
+    path = Path(as_path(path, "map file", error=MapError))
+    meta = load_yaml(read_text(path, "map file", max_bytes=MAX_YAML_BYTES), str(path))
     if not isinstance(meta, dict):
         raise MapError(f"{path}: expected a mapping of map_server keys ({', '.join(_ROS_KEYS)})")
     unknown = [k for k in meta if k not in _ROS_KEYS]
@@ -356,35 +325,41 @@ def read_ros_map(path, unknown_is_obstacle: bool = True) -> GridMap:
         raise MapError(f"{path}: map_server YAML lacks {missing} (required: {', '.join(_ROS_REQUIRED)})")
     mode = meta.get("mode", "trinary")
     if mode not in ("trinary", "scale", "raw"):
-        raise MapError(f"{path}: unknown mode {mode!r} (trinary, scale or raw)")
+        raise MapError(f"{path}: unknown mode {excerpt(mode)} (trinary, scale or raw)")
     if not isinstance(meta["image"], str) or not meta["image"].strip():
-        raise MapError(f"{path}: image must be a file name, got {meta['image']!r}")
+        raise MapError(f"{path}: image must be a file name, got {excerpt(meta['image'])}")
     res = _ros_number(meta, "resolution", path, low=MIN_RESOLUTION)
     origin = meta["origin"]
-    if not isinstance(origin, list) or len(origin) != 3 or not all(is_number(v) and math.isfinite(v)
+    if not isinstance(origin, list) or len(origin) != 3 or not all(is_finite(v)
                                                                     for v in origin):
-        raise MapError(f"{path}: origin must be [x, y, yaw], three finite numbers, got {origin!r}")
+        raise MapError(f"{path}: origin must be [x, y, yaw], three finite numbers, got {excerpt(origin)}")
     if abs(origin[2]) > 1e-9:
         raise MapError(f"{path}: rotated maps (origin yaw {origin[2]}) are not supported")
     occ_t = _ros_number(meta, "occupied_thresh", path, high=1.0)
     free_t = _ros_number(meta, "free_thresh", path, high=1.0)
     negate = meta["negate"]
-    if negate not in (0, 1) or isinstance(negate, float):
-        raise MapError(f"{path}: negate must be 0 or 1, got {negate!r}")
+    if type(negate) is not int or negate not in (0, 1):  # true is not 1, 1.0 is not 1
+        raise MapError(f"{path}: negate must be 0 or 1, got {excerpt(negate)}")
     if not free_t <= occ_t:
         raise MapError(f"{path}: need 0 <= free_thresh <= occupied_thresh <= 1")
     image = Path(meta["image"])
     if not image.is_absolute():
         image = path.parent / image
-    pix = _read_pgm(image)
+    shade, opacity = _read_pgm(image)
     if mode == "raw":
-        # raw: pixel values are occupancy percentages (0..100), other values unknown
+        # raw: pixel values are occupancy percentages (0..100, on the 8-bit scale), other values unknown
+        pix = np.round(shade * 255.0)
         occupied = pix > occ_t * 100
         free = pix < free_t * 100
     else:
-        p = pix / 255.0 if negate else (255.0 - pix) / 255.0
+        if opacity is not None and mode == "trinary":  # map_server averages the opacity in with the colour
+            shade = (shade * 3 + opacity) / 4
+        p = shade if negate else 1.0 - shade
         occupied = p > occ_t
         free = p < free_t
+        if opacity is not None and mode == "scale":  # and takes a pixel that is not opaque as unknown
+            occupied &= opacity >= 1.0
+            free &= opacity >= 1.0
     unknown = ~occupied & ~free
     occ = occupied | (unknown & unknown_is_obstacle)
     return GridMap(occ[::-1], resolution=res, origin=(float(origin[0]), float(origin[1])), name=path.stem)
@@ -392,7 +367,7 @@ def read_ros_map(path, unknown_is_obstacle: bool = True) -> GridMap:
 
 def read_map(path, resolution: float | None = None) -> GridMap:
     """Read a MovingAI ``.map`` or ROS map_server ``.yaml`` file by its suffix."""
-    path = Path(os.fspath(path))
+    path = Path(as_path(path, "map file", error=MapError))
     suffix = path.suffix.lower()
     if suffix == ".map":
         return read_movingai_map(path, 1.0 if resolution is None else resolution)

@@ -32,23 +32,30 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..checks import is_number, whole
+from ..checks import is_finite, number, numbers, whole
 from ..exceptions import InvalidEndpointError, MapError, ParameterError
+from ..text import excerpt
 
-__all__ = ["GridMap", "BORDERS", "MIN_RESOLUTION", "cell_floor", "random_free_pairs", "DEFAULT_MAX_CELLS", "MAX_CELLS_ENV", "max_cells", "check_cells"]
+__all__ = ["GridMap", "BORDERS", "MIN_RESOLUTION", "cell_floor", "random_free_pairs", "DEFAULT_MAX_CELLS", "MAX_CELLS_ENV",
+           "MAX_CELLS_LIMIT", "max_cells", "check_cells"]
 
 #: The finest resolution, in metres per cell (a micrometre).  The shapes are rasterised with tolerances of 1e-9 m;
 #: at 1e-9 m per cell and below an obstacle of a few cells vanished and A* went straight through it.
 MIN_RESOLUTION = 1e-6
 
 #: The largest map, in cells, that is read or built unless the limit is raised (5000 x 5000).  A plan holds a
-#: few arrays of the map's size (float64 distance fields, costs), so this is about 1 GB of work at most.
+#: few arrays of the map's size (the dilation's distance transform, float64 costs): measured at this limit, 57
+#: bytes a cell for astar, jps and dstar (1.4 GB), 76 for apf-grid and 98 for astar-apf-search (2.5 GB):
+#: benchmarks/bench_limits.py and the README's limits table.
 DEFAULT_MAX_CELLS = 25_000_000
 MAX_CELLS_ENV = "HYBRIDPLAN_MAX_CELLS"
+#: The most the map-size limit may be raised to (a trillion cells: far past any machine's memory, but a number).
+MAX_CELLS_LIMIT = 10**12
 
 #: What may lie beyond a map's outer edge (:attr:`GridMap.border`).
 BORDERS = ("free", "wall")
@@ -67,8 +74,10 @@ def max_cells() -> int:
     text = os.environ.get(MAX_CELLS_ENV)
     if text is None:
         return DEFAULT_MAX_CELLS
-    if not text.strip().isdigit() or int(text) < 1:
-        raise ParameterError(f"${MAX_CELLS_ENV} must be a whole number of cells >= 1, got {text!r}")
+    # ASCII digits only: "²" passes str.isdigit but not int(), and 400 digits would pass both
+    if not re.fullmatch(r"[0-9]{1,13}", text.strip()) or not 1 <= int(text) <= MAX_CELLS_LIMIT:
+        raise ParameterError(f"${MAX_CELLS_ENV} must be a whole number of cells in [1, {MAX_CELLS_LIMIT}], got "
+                             f"{excerpt(text)}")
     return int(text)
 
 
@@ -142,26 +151,22 @@ class GridMap:
             raise MapError(f"occupancy must be a non-empty 2-D array, got shape {occ.shape}")
         check_cells(occ.shape[1], occ.shape[0], "occupancy")
         if occ.dtype != bool:
-            if not np.issubdtype(occ.dtype, np.number) or not np.isin(occ, (0, 1)).all():
+            # whole or real numbers that are all 0 or 1; a complex, text or object array is no occupancy
+            if occ.dtype.kind not in "iuf" or not np.isin(occ, (0, 1)).all():
                 raise MapError("occupancy must be boolean (or 0/1): True marks an obstacle")
         occ = np.array(occ, dtype=bool, order="C")
         occ.setflags(write=False)
         object.__setattr__(self, "occupancy", occ)
-        res = float(self.resolution)
-        if not np.isfinite(res) or res < MIN_RESOLUTION:
-            raise ParameterError(f"resolution must be a number of metres per cell >= {MIN_RESOLUTION:g}, "
-                                 f"got {self.resolution!r}")
+        # the checks the scene loader makes: a number is a number ("0.5" and True are not)
+        res = number(self.resolution, "resolution", low=MIN_RESOLUTION, unit=" of metres per cell")
         object.__setattr__(self, "resolution", res)
-        try:
-            ox, oy = (float(v) for v in self.origin)
-        except (TypeError, ValueError):
-            raise MapError(f"origin must be two numbers (x, y), got {self.origin!r}") from None
+        ox, oy = numbers(self.origin, 2, "origin (x, y)", error=MapError)
         if not all(np.isfinite([ox, oy, ox + occ.shape[1] * res, oy + occ.shape[0] * res])):
-            raise MapError(f"origin {self.origin!r} and resolution {res!r} put the map's extent beyond "
+            raise MapError(f"origin {excerpt(self.origin)} and resolution {excerpt(res)} put the map's extent beyond "
                            f"floating point")
         object.__setattr__(self, "origin", (ox, oy))
-        if self.border not in BORDERS:
-            raise MapError(f"border must be one of {', '.join(BORDERS)}, got {self.border!r}")
+        if not isinstance(self.border, str) or self.border not in BORDERS:
+            raise MapError(f"border must be one of {', '.join(BORDERS)}, got {excerpt(self.border)}")
 
     # -- shape ---------------------------------------------------------------
     @property
@@ -199,9 +204,10 @@ class GridMap:
         p = np.asarray(point, dtype=float)
         rc = (p[..., 1::-1] - (oy, ox)) / self.resolution  # (y, x): row, col
         np.floor(rc, out=rc)
-        # clipped before the cast: a far point (1e308) is off the map, not an int64 overflow
-        np.minimum(rc, 2.0**62, out=rc)
-        np.maximum(rc, -2.0**62, out=rc)
+        # clipped before the cast: a far point (1e308) is off the map, not an int64 overflow; and fmin, not minimum,
+        # so a NaN is off the map too instead of a garbage index (with numpy's warning)
+        np.fmin(rc, 2.0**62, out=rc)
+        np.fmax(rc, -2.0**62, out=rc)
         rc = rc.astype(np.int64)
         return (int(rc[0]), int(rc[1])) if p.ndim == 1 else rc
 
@@ -278,8 +284,8 @@ class GridMap:
         if type(cell) is tuple and len(cell) == 2 and type(cell[0]) is int and type(cell[1]) is int:
             r, c = cell  # the common case, checked without the generic tests below (a query's set-up cost)
         elif isinstance(cell, (str, bytes, dict)) or not hasattr(cell, "__len__") or len(cell) != 2 \
-                or not all(is_number(v) and np.isfinite(v) and float(v).is_integer() for v in cell):
-            raise ParameterError(f"{what} cell must be (row, col), two whole numbers, got {cell!r}")
+                or not all(is_finite(v) and float(v).is_integer() for v in cell):
+            raise ParameterError(f"{what} cell must be (row, col), two whole numbers, got {excerpt(cell)}")
         else:
             r, c = (int(v) for v in cell)
         if not self.in_bounds((r, c)):
@@ -350,9 +356,9 @@ class GridMap:
 
     def __repr__(self):
         return (
-            f"GridMap(name={self.name!r}, shape={self.shape}, resolution={self.resolution}, "
+            f"GridMap(name={excerpt(self.name)}, shape={self.shape}, resolution={self.resolution}, "
             f"origin={self.origin}, occupied={int(self.occupancy.sum())}"
-            + (f", border={self.border!r})" if self.border != "free" else ")")
+            + (f", border={excerpt(self.border)})" if self.border != "free" else ")")
         )
 
 

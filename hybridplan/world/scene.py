@@ -1,6 +1,6 @@
 """Scenes: a map, obstacles, a robot radius, a start and a goal, read from YAML.
 
-A scene file (read with ``yaml.safe_load``)::
+A scene file (YAML 1.2, read by :func:`~hybridplan.world.yaml12.load_yaml`)::
 
     name: patrol-100x50
     size: [100, 50]          # width, height in cells
@@ -48,15 +48,32 @@ from pathlib import Path
 
 import numpy as np
 
-from ..checks import is_number, number, numbers
+from ..checks import as_path, is_finite, number, numbers
 from ..exceptions import InvalidEndpointError, MapError, ParameterError, SceneError
+from ..text import excerpt
 from .dilation import dilate, point_clearance
-from .formats import load_yaml, read_map, read_text
-from .grid import BORDERS, MIN_RESOLUTION, GridMap, check_cells
-from .shapes import MAX_MOVING, moving_from_dict, shape_from_dict, shapes_distance
+from .formats import MAX_YAML_BYTES, load_yaml, read_map, read_text
+from .grid import BORDERS, MIN_RESOLUTION, GridMap, check_cells, max_cells
+from .raster import raster_work
+from .shapes import MAX_MOVING, Polygon, moving_from_dict, shape_from_dict, shapes_distance
 from .vehicle import Vehicle
 
-__all__ = ["Scene", "load_scene", "scene_from_dict", "endpoint_cell"]
+__all__ = ["Scene", "load_scene", "scene_from_dict", "endpoint_cell", "scene_inputs", "MAX_OBSTACLES",
+           "MAX_TOTAL_VERTICES", "RASTER_WORK_PER_CELL", "raster_limit"]
+
+#: The most static obstacles a scene may have (each costs its own rasterising and clearance terms).
+MAX_OBSTACLES = 10_000
+#: The most polygon vertices a scene may have in all: each polygon's simplicity test compares its edges pairwise
+#: (0.2-0.3 s for one of 1000 vertices), so this bounds it to a few seconds.
+MAX_TOTAL_VERTICES = 10_000
+#: Cell tests the rasterising of a scene's shapes may make, per cell of the map-size limit.
+RASTER_WORK_PER_CELL = 4
+
+
+def raster_limit() -> int:
+    """The most cell tests rasterising a scene's shapes may make: :data:`RASTER_WORK_PER_CELL` times the
+    map-size limit (:func:`~hybridplan.world.grid.max_cells`)."""
+    return RASTER_WORK_PER_CELL * max_cells()
 
 
 @dataclass(eq=False)
@@ -103,7 +120,7 @@ class Scene:
     def __post_init__(self):
         for what, v in (("robot_radius", self.robot_radius), ("dilation", self.dilation)):
             if not math.isfinite(v) or v < 0:
-                raise ParameterError(f"{what} must be a finite number >= 0 metres, got {v!r}")
+                raise ParameterError(f"{what} must be a finite number >= 0 metres, got {excerpt(v)}")
         if self.vehicle is None:  # a point robot of the scene's radius unless the file says otherwise
             self.vehicle = Vehicle(radius=self.robot_radius)
         self._planning = {}
@@ -123,7 +140,7 @@ class Scene:
         ('wall', 1.0)
         """
         if border not in BORDERS:
-            raise SceneError(f"border must be one of {', '.join(BORDERS)}, got {border!r}")
+            raise SceneError(f"border must be one of {', '.join(BORDERS)}, got {excerpt(border)}")
         scene = replace(self, grid=self.grid.replace(border=border))
         scene.source = self.source
         return scene
@@ -204,8 +221,8 @@ def endpoint_cell(grid: GridMap, real: GridMap, point, what: str, radius: float)
 
 def _scene_size(value) -> tuple[int, int]:
     if isinstance(value, (str, bytes, dict)) or not isinstance(value, (list, tuple)) or len(value) != 2 \
-            or not all(is_number(v) and math.isfinite(v) and v >= 1 and float(v).is_integer() for v in value):
-        raise SceneError(f"size must be [width, height], two whole numbers of cells >= 1, got {value!r}")
+            or not all(is_finite(v) and v >= 1 and float(v).is_integer() for v in value):
+        raise SceneError(f"size must be [width, height], two whole numbers of cells >= 1, got {excerpt(value)}")
     return check_cells(value[0], value[1], "size")
 
 
@@ -233,17 +250,17 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
         raise SceneError(f"unknown scene key(s) {sorted(unknown)}; known keys: {sorted(known)}")
     for key in ("start", "goal"):
         if key not in data:
-            raise SceneError(f"scene lacks {key!r}")
+            raise SceneError(f"scene lacks {excerpt(key)}")
     for key in ("name", "description", "paper"):
         if isinstance(data.get(key), (dict, list)):
-            raise SceneError(f"{key} must be text, got {data[key]!r}")
+            raise SceneError(f"{key} must be text, got {excerpt(data[key])}")
     res = number(data.get("resolution", 1.0), "resolution", low=MIN_RESOLUTION, unit=" of metres per cell",
                  error=SceneError)
     origin = tuple(numbers(data.get("origin", [0.0, 0.0]), 2, "origin", error=SceneError))
     base = None
     if "map" in data:
         if not isinstance(data["map"], str) or not data["map"].strip():
-            raise SceneError(f"map must be a file name, got {data['map']!r}")
+            raise SceneError(f"map must be a file name, got {excerpt(data['map'])}")
         size = _scene_size(data["size"]) if "size" in data else None
         mp = Path(data["map"])
         if not mp.is_absolute() and base_dir is not None:
@@ -267,13 +284,25 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
     obstacles = [] if obstacles is None else obstacles
     if not isinstance(obstacles, list):
         raise SceneError("obstacles must be a list")
+    if len(obstacles) > MAX_OBSTACLES:
+        raise SceneError(f"obstacles: {len(obstacles)} is more than the {MAX_OBSTACLES} a scene may have")
+    # counted before any polygon is built: each one's simplicity test compares its edges pairwise
+    vertices = sum(len(o["polygon"]) for o in obstacles if isinstance(o, dict) and isinstance(o.get("polygon"), list))
+    if vertices > MAX_TOTAL_VERTICES:
+        raise SceneError(f"obstacles: the polygons have {vertices} vertices in all, more than the "
+                         f"{MAX_TOTAL_VERTICES} a scene may have")
     shapes = [shape_from_dict(o) for o in obstacles]
+    work = sum(raster_work(grid, s.box(), len(s.vertices) if isinstance(s, Polygon) else 0) for s in shapes)
+    if work > raster_limit():
+        raise SceneError(f"obstacles: rasterising them would test {work} cells, more than the {raster_limit()} "
+                         f"allowed ({RASTER_WORK_PER_CELL} per cell of the map-size limit; the sum over the shapes "
+                         f"of the map cells under each one's bounding box)")
     for s in shapes:
-        occ |= s.rasterise(grid)
+        s.paint(occ, grid)
     name = str(data.get("name", "scene"))
     border = data.get("border", "free")
     if not isinstance(border, str) or border not in BORDERS:
-        raise SceneError(f"border must be one of {', '.join(BORDERS)}, got {border!r}")
+        raise SceneError(f"border must be one of {', '.join(BORDERS)}, got {excerpt(border)}")
     radius = number(data.get("robot_radius", 0.0), "robot_radius", low=0, unit=" of metres", error=SceneError)
     dilation = number(data.get("dilation", radius), "dilation", low=0, unit=" of metres", error=SceneError)
     extra = {k: data[k] for k in ("description", "paper", "planner") if k in data}
@@ -368,10 +397,10 @@ def _check_planner_table(table):
     if table is None:
         return
     if not isinstance(table, dict):
-        raise SceneError(f"'planner:' must map planner names to parameter mappings, got {table!r}")
+        raise SceneError(f"'planner:' must map planner names to parameter mappings, got {excerpt(table)}")
     for name, entry in table.items():
         if entry is not None and (not isinstance(entry, dict) or not all(isinstance(k, str) for k in entry)):
-            raise SceneError(f"'planner: {name}:' must be a mapping of parameter names to values, got {entry!r}")
+            raise SceneError(f"'planner: {name}:' must be a mapping of parameter names to values, got {excerpt(entry)}")
 
 
 def load_scene(path) -> Scene:
@@ -384,8 +413,9 @@ def load_scene(path) -> Scene:
     >>> scene.grid.shape
     (50, 100)
     """
-    path = Path(path)
-    data = load_yaml(read_text(path, "scene file", error=SceneError), str(path), error=SceneError)
+    path = Path(as_path(path, "scene file", error=SceneError))
+    data = load_yaml(read_text(path, "scene file", error=SceneError, max_bytes=MAX_YAML_BYTES), str(path),
+                     error=SceneError)
     try:
         scene = scene_from_dict(data, base_dir=path.parent)
     except (SceneError, MapError, ParameterError) as e:  # every error says which file it is about
@@ -393,4 +423,40 @@ def load_scene(path) -> Scene:
     scene.source = path
     return scene
 
+
+def scene_inputs(source, base_dir: Path | None = None) -> list[Path]:
+    """The files a scene reads: the scene file itself (when ``source`` is a path), its ``map:`` file and, for a
+    map_server map, the image.  What a cache of runs on the scene must hash; a file that cannot be read or
+    parsed ends the list (loading the scene then fails with the reason).
+
+    Examples
+    --------
+    >>> from hybridplan import data_path
+    >>> [p.name for p in scene_inputs(data_path("warehouse.yaml"))]
+    ['warehouse.yaml', 'warehouse.yaml', 'warehouse.pgm']
+    """
+    files = []
+    try:
+        if isinstance(source, dict):
+            data, folder = source, base_dir
+        else:
+            path = Path(source)
+            files.append(path)
+            data = load_yaml(read_text(path, "scene file", error=SceneError, max_bytes=MAX_YAML_BYTES), str(path))
+            folder = path.parent
+        mp = data.get("map") if isinstance(data, dict) else None
+        if not isinstance(mp, str) or not mp.strip():
+            return files
+        mp = Path(mp)
+        if not mp.is_absolute() and folder is not None:
+            mp = folder / mp
+        files.append(mp)
+        if mp.suffix.lower() in (".yaml", ".yml"):
+            meta = load_yaml(read_text(mp, "map file", max_bytes=MAX_YAML_BYTES), str(mp))
+            image = meta.get("image") if isinstance(meta, dict) else None
+            if isinstance(image, str) and image.strip():
+                files.append(Path(image) if Path(image).is_absolute() else mp.parent / image)
+    except (MapError, ValueError, OSError):
+        pass
+    return files
 

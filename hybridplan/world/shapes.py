@@ -14,44 +14,32 @@ import numpy as np
 
 from ..checks import number, numbers
 from ..exceptions import SceneError
-from .grid import GridMap, cell_floor
+from ..text import excerpt
+from . import raster
+from .grid import GridMap
 
 __all__ = ["Rect", "Circle", "Polygon", "MovingDisc", "shape_from_dict", "moving_from_dict", "shapes_distance",
            "MAX_POLYGON_VERTICES",
-           "MAX_MOVING", "MAX_SPEED", "moving_gaps", "min_moving_clearance"]
+           "MAX_MOVING", "MAX_SPEED", "MAX_COORDINATE", "MAX_PHASE", "moving_gaps", "min_moving_clearance"]
 
 _EPS = 1e-9
 
-
-def _block(grid: GridMap, xmin, xmax, ymin, ymax):
-    """The rows and columns (as slices) of the cells that may meet the box, one cell of margin each side."""
-    ox, oy = grid.origin
-    res = grid.resolution
-
-    def span(lo, hi, o, n):
-        a = max(cell_floor(lo, o, res) - 1, 0)
-        b = min(cell_floor(hi, o, res) + 2, n)
-        return slice(a, max(a, b))
-
-    return span(ymin, ymax, oy, grid.height), span(xmin, xmax, ox, grid.width)
+#: The largest coordinate or size of a shape, in metres (a billion kilometres): far beyond any map, and small
+#: enough that the simplicity and area tests (products of two coordinates) cannot overflow.
+MAX_COORDINATE = 1e12
 
 
-def _cell_bounds(grid: GridMap, rows=slice(None), cols=slice(None)):
-    """Lower-left corners (x0, y0) of the cells of a block (default all) as 2-D arrays."""
-    ox, oy = grid.origin
-    res = grid.resolution
-    x0 = ox + np.arange(grid.width)[cols] * res
-    y0 = oy + np.arange(grid.height)[rows] * res
-    return np.meshgrid(x0, y0)
+def _bounded(values, what: str) -> None:
+    """A :class:`SceneError` unless every value is finite and at most :data:`MAX_COORDINATE` in size."""
+    if not all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for v in values):
+        raise SceneError(f"{what} must be finite numbers of at most {MAX_COORDINATE:g} m in size, got "
+                         f"{excerpt(list(values))}")
 
 
-def _on_block(grid: GridMap, box, test) -> np.ndarray:
-    """The whole-map mask of ``test(x0, y0)`` evaluated only on the cells near ``box`` (others are False):
-    rasterising costs the shape's area, not the map's."""
-    rows, cols = _block(grid, *box)
+def _rasterised(shape, grid: GridMap) -> np.ndarray:
+    """The whole-map mask of the cells ``shape`` overlaps (:mod:`.raster` paints only the shape's own cells)."""
     out = np.zeros(grid.shape, dtype=bool)
-    if rows.stop > rows.start and cols.stop > cols.start:
-        out[rows, cols] = test(*_cell_bounds(grid, rows, cols))
+    shape.paint(out, grid)
     return out
 
 
@@ -65,16 +53,19 @@ class Rect:
     height: float
 
     def __post_init__(self):
-        if not all(math.isfinite(v) for v in (self.x, self.y, self.width, self.height)):
-            raise SceneError(f"rect must be four finite numbers, got {[self.x, self.y, self.width, self.height]}")
+        _bounded((self.x, self.y, self.width, self.height), "rect")
         if not (self.width > 0 and self.height > 0):
             raise SceneError(f"rect width and height must be positive, got {self.width} x {self.height}")
 
     def rasterise(self, grid: GridMap) -> np.ndarray:
-        res = grid.resolution
-        return _on_block(grid, (self.x, self.x + self.width, self.y, self.y + self.height), lambda x0, y0: (
-            (x0 < self.x + self.width - _EPS) & (x0 + res > self.x + _EPS)
-            & (y0 < self.y + self.height - _EPS) & (y0 + res > self.y + _EPS)))
+        return _rasterised(self, grid)
+
+    def paint(self, occ: np.ndarray, grid: GridMap) -> None:
+        """Mark the cells this shape overlaps in ``occ`` (``grid``'s shape), in place."""
+        raster.paint_rect(occ, grid, self.x, self.y, self.width, self.height)
+
+    def box(self) -> tuple:
+        return (self.x, self.x + self.width, self.y, self.y + self.height)
 
     def distance(self, pts: np.ndarray) -> np.ndarray:
         cx, cy = self.x + self.width / 2, self.y + self.height / 2
@@ -94,20 +85,19 @@ class Circle:
     radius: float
 
     def __post_init__(self):
-        if not all(math.isfinite(v) for v in (self.cx, self.cy, self.radius)):
-            raise SceneError(f"circle must be three finite numbers, got {[self.cx, self.cy, self.radius]}")
+        _bounded((self.cx, self.cy, self.radius), "circle")
         if not self.radius > 0:
             raise SceneError(f"circle radius must be positive, got {self.radius}")
 
     def rasterise(self, grid: GridMap) -> np.ndarray:
-        res, r = grid.resolution, self.radius
+        return _rasterised(self, grid)
 
-        def test(x0, y0):
-            dx = np.maximum(np.maximum(x0 - self.cx, self.cx - (x0 + res)), 0.0)
-            dy = np.maximum(np.maximum(y0 - self.cy, self.cy - (y0 + res)), 0.0)
-            return np.hypot(dx, dy) < r - _EPS
+    def paint(self, occ: np.ndarray, grid: GridMap) -> None:
+        """Mark the cells this shape overlaps in ``occ`` (``grid``'s shape), in place."""
+        raster.paint_circle(occ, grid, self.cx, self.cy, self.radius)
 
-        return _on_block(grid, (self.cx - r, self.cx + r, self.cy - r, self.cy + r), test)
+    def box(self) -> tuple:
+        return (self.cx - self.radius, self.cx + self.radius, self.cy - self.radius, self.cy + self.radius)
 
     def distance(self, pts: np.ndarray) -> np.ndarray:
         return np.maximum(np.hypot(pts[:, 0] - self.cx, pts[:, 1] - self.cy) - self.radius, 0.0)
@@ -149,8 +139,8 @@ class Polygon:
             raise SceneError("polygon needs at least three [x, y] vertices")
         if len(v) > MAX_POLYGON_VERTICES:
             raise SceneError(f"polygon has {len(v)} vertices, more than the {MAX_POLYGON_VERTICES} allowed")
-        if not np.isfinite(v).all():
-            raise SceneError("polygon vertices must be finite numbers")
+        if not np.isfinite(v).all() or np.abs(v).max() > MAX_COORDINATE:
+            raise SceneError(f"polygon vertices must be finite numbers of at most {MAX_COORDINATE:g} m in size")
         _check_simple(v)
         if abs(_signed_area(v)) < _EPS:
             raise SceneError("polygon has zero area")
@@ -166,34 +156,15 @@ class Polygon:
         return MplPath(self._v).contains_points(pts)
 
     def rasterise(self, grid: GridMap) -> np.ndarray:
-        res = grid.resolution
+        return _rasterised(self, grid)
+
+    def paint(self, occ: np.ndarray, grid: GridMap) -> None:
+        """Mark the cells this shape overlaps in ``occ`` (``grid``'s shape), in place."""
+        raster.paint_polygon(occ, grid, self._v)
+
+    def box(self) -> tuple:
         v = self._v
-        rows, cols = _block(grid, v[:, 0].min(), v[:, 0].max(), v[:, 1].min(), v[:, 1].max())
-        out = np.zeros(grid.shape, dtype=bool)
-        if rows.stop > rows.start and cols.stop > cols.start:  # cell centres inside (only near the polygon)
-            block = np.ones((rows.stop - rows.start, cols.stop - cols.start), dtype=bool)
-            centres = grid.cell_to_world(np.argwhere(block) + [rows.start, cols.start])
-            out[rows, cols] = self.contains(centres).reshape(block.shape)
-        ox, oy = grid.origin
-        # Cells whose open square an edge crosses (separating-axis test).
-        for p, q in zip(v, np.roll(v, -1, axis=0)):
-            c0 = max(cell_floor(min(p[0], q[0]), ox, res), 0)
-            c1 = min(cell_floor(max(p[0], q[0]), ox, res), grid.width - 1)
-            r0 = max(cell_floor(min(p[1], q[1]), oy, res), 0)
-            r1 = min(cell_floor(max(p[1], q[1]), oy, res), grid.height - 1)
-            if c0 > c1 or r0 > r1:
-                continue
-            cols, rows = np.meshgrid(np.arange(c0, c1 + 1), np.arange(r0, r1 + 1))
-            x0, y0 = ox + cols * res, oy + rows * res
-            sep = ((x0 >= max(p[0], q[0]) - _EPS) | (x0 + res <= min(p[0], q[0]) + _EPS)
-                   | (y0 >= max(p[1], q[1]) - _EPS) | (y0 + res <= min(p[1], q[1]) + _EPS))
-            n = np.array([q[1] - p[1], p[0] - q[0]])
-            s = n @ p
-            proj = np.stack([n[0] * (x0 + dx) + n[1] * (y0 + dy) for dx in (0, res) for dy in (0, res)])
-            scale = _EPS * max(np.abs(n).max(), 1.0)
-            sep |= (proj.min(axis=0) >= s - scale) | (proj.max(axis=0) <= s + scale)
-            out[r0:r1 + 1, c0:c1 + 1] |= ~sep
-        return out
+        return (v[:, 0].min(), v[:, 0].max(), v[:, 1].min(), v[:, 1].max())
 
     def distance(self, pts: np.ndarray) -> np.ndarray:
         v = self._v
@@ -230,6 +201,10 @@ class MovingDisc:
     def __post_init__(self):
         if not self.radius > 0:
             raise SceneError(f"moving obstacle radius must be positive, got {self.radius}")
+        _bounded((self.radius, *self.centre, *(self.velocity or ()), *(c for p in self.track or () for c in p)),
+                 "moving obstacle")
+        if not abs(self.phase) <= MAX_PHASE:
+            raise SceneError(f"moving obstacle phase must be at most {MAX_PHASE:g} s in size, got {self.phase}")
         if (self.velocity is None) == (self.track is None):
             raise SceneError("a moving obstacle needs exactly one of velocity: [vx, vy] or track: [[x0, y0], [x1, y1]]")
         if self.track is not None and not self.speed > 0:
@@ -277,6 +252,8 @@ class MovingDisc:
         return out
 
 
+#: The largest clock shift of a moving obstacle, in seconds (about 30 years).
+MAX_PHASE = 1e9
 #: The most moving obstacles a scene may have (potential-field planners keep each one's track per step).
 MAX_MOVING = 32
 #: The fastest a moving obstacle may go, m/s.
@@ -312,7 +289,7 @@ def shapes_distance(shapes, pts: np.ndarray) -> np.ndarray:
 def moving_from_dict(item) -> MovingDisc:
     """A :class:`MovingDisc` from a scene's ``moving_obstacles:`` entry; speeds are at most :data:`MAX_SPEED` m/s."""
     if not isinstance(item, dict) or "circle" not in item:
-        raise SceneError(f"a moving obstacle needs circle: [x, y, r] and a velocity or track, got {item!r}")
+        raise SceneError(f"a moving obstacle needs circle: [x, y, r] and a velocity or track, got {excerpt(item)}")
     unknown = set(item) - {"circle", "velocity", "track", "speed", "phase"}
     if unknown:
         raise SceneError(f"unknown moving-obstacle key(s) {sorted(unknown)}")
@@ -430,7 +407,7 @@ def _signed_area(v: np.ndarray) -> float:
 
 def shape_from_dict(item) -> Rect | Circle | Polygon:
     if not isinstance(item, dict) or len(item) != 1:
-        raise SceneError(f"each obstacle must be one of rect:, circle:, polygon:, got {item!r}")
+        raise SceneError(f"each obstacle must be one of rect:, circle:, polygon:, got {excerpt(item)}")
     (kind, value), = item.items()
     if kind == "rect":
         return Rect(*numbers(value, 4, "rect", error=SceneError))
@@ -440,5 +417,5 @@ def shape_from_dict(item) -> Rect | Circle | Polygon:
         if not isinstance(value, list):
             raise SceneError("polygon must be a list of [x, y] vertices")
         return Polygon(tuple(tuple(numbers(p, 2, "polygon vertex", error=SceneError)) for p in value))
-    raise SceneError(f"unknown obstacle kind {kind!r} (expected rect, circle or polygon)")
+    raise SceneError(f"unknown obstacle kind {excerpt(kind)} (expected rect, circle or polygon)")
 
