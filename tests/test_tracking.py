@@ -1,4 +1,7 @@
-"""Path tracking on the kinematic bicycle model: geometric oracles, the u-trap, bad arguments, the GIF."""
+"""Path tracking on the kinematic bicycle model: geometric oracles, the u-trap, bad arguments, the GIF.
+
+Reverse driving and cusps are in test_tracking_reverse.py, Regulated Pure Pursuit in test_regulated_pursuit.py;
+the oracles here are those of the constant-speed controllers (pure pursuit, Stanley) on forward paths."""
 
 import math
 
@@ -7,8 +10,8 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 import hybridplan as hp
-from hybridplan.driving.tracking import (CONTROLLERS, bicycle_model, bicycle_step, lateral_errors,
-                                         track)
+from hybridplan.driving.controllers import CONSTANT_SPEED
+from hybridplan.driving.tracking import bicycle_model, bicycle_step, lateral_errors, track
 from hybridplan.exceptions import ParameterError
 from hybridplan.paths import point_to_polyline_distance
 from hybridplan.world.vehicle import Vehicle
@@ -83,7 +86,7 @@ def test_lateral_errors_match_brute_force(pts, q):
 
 @settings(max_examples=8, deadline=None)
 @given(angle=st.floats(-math.pi, math.pi), length=st.floats(3, 30), speed=st.floats(0.3, 3),
-       dt=st.floats(0.02, 0.1), controller=st.sampled_from(CONTROLLERS))
+       dt=st.floats(0.02, 0.1), controller=st.sampled_from(CONSTANT_SPEED))
 def test_straight_path(angle, length, speed, dt, controller):
     a = np.array([2.0, -1.0])
     b = a + length * np.array([math.cos(angle), math.sin(angle)])
@@ -103,7 +106,7 @@ def test_straight_path(angle, length, speed, dt, controller):
 def test_circle_within_reach(R):
     path = arc(R, 1.5 * math.pi)
     L = 1.2
-    for controller in CONTROLLERS:
+    for controller in CONSTANT_SPEED:
         r = track(path, CAR, controller=controller)
         assert r["reached"], controller
         # the steering never exceeds the limit, and the curvature driven is the one it gives
@@ -143,7 +146,7 @@ def test_circle_within_reach(R):
 def test_circle_too_tight(R, turn):
     """Where a curve is farthest from the centre its curvature is at least 1/distance; the car's is at most
     1/R_min, so it runs at least R_min - R outside the path circle."""
-    for controller in CONTROLLERS:
+    for controller in CONSTANT_SPEED:
         r = track(arc(R, turn), CAR, controller=controller)
         assert np.abs(r["steering"]).max() <= LIMIT + 1e-12
         assert np.isclose(np.abs(r["steering"]), LIMIT).any()   # it steers all it can
@@ -161,7 +164,7 @@ def test_circle_too_tight(R, turn):
 
 def test_utrap_real_map_path_collides_dilated_bspline_does_not(utrap):
     scene, car, real, smooth = utrap
-    for controller in CONTROLLERS:
+    for controller in CONSTANT_SPEED:
         hit = track(real.points, car, controller=controller, clearance_fn=scene.clearance)
         assert hit["collided"] and not hit["reached"] and hit["outcome"] == "collided"
         # independently: the disc overlaps an obstacle at the last state only

@@ -1,0 +1,152 @@
+"""Regulated Pure Pursuit: slower on tight arcs and beside obstacles, by Nav2's formulas; stops before an obstacle."""
+
+import math
+
+import numpy as np
+import pytest
+
+import hybridplan as hp
+from hybridplan.driving.controllers import GAINS
+from hybridplan.driving.tracking import track
+from hybridplan.world.collision import CollisionModel, Footprint
+from hybridplan.world.grid import GridMap
+from hybridplan.world.vehicle import Vehicle
+
+RPP = "regulated-pure-pursuit"
+CAR = Vehicle.from_dict({"model": "ackermann", "wheelbase": 1.2, "max_steer_deg": 30}, radius=0.5)
+R_REG = GAINS[RPP]["regulated_linear_scaling_min_radius"][0]      # 3 m
+V_MIN = GAINS[RPP]["regulated_linear_scaling_min_speed"][0]       # 0.25 m/s
+COST_DIST = GAINS[RPP]["cost_scaling_dist"][0]                    # 0.6 m
+
+
+def arc(R, turn, n=600):
+    t = np.linspace(0.0, turn, n)
+    return np.column_stack([R * np.sin(t), R - R * np.cos(t)])    # from the origin, heading +x, turning left
+
+
+def mid_arc_speed(run, R, turn):
+    """The speeds over the arc's middle third, where the car has settled (by its polar angle about the centre)."""
+    xy = run["trajectory"][:, :2]
+    polar = np.unwrap(np.arctan2(xy[:, 0], R - xy[:, 1]))
+    mid = (polar > turn / 3) & (polar < 2 * turn / 3)
+    assert mid.sum() > 20
+    return np.abs(run["velocity"][mid])
+
+
+@pytest.mark.parametrize("R", [2.4, 2.8])
+def test_slower_on_a_tight_arc_by_the_formula(R):
+    """Below the regulation radius the speed is v R / R_reg (R the commanded radius: on a circle the car can
+    drive, pure pursuit commands the circle itself)."""
+    turn = 1.5 * math.pi
+    run = track(arc(R, turn), CAR, controller=RPP, speed=1.0)
+    assert run["reached"]
+    v = mid_arc_speed(run, R, turn)
+    assert np.allclose(v, 1.0 * R / R_REG, rtol=0.01), (v.min(), v.max())
+    assert run["min_speed"] < 0.1      # (the slow approach to the goal: Nav2's min_approach_linear_velocity)
+    # a wide arc (R > R_reg) and the same tight arc for pure pursuit: the cruise speed
+    wide = track(arc(5.0, turn), CAR, controller=RPP, speed=1.0)
+    assert np.allclose(mid_arc_speed(wide, 5.0, turn), 1.0)
+    assert np.allclose(np.abs(track(arc(R, turn), CAR, speed=1.0)["velocity"]), 1.0)
+
+
+def test_the_curvature_regulation_has_a_floor():
+    turn = math.pi
+    run = track(arc(2.4, turn), CAR, controller=RPP, speed=1.0, regulated_linear_scaling_min_radius=20.0)
+    assert np.allclose(mid_arc_speed(run, 2.4, turn), V_MIN)     # 2.4 / 20 = 0.12, raised to the 0.25 floor
+    off = track(arc(2.4, turn), CAR, controller=RPP, speed=1.0, regulated_linear_scaling_min_radius=0.0)
+    assert np.allclose(mid_arc_speed(off, 2.4, turn), 1.0)       # 0 turns the regulation off
+
+
+def corridor(wall_y=None, blocks=()):
+    """A 30 m x 12 m map at 0.1 m, walled border; a wall of cells from ``wall_y`` up to y = 12, and blocks
+    ``(x0, x1, y0, y1)``."""
+    occ = np.zeros((120, 300), dtype=bool)
+    if wall_y is not None:
+        occ[int(round(wall_y / 0.1)):, :] = True
+    for x0, x1, y0, y1 in blocks:
+        occ[int(round(y0 / 0.1)):int(round(y1 / 0.1)), int(round(x0 / 0.1)):int(round(x1 / 0.1))] = True
+    return GridMap(occ, resolution=0.1, border="wall")
+
+
+STRAIGHT = np.column_stack([np.linspace(2.0, 26.0, 241), np.full(241, 5.0)])
+
+
+def test_slower_beside_a_wall_than_in_the_open():
+    open_ground = CollisionModel(corridor(), CAR.footprint)
+    walled = CollisionModel(corridor(wall_y=5.8), CAR.footprint)   # the disc's edge 0.3 m from the wall
+    free = track(STRAIGHT, CAR, controller=RPP, collision=open_ground)
+    near = track(STRAIGHT, CAR, controller=RPP, collision=walled)
+    assert free["reached"] and near["reached"] and not near["collided"]
+    cruise = (STRAIGHT[:, 0].min() + 4 < free["trajectory"][:, 0]) & (free["trajectory"][:, 0] < 20)
+    assert np.allclose(np.abs(free["velocity"][cruise]), 1.0)
+    beside = (STRAIGHT[:, 0].min() + 4 < near["trajectory"][:, 0]) & (near["trajectory"][:, 0] < 20)
+    c = near["footprint_clearance"][beside]
+    assert np.allclose(c, 0.3, atol=1e-6)                          # the collision model's clearance
+    # speed = v * cost_scaling_gain * c / cost_scaling_dist = 0.5 m/s
+    assert np.allclose(np.abs(near["velocity"][beside]), 1.0 * c / COST_DIST, rtol=1e-6)
+    assert near["time_s"] > free["time_s"] + 15
+    assert near["min_footprint_clearance"] == pytest.approx(0.3, abs=1e-6)
+    # in the open the loop asks the collision model now and then (its lower bound on the clearance stands for
+    # metres), beside the wall at every step
+    steps = len(near["trajectory"])
+    assert free["world_questions"] <= 20 and near["world_questions"] > 0.9 * steps
+
+
+def test_the_lookahead_check_stops_the_car_before_an_obstacle():
+    grid = corridor(blocks=[(14.0, 14.5, 3.0, 7.0)])                   # a wall across the path at x = 14
+    model = CollisionModel(grid, CAR.footprint)
+    run = track(STRAIGHT, CAR, controller=RPP, collision=model)
+    assert run["outcome"] == "blocked" and run["blocked"] and not run["collided"] and not run["reached"]
+    assert run["velocity"][-1] == 0.0                                   # at rest ...
+    assert run["stopped_at"][0] < 14.0 - CAR.radius                     # ... short of the wall
+    assert run["min_footprint_clearance"] > 0 and model.free([run["stopped_at"]])[0]
+    assert not model.free([run["blocked_at"]])[0]                       # the arc pose that would have hit it
+    assert run["blocked_at"][0] > run["stopped_at"][0]
+    # the same path, blind: pure pursuit drives into it
+    blind = track(STRAIGHT, CAR, collision=model)
+    assert blind["outcome"] == "collided" and blind["first_collision"][0] > run["stopped_at"][0]
+    # and so does Regulated Pure Pursuit with its collision check off
+    off = track(STRAIGHT, CAR, controller=RPP, collision=model, max_allowed_time_to_collision_up_to_carrot=0)
+    assert off["outcome"] == "collided"
+    # a larger margin in the model stops it earlier: the model given is the one asked
+    wide = track(STRAIGHT, CAR, controller=RPP, collision=CollisionModel(grid, CAR.footprint, margin=1.0))
+    assert wide["outcome"] == "blocked" and wide["stopped_at"][0] < run["stopped_at"][0] - 0.5
+
+
+def test_a_rectangular_car_stops_before_a_post():
+    box = Vehicle.from_dict({"model": "ackermann", "wheelbase": 2.5, "max_steer_deg": 35, "length": 4.0,
+                             "width": 1.8, "rear_overhang": 0.8})
+    grid = corridor(blocks=[(15.0, 15.3, 5.6, 5.9)])                   # a post the body's corner would clip
+    model = CollisionModel(grid, box.footprint)
+    run = track(STRAIGHT, box, controller=RPP, collision=model)
+    assert run["outcome"] == "blocked" and run["min_footprint_clearance"] > 0
+    assert run["stopped_at"][0] + 3.2 < 15.0                            # the body's front (3.2 m ahead) short of it
+
+
+def test_slows_to_a_cusp_and_to_the_goal():
+    back = Vehicle.from_dict({"model": "ackermann", "wheelbase": 1.2, "max_steer_deg": 30, "reverse": True})
+    pts = np.array([[0.0, 0.0], [8.0, 0.0], [0.0, 0.001]])
+    run = track(pts, back, controller=RPP, speed=1.0)
+    assert run["reached"] and run["cusps_passed"] == 1
+    x, v = run["trajectory"][:, 0], np.abs(run["velocity"])
+    d_app = GAINS[RPP]["approach_velocity_scaling_dist"][0]
+    v_app = GAINS[RPP]["min_approach_linear_velocity"][0]
+    for end, sign in ((8.0, 1), (0.0, -1)):
+        near = (run["direction"] == sign) & (np.abs(x - end) < d_app) & (np.abs(x - end) > 0.05)
+        bound = np.maximum(1.0 * np.abs(x - end) / d_app, v_app) + 0.13     # + one step of 2.5 m/s^2 braking
+        assert near.sum() > 5 and np.all(v[near] <= bound[near])
+    assert v[0] == 0.0 and v.max() == pytest.approx(1.0)                   # from rest, up to the cruise speed
+
+
+def test_utrap_real_map_path_blocked_not_collided():
+    scene = hp.load_scene(hp.data_path("u-trap.yaml"))
+    car = Vehicle.from_dict({"model": "ackermann", "wheelbase": 1.2, "max_steer_deg": 30}, radius=scene.robot_radius)
+    real = hp.plan(scene, "astar", dilation=0.0)          # hugs the walls: the disc would touch them
+    model = CollisionModel.of_scene(scene, car.footprint)
+    run = track(real.points, car, controller=RPP, collision=model)
+    assert run["outcome"] == "blocked" and run["min_footprint_clearance"] > 0
+    assert track(real.points, car, collision=model)["outcome"] == "collided"
+    disc = CollisionModel.of_scene(scene, Footprint.disc(scene.robot_radius))
+    assert track(real.points, car, controller=RPP, clearance_fn=scene.clearance)["stopped_at"] == \
+        track(real.points, car, controller=RPP, collision=disc)["stopped_at"]   # the older argument agrees
+
