@@ -162,12 +162,15 @@ def _plan(args) -> int:
 
         if not res.reached:
             raise HybridPlanError(f"--track: nothing to follow: the planner's outcome is {res.outcome!r}")
-        try:
-            tracked = track(smoothed.curve if smoothed is not None else res.points, scene.vehicle,
+        gains = dict(args.track_gain or ())
+        try:  # a planner's result brings its directions (reverse pieces) and headings
+            tracked = track(smoothed if smoothed is not None else res, scene.vehicle,
                             controller=args.track, speed=args.track_speed, clearance_fn=scene.clearance,
-                            collision=CollisionModel.of_scene(scene), start_heading=scene.start_heading)
+                            collision=CollisionModel.of_scene(scene), start_heading=scene.start_heading, **gains)
         except ParameterError as e:  # name the flag the bad value came from
-            where = "--track-speed" if str(e).startswith("speed") else "--track"
+            text = str(e)
+            where = "--track-speed" if text.startswith("speed") else "--track-gain" if any(
+                text.startswith((k, repr(k))) for k in gains) else "--track"
             raise HybridPlanError(f"{where}: {e}") from None
     if args.plot:
         import matplotlib
@@ -199,10 +202,14 @@ def _plan(args) -> int:
         if scene.moving:  # body edge to disc edge; null for a planner that keeps no clock (it ignores them)
             d["min_moving_clearance"] = res.info.get("min_moving_clearance")
         if tracked is not None:
-            d["tracking"] = {k: tracked[k] for k in ("controller", "outcome", "reached", "collided",
+            d["tracking"] = {k: tracked[k] for k in ("controller", "outcome", "reached", "collided", "blocked",
                                                      "max_lateral_error", "mean_lateral_error", "time_s",
-                                                     "first_collision")}
-            d["tracking"]["trajectory"] = [[round(float(v), 6) for v in row] for row in tracked["trajectory"]]
+                                                     "cusps", "cusps_passed", "cusp_stops", "reverse_m", "min_speed",
+                                                     "mean_speed", "min_footprint_clearance", "stopped_at",
+                                                     "first_collision", "blocked_at", "gains")}
+            d["tracking"]["pieces"] = [{k: v for k, v in p.items()} for p in tracked["pieces"]]
+            d["tracking"]["trajectory_columns"] = ["x", "y", "heading", "velocity", "direction"]
+            d["tracking"]["trajectory"] = [[round(float(v), 6) for v in row] for row in tracked["states"]]
         if smoothed is not None:
             d["smoothing"] = {"method": smoothed.method, **smoothed.params, **smoothed.report,
                               "feasibility": _curve_feasibility(smoothed, scene),
@@ -221,8 +228,12 @@ def _plan(args) -> int:
                   + (f"COLLIDES with the dilated map at {tuple(round(v, 3) for v in r['first_collision'])}"
                      if r["collides"] else "clear of the dilated map"))
     if tracked is not None and not args.json:
+        clear = tracked["min_footprint_clearance"]
         print(f"  {args.track}: {tracked['outcome']} in {tracked['time_s']:.2f} s, off the path by "
-              f"{tracked['max_lateral_error']:.3f} m at most ({tracked['mean_lateral_error']:.3f} m on average)")
+              f"{tracked['max_lateral_error']:.3f} m at most ({tracked['mean_lateral_error']:.3f} m on average); "
+              f"{tracked['cusps_passed']} of {tracked['cusps']} cusps, {tracked['reverse_m']:.2f} m in reverse, "
+              f"speed {tracked['min_speed']:.2f}-{args.track_speed:g} m/s"
+              + (f", footprint clearance {clear:.3f} m at least" if clear is not None else ""))
     if smoothed is not None and smoothed.report["collides"]:
         return 1
     if tracked is not None and not tracked["reached"]:

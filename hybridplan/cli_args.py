@@ -55,6 +55,17 @@ def _yaml_value(text: str):
         raise argparse.ArgumentTypeError(str(e).removeprefix("value: ")) from None
 
 
+def _track_gain(text: str):
+    """``NAME=V`` of ``--track-gain``: the name and the value read as a YAML scalar (the controller checks both)."""
+    name, eq, value = text.partition("=")
+    if not eq or not name.strip():
+        raise argparse.ArgumentTypeError(f"expected NAME=V (a gain of the controller and its value), got {text!r}")
+    try:
+        return name.strip(), scalar(value, "value")
+    except HybridPlanError as e:
+        raise argparse.ArgumentTypeError(str(e).removeprefix("value: ")) from None
+
+
 def checked(check, **limits):
     """An argparse ``type``: the text as a YAML scalar, then ``check(value, "value", **limits)``
     (:func:`~hybridplan.checks.number` or :func:`~hybridplan.checks.whole`)."""
@@ -90,6 +101,7 @@ class Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``hybridplan`` parser: ``scen``, ``plan``, ``sweep``, ``reproduce`` and ``explore``, each with ``--max-cells``."""
+    from .driving.controllers import CONTROLLERS, gains_text
     from .planners import planner_names
     from .world.grid import DEFAULT_MAX_CELLS
 
@@ -129,8 +141,11 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--degree", type=checked(whole, low=1), metavar="K",
                    help="polynomial degree (poly: 1 to the path's points - 1) or B-spline order (bspline: 2 to the "
                         "path's points)")
-    s.add_argument("--track", choices=("pure-pursuit", "stanley"),
-                   help="follow the path (the smoothed curve with --smooth) with the scene's vehicle and report the run")
+    s.add_argument("--track", choices=CONTROLLERS,
+                   help="follow the path (the smoothed curve with --smooth) with the scene's vehicle, forward and in "
+                        "reverse, and report the run")
+    s.add_argument("--track-gain", type=_track_gain, action="append", metavar="NAME=V",
+                   help=f"a gain of the --track controller, repeatable; {gains_text()}")
     s.add_argument("--track-speed", type=checked(number, low=0, low_open=True, high=MAX_TRACK_SPEED), default=1.0,
                    metavar="V", help=f"tracking speed, m/s, in (0, {MAX_TRACK_SPEED:g}] (default 1)")
     s.add_argument("--json", action="store_true", help="print one JSON object")

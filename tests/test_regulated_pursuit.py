@@ -150,3 +150,31 @@ def test_utrap_real_map_path_blocked_not_collided():
     assert track(real.points, car, controller=RPP, clearance_fn=scene.clearance)["stopped_at"] == \
         track(real.points, car, controller=RPP, collision=disc)["stopped_at"]   # the older argument agrees
 
+
+def test_plan_track_regulated_on_the_command_line(capsys):
+    import json
+
+    from hybridplan.cli import main
+
+    scene = str(hp.data_path("pythonrobotics-60m.yaml"))          # PythonRobotics' car, which may reverse
+    assert main(["plan", scene, "--planner", "hybrid-astar", "--track", RPP, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    t = out["tracking"]
+    assert t["controller"] == RPP and t["reached"] and not t["collided"] and not t["blocked"]
+    assert t["cusps_passed"] == t["cusps"] and t["reverse_m"] >= 0 and t["min_footprint_clearance"] > 0
+    assert t["trajectory_columns"] == ["x", "y", "heading", "velocity", "direction"]
+    rows = np.array(t["trajectory"])
+    assert rows.shape[1] == 5 and np.all(rows[:, 3] * rows[:, 4] >= 0)   # the speed's sign is the direction's
+    assert t["stopped_at"] == pytest.approx(rows[-1, :3].tolist(), abs=1e-6)
+    assert t["gains"]["cost_scaling_dist"] == COST_DIST
+    assert sum(p["length"] for p in t["pieces"]) == pytest.approx(out["length"], rel=1e-4)   # the pieces: the path
+    assert len(t["pieces"]) == t["cusps"] + 1 and len(t["cusp_stops"]) == t["cusps_passed"]
+    assert main(["plan", scene, "--planner", "hybrid-astar", "--track", RPP, "--track-gain", "cost_scaling_dist=2",
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["tracking"]["gains"]["cost_scaling_dist"] == 2.0
+    for bad, where in ((["--track-gain", "cost_scaling_dist=-1"], "--track-gain: cost_scaling_dist"),
+                       (["--track-gain", "gain=1"], "--track-gain: 'gain' is a gain of another controller"),
+                       (["--track-gain", "nonsense"], "--track-gain: expected NAME=V")):
+        assert main(["plan", scene, "--planner", "hybrid-astar", "--track", RPP, *bad]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"hybridplan: error: {where}") and err.count("\n") == 1, err

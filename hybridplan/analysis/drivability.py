@@ -77,7 +77,7 @@ def drivability(scene, planners, *, queries=None, smoothers=SMOOTHERS, controlle
         Default: the scene's own.  The start's heading is the car's at the start.
     smoothers : sequence of {"polyline", "bezier", "bspline", "poly"}
         Fitted to every path that reaches the goal (paper 000's three by default).
-    controller : {"pure-pursuit", "stanley"}
+    controller : {"pure-pursuit", "stanley", "regulated-pure-pursuit"}
     speed, dt : float
         The tracked speed (m/s) and the tracker's time step (s).
     seeds : sequence of int, optional
@@ -122,7 +122,7 @@ def drivability(scene, planners, *, queries=None, smoothers=SMOOTHERS, controlle
                **{k: res.feasibility[k] for k in _REPORT_KEYS},
                "start_turn_deg": run["start_turn_deg"]}
         if res.reached:
-            raw["tracking"], more = _tracked(res.points[:, :2], problem, controller, speed, dt, heading)
+            raw["tracking"], more = _tracked(res, problem, controller, speed, dt, heading)   # with its directions
             raw.update(more)
         rows.append(raw)
         if not res.reached:

@@ -109,7 +109,7 @@ CONSTANT_SPEED = ("pure-pursuit", "stanley")
 
 _POS = {"low": 0, "low_open": True}
 _NONNEG = {"low": 0}
-#: Each controller's gains: name -> (default, unit, allowed range as ``number()`` keywords).  Regulated Pure
+#: Each controller's gains: name -> (default, unit ("" for a pure number), allowed range as ``number()`` keywords).  Regulated Pure
 #: Pursuit's carry Nav2's names; where the default is not Nav2's (sized for its indoor robots at 0.5 m/s), the
 #: ``GAIN_NOTES`` say why.
 GAINS = {
@@ -125,7 +125,7 @@ GAINS = {
         "regulated_linear_scaling_min_radius": (3.0, "m", _NONNEG),
         "regulated_linear_scaling_min_speed": (0.25, "m/s", _NONNEG),
         "cost_scaling_dist": (0.6, "m", _NONNEG),
-        "cost_scaling_gain": (1.0, "1", _POS),
+        "cost_scaling_gain": (1.0, "", _POS),
         "approach_velocity_scaling_dist": (0.6, "m", _NONNEG),
         "min_approach_linear_velocity": (0.05, "m/s", _POS),
         "max_allowed_time_to_collision_up_to_carrot": (1.0, "s", _NONNEG),
@@ -150,7 +150,8 @@ def controller_gains(controller: str, gains: dict) -> dict:
         if k not in table:
             why = "is a gain of another controller" if k in other else "is not an argument of track()"
             raise ParameterError(f"{k!r} {why}; {controller} takes {', '.join(table)}")
-    out = {k: number(gains.get(k, default), k, unit=f" of {unit}", **rng) for k, (default, unit, rng) in table.items()}
+    out = {k: number(gains.get(k, default), k, unit=f" of {unit}" if unit else "", **rng)
+           for k, (default, unit, rng) in table.items()}
     for lo, hi in (("lookahead_min", "lookahead_max"), ("min_lookahead_dist", "max_lookahead_dist")):
         if lo in out and out[hi] < out[lo]:
             raise ParameterError(f"{hi} must be >= {lo} ({out[lo]:g} m), got {out[hi]!r}")
@@ -159,4 +160,5 @@ def controller_gains(controller: str, gains: dict) -> dict:
 
 def gains_text() -> str:
     """One line per controller: its gains with their defaults and units (for ``--help``)."""
-    return "; ".join(f"{c}: " + ", ".join(f"{k} ({d:g} {u})" for k, (d, u, _) in t.items()) for c, t in GAINS.items())
+    return "; ".join(f"{c}: " + ", ".join(f"{k} ({d:g}{' ' + u if u else ''})" for k, (d, u, _) in t.items())
+                     for c, t in GAINS.items())

@@ -229,7 +229,7 @@ def replan(scene: Scene, query: Query) -> Run:
     if "tracked" in overlays and len(path) >= 2:
         from ..driving.tracking import track
 
-        along = run.smoothed.curve if run.smoothed is not None else path
+        along = run.smoothed.curve if run.smoothed is not None else res   # a result: its reverse pieces too
         try:
             run.tracked = track(along, scene.vehicle, clearance_fn=scene.clearance,
                                 collision=CollisionModel.of_scene(scene),
