@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
 
 from hybridplan.driving.controllers import CONTROLLERS
 from hybridplan.driving.path_pieces import read_path
@@ -167,3 +168,34 @@ def test_pure_pursuit_and_stanley_stop_at_a_cusp_within_their_limits():
 def test_bad_arguments(kw):
     with pytest.raises(ParameterError):
         track([(0, 0), (5, 0), (10, 0)], CAR, **kw)
+
+
+HOSTILE = [float("nan"), float("inf"), -float("inf"), -1.0, 0.0, 1e-300, 1e300, "1", None, True]
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(name=st.sampled_from(["speed", "dt", "max_accel", "max_decel", "cusp_tolerance", "goal_tolerance",
+                             "start_speed", "start_heading", "max_time", "lookahead_time", "min_lookahead_dist",
+                             "max_lookahead_dist", "regulated_linear_scaling_min_radius", "cost_scaling_dist",
+                             "cost_scaling_gain", "min_approach_linear_velocity",
+                             "max_allowed_time_to_collision_up_to_carrot"]),
+       value=st.sampled_from(HOSTILE + [0.5, 3.0, 200.0]))
+def test_hostile_values_give_a_parameter_error_or_a_run(name, value):
+    """Every value is refused with one ParameterError or runs to an outcome: no numba crash, no MemoryError."""
+    from hybridplan.world.collision import CollisionModel
+    from hybridplan.world.grid import GridMap
+
+    occ = np.zeros((60, 200), dtype=bool)
+    occ[:, 150:152] = True                     # a wall across the way back
+    model = CollisionModel(GridMap(occ, resolution=0.1, border="wall"), CAR.footprint)
+    pts = np.array([[10.0, 3.0], [14.0, 3.0], [10.0, 3.001], [8.0, 3.001]])
+    kw = {name: value}
+    if name != "max_time":
+        kw["max_time"] = 30.0
+    try:
+        r = track(pts, CAR, controller="regulated-pure-pursuit", collision=model, **kw)
+    except ParameterError as e:
+        assert str(e) and "\n" not in str(e)
+        return
+    assert r["outcome"] in ("reached", "missed", "collided", "blocked", "timeout")
+    assert np.isfinite(r["trajectory"]).all() and np.isfinite(r["velocity"]).all()

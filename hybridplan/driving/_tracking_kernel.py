@@ -368,7 +368,7 @@ def _regulated_speed(seg, prm, st, ist, query, answer, world, reach, x, y, th, d
                 query[0, 0], query[0, 1], query[0, 2] = x, y, th
                 m = 0
                 if reach_d > 0.0:
-                    m = min(max(1, int(math.ceil(reach_d / prm[P_ARC_STEP]))), query.shape[0] - 1)
+                    m = min(max(1, int(math.ceil(min(reach_d / prm[P_ARC_STEP], 1e9)))), query.shape[0] - 1)
                 for j in range(1, m + 1):
                     px, py, pth = bicycle_step(x, y, th, d * kappa, d * reach_d * j / m, 1.0)
                     query[j, 0], query[j, 1], query[j, 2] = px, py, pth

@@ -86,7 +86,7 @@ from .controllers import CONSTANT_SPEED, CONTROLLERS, GAINS, controller_gains
 from .path_pieces import piece_table, read_path
 
 __all__ = ["track", "bicycle_model", "bicycle_step", "BicycleModel", "CONTROLLERS", "GAINS",
-           "DEFAULT_GOAL_TOLERANCE", "DEFAULT_CUSP_TOLERANCE", "lateral_errors"]
+           "DEFAULT_GOAL_TOLERANCE", "DEFAULT_CUSP_TOLERANCE", "MAX_SPEED", "MAX_ACCEL", "lateral_errors"]
 
 #: Metres: the default distance from the goal within which crossing the goal line counts as reaching it.
 DEFAULT_GOAL_TOLERANCE = 0.5
@@ -95,6 +95,9 @@ DEFAULT_CUSP_TOLERANCE = 0.1
 _UNICYCLE_STEER = math.radians(89.0)
 _CHUNK = 256         # poses checked at once for a collision
 _MAX_STEPS = 2_000_000
+_MAX_ARC_POSES = 4096   # poses on a look-ahead arc checked at once
+#: The largest ``speed`` (m/s) and ``max_accel`` / ``max_decel`` (m/s^2) :func:`track` takes.
+MAX_SPEED = MAX_ACCEL = 1000.0
 _END = {TIMEOUT: "timeout", BLOCKED: "blocked"}
 
 
@@ -265,7 +268,7 @@ def track(path, vehicle: Vehicle, *, controller: str = "pure-pursuit", speed: fl
     controller : {"pure-pursuit", "stanley", "regulated-pure-pursuit"}
         :mod:`hybridplan.driving.controllers`.
     speed : float
-        The cruise speed, m/s (> 0; Nav2's ``desired_linear_vel``).
+        The cruise speed, m/s (in (0, :data:`MAX_SPEED`]; Nav2's ``desired_linear_vel``).
     dt : float
         Time step, s (in (0, 1]).
     clearance_fn : callable, optional
@@ -293,7 +296,7 @@ def track(path, vehicle: Vehicle, *, controller: str = "pure-pursuit", speed: fl
         The car's heading (rad) and direction of motion (+1 / -1) at each
         point, in place of a result's own (:mod:`.path_pieces`).
     max_accel, max_decel : float
-        m/s^2 (> 0; default 2.5 each).
+        m/s^2 (in (0, :data:`MAX_ACCEL`]; default 2.5 each).
     cusp_tolerance : float, optional
         Metres (default :data:`DEFAULT_CUSP_TOLERANCE`).
     start_speed : float, optional
@@ -332,10 +335,10 @@ def track(path, vehicle: Vehicle, *, controller: str = "pure-pursuit", speed: fl
         raise ParameterError(f"the path backs up ({pieces.describe()}) but the vehicle may not reverse "
                              f"(vehicle reverse: false)")
     g = controller_gains(controller, gains)
-    v = number(speed, "speed", low=0, low_open=True, unit=" of m/s")
+    v = number(speed, "speed", low=0, low_open=True, high=MAX_SPEED, unit=" of m/s")
     dt = number(dt, "dt", low=0, high=1, low_open=True, unit=" of seconds")
-    accel = number(max_accel, "max_accel", low=0, low_open=True, unit=" of m/s^2")
-    decel = number(max_decel, "max_decel", low=0, low_open=True, unit=" of m/s^2")
+    accel = number(max_accel, "max_accel", low=0, low_open=True, high=MAX_ACCEL, unit=" of m/s^2")
+    decel = number(max_decel, "max_decel", low=0, low_open=True, high=MAX_ACCEL, unit=" of m/s^2")
     tol = DEFAULT_GOAL_TOLERANCE if goal_tolerance is None else number(
         goal_tolerance, "goal_tolerance", low=0, low_open=True, unit=" of metres")
     cusp_tol = DEFAULT_CUSP_TOLERANCE if cusp_tolerance is None else number(
@@ -390,7 +393,8 @@ def _simulate(seg, first, last, pdir, pend, prm, pieces, th0, u_start, n_steps, 
     st, ist = new_state(x0, y0, th0, d0 * u_start, CONTROLLERS.index(controller))
     la_max, t_coll = gains.get("max_lookahead_dist", 0.0), gains.get("max_allowed_time_to_collision_up_to_carrot", 0)
     reach = la_max + v * (t_coll + dt) + v * v / (2 * decel)
-    query, answer = np.zeros((int(math.ceil(reach / step)) + 3, 3)), np.zeros(2)
+    rows = int(math.ceil(min(reach / step, _MAX_ARC_POSES))) + 3   # (a longer arc is checked at wider spacing)
+    query, answer = np.zeros((rows, 3)), np.zeros(2)
     questions = 0
     while True:
         end = drive(seg, first, last, pdir, pend, prm, st, ist, traj, spd, steer, curv, cmd, tim, piece, upper,
