@@ -178,3 +178,31 @@ def test_plan_track_regulated_on_the_command_line(capsys):
         assert main(["plan", scene, "--planner", "hybrid-astar", "--track", RPP, *bad]) == 2
         err = capsys.readouterr().err
         assert err.startswith(f"hybridplan: error: {where}") and err.count("\n") == 1, err
+
+
+def test_reverses_into_a_bay_without_a_false_stop():
+    """A 4.0 m x 1.8 m car backs into a 3 m bay between two parked cars, its tail 0.6 m from the kerb at the end:
+    the look-ahead arc is checked no farther than the path's end, so the kerb behind the goal does not stop it."""
+    from hybridplan.driving.tracking import bicycle_step
+
+    car = Vehicle.from_dict({"model": "ackermann", "wheelbase": 2.5, "max_steer_deg": 35, "reverse": True,
+                             "length": 4.0, "width": 1.8, "rear_overhang": 0.8})
+    occ = np.zeros((400, 600), dtype=bool)                 # 30 m x 20 m at 5 cm, walled
+    occ[:100, 252:300] = occ[:100, 360:408] = True          # parked cars: x 12.6-15.0 and 18.0-20.4, y 0-5
+    model = CollisionModel(GridMap(occ, resolution=0.05, border="wall"), car.footprint)
+    x, y, th = 16.5, 1.4, math.pi / 2                       # in the bay, nose out
+    out = [(x, y, th)]
+    radius = 1.3 * car.min_turning_radius
+    for length, kappa in ((3.0, 0.0), (radius * math.pi / 2, -1 / radius), (2.5, 0.0)):   # the way out of it
+        for _ in range(int(math.ceil(length / 0.05))):
+            x, y, th = bicycle_step(x, y, th, kappa, length / math.ceil(length / 0.05), 1.0)
+            out.append((x, y, th))
+    back = np.array(out[::-1])                              # so backing in is the way out, reversed
+    lead = np.column_stack([np.linspace(back[0, 0] - 10, back[0, 0], 201), np.full(201, back[0, 1]), np.zeros(201)])
+    poses = np.vstack([lead, back[1:]])
+    dirs = np.r_[np.ones(len(lead)), -np.ones(len(back) - 1)]
+    assert model.free(poses).all() and model.min_clearance(poses) == pytest.approx(0.54, abs=0.01)
+    run = track(poses[:, :2], car, controller=RPP, headings=poses[:, 2], directions=dirs, collision=model)
+    assert run["outcome"] == "reached" and run["cusps_passed"] == 1
+    assert run["min_footprint_clearance"] > 0.4 and run["max_lateral_error"] < 0.1
+    assert run["reverse_m"] == pytest.approx(3.0 + radius * math.pi / 2 + 2.5, rel=0.02)

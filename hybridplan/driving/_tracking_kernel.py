@@ -345,12 +345,15 @@ def _regulated_speed(seg, prm, st, ist, query, answer, world, reach, x, y, th, d
     not below ``regulated_linear_scaling_min_speed``; then the approach
     slow-down within ``approach_velocity_scaling_dist`` of the piece's end (a
     cusp or the goal), not below ``min_approach_linear_velocity``.  The
-    look-ahead arc (the commanded curvature, up to the carrot and at most
+    look-ahead arc (the commanded curvature, up to the carrot and no farther
+    than the piece's end, for at most
     ``max_allowed_time_to_collision_up_to_carrot`` at the commanded speed,
     and never shorter than the distance to stop in) is checked by the
-    collision model; a hit blocks the car for good.
+    collision model; a hit blocks the car for good.  The arc's length is
+    taken at the speed before the proximity term (which needs the answer):
+    at least the commanded speed's, as every term only lowers it.
     """
-    v_des = prm[P_SPEED]
+    v_des, v_min, d_app = prm[P_SPEED], prm[P_V_MIN], prm[P_D_APPROACH]
     u_reg = v_des
     r_reg = prm[P_R_REG]
     if r_reg > 0.0 and k_want != 0.0 and 1.0 / abs(k_want) < r_reg:
@@ -360,7 +363,8 @@ def _regulated_speed(seg, prm, st, ist, query, answer, world, reach, x, y, th, d
     if world:
         reach_d = 0.0
         if prm[P_T_COLLISION] > 0.0:
-            reach_d = min(target_dist, max(u_reg, prm[P_V_MIN]) * prm[P_T_COLLISION])
+            u_arc = _approach(max(u_reg, v_min), d_app, d_rem, to_end, prm[P_V_APPROACH])
+            reach_d = min(target_dist, to_end, min(u_arc, v_des) * prm[P_T_COLLISION])
             reach_d = max(reach_d, u0 * u0 / (2.0 * prm[P_DECEL]) + u0 * prm[P_DT])
         need = (cost_dist > 0.0 and c < cost_dist) or (reach_d > 0.0 and c <= reach_d * (1.0 + reach * abs(kappa)))
         if need:
@@ -384,11 +388,17 @@ def _regulated_speed(seg, prm, st, ist, query, answer, world, reach, x, y, th, d
     u_cost = v_des
     if world and cost_dist > 0.0 and c < cost_dist:
         u_cost = v_des * prm[P_COST_GAIN] * c / cost_dist
-    u = max(min(u_reg, u_cost), prm[P_V_MIN])
-    d_app = prm[P_D_APPROACH]
-    if d_app > 0.0 and d_rem < d_app:
-        u = min(u, max(u * to_end / d_app, prm[P_V_APPROACH]))
+    u = _approach(max(min(u_reg, u_cost), v_min), d_app, d_rem, to_end, prm[P_V_APPROACH])
     return min(max(u, 0.0), v_des)
+
+
+@nb.njit(cache=True, inline="always")
+def _approach(u, d_app, d_rem, to_end, v_app):
+    """Nav2's approach slow-down: within ``d_app`` of path left, ``u`` scaled by the straight distance to the end
+    over ``d_app``, not below ``v_app`` (nor above ``u``)."""
+    if d_app > 0.0 and d_rem < d_app:
+        return min(u, max(u * to_end / d_app, v_app))
+    return u
 
 
 def pack_params(**values) -> np.ndarray:
