@@ -121,6 +121,39 @@ def lookahead_target(seg, px, py, i, qx, qy, dist, s, Ld, r0, r1):
 
 
 @nb.njit(cache=True)
+def polyline_distances(pts, line, upper):
+    """For each point, the distance to the nearest point of the polyline ``line`` (exact).
+
+    ``upper[i]`` bounds point ``i``'s distance from above (the distance to
+    some point of the line): a segment whose bounding box lies farther off
+    cannot be nearest and is skipped.  Should no segment come within it (a
+    wrong bound), every segment is measured.
+    """
+    out = np.empty(pts.shape[0])
+    for i in range(pts.shape[0]):
+        x, y = pts[i, 0], pts[i, 1]
+        for attempt in range(2):
+            best = upper[i] * (1.0 + 1e-12) + 1e-12 if attempt == 0 else math.inf
+            found = False
+            for k in range(line.shape[0] - 1):
+                ax, ay, bx, by = line[k, 0], line[k, 1], line[k + 1, 0], line[k + 1, 1]
+                if (x < min(ax, bx) - best or x > max(ax, bx) + best or y < min(ay, by) - best
+                        or y > max(ay, by) + best):
+                    continue
+                dx, dy = bx - ax, by - ay
+                den = max(dx * dx + dy * dy, 1e-300)
+                t = ((x - ax) * dx + (y - ay) * dy) / den
+                t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+                d = math.hypot(x - (ax + t * dx), y - (ay + t * dy))
+                if d <= best:
+                    best, found = d, True
+            if found:
+                break
+        out[i] = best
+    return out
+
+
+@nb.njit(cache=True)
 def pursuit_curvature(x, y, phi, tx, ty):
     """Pure pursuit: the curvature of the circle through the rear axle, tangent to ``phi``, through the target
     (``2 sin(alpha) / d``; a target behind the car, ``|alpha| > pi/2``, asks the full turn towards it).

@@ -81,7 +81,7 @@ from ..exceptions import ParameterError
 from ..world.collision import CollisionModel
 from ..world.vehicle import Vehicle
 from ._tracking_kernel import (BLOCKED, NEED_WORLD, TIMEOUT, answered, bicycle_step, drive, new_state,
-                               outcome_state, pack_params, question_rows)
+                               outcome_state, pack_params, polyline_distances, question_rows)
 from .controllers import CONSTANT_SPEED, CONTROLLERS, GAINS, controller_gains
 from .path_pieces import piece_table, read_path
 
@@ -159,39 +159,24 @@ def bicycle_model(vehicle: Vehicle, *, wheelbase=None, max_turn_rate=None) -> Bi
     return BicycleModel(L, _UNICYCLE_STEER, rate, True, nominal)
 
 
-def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance from each point to the nearest of the segments ``a[k] b[k]``."""
-    ab = b - a
-    den = np.maximum((ab * ab).sum(axis=1), 1e-300)
-    t = np.clip(((p[:, None, :] - a) * ab).sum(axis=2) / den, 0.0, 1.0)
-    near = a + t[..., None] * ab
-    return np.hypot(p[:, None, 0] - near[..., 0], p[:, None, 1] - near[..., 1]).min(axis=1)
-
-
-def lateral_errors(points, path, upper=None, chunk: int = 64) -> np.ndarray:
-    """Distance from each point to the polyline ``path`` (exact; only nearby segments are measured).
+def lateral_errors(points, path, upper=None) -> np.ndarray:
+    """Distance from each point to the polyline ``path`` (exact, compiled).
 
     ``upper`` (optional) bounds each distance from above (e.g. the distance
     to some point of the path); segments whose bounding box lies farther than
-    it from a chunk of points cannot be nearest and are skipped.
+    it cannot be nearest and are skipped.
 
     Examples
     --------
     >>> lateral_errors([(1, 1), (3, 0)], [(0, 0), (2, 0)]).tolist()
     [1.0, 1.0]
     """
-    p = np.atleast_2d(np.asarray(points, dtype=float))[:, :2]
-    line = np.asarray(path, dtype=float)[:, :2]
-    a, b = line[:-1], line[1:]
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    if upper is None:
-        upper = np.hypot(*(p - line[0]).T)
-    out = np.empty(len(p))
-    for k in range(0, len(p), chunk):
-        q, r = p[k:k + chunk], float(np.max(upper[k:k + chunk]))
-        near = np.all((hi >= q.min(axis=0) - r) & (lo <= q.max(axis=0) + r), axis=1)
-        out[k:k + chunk] = _segment_distance(q, a[near], b[near])
-    return out
+    p = np.ascontiguousarray(np.atleast_2d(np.asarray(points, dtype=float))[:, :2])
+    line = np.ascontiguousarray(np.asarray(path, dtype=float).reshape(len(path), -1)[:, :2])
+    if len(line) == 1:
+        return np.hypot(*(p - line[0]).T)
+    bound = np.hypot(*(p - line[0]).T) if upper is None else np.ascontiguousarray(upper, dtype=float)
+    return polyline_distances(p, line, bound)
 
 
 class _Obstacles:
@@ -213,6 +198,7 @@ class _Obstacles:
             self.model = CollisionModel(collision_grid, vehicle.footprint)
         self.fn = None
         if self.model is not None:
+            self.cells = self.model.conservative()
             self.reach = self.model.footprint.circumscribed_radius
             self.step = min(self.model.grid.resolution / 2, 0.1)
         elif clearance_fn is not None:
@@ -230,7 +216,13 @@ class _Obstacles:
 
     def first_collision(self, poses) -> int:
         if self.model is not None:
-            return self.model.first_collision(poses)
+            # the cells of a scene's model cover its shapes: where they are free the shapes are too, and the
+            # exact check starts at the cells' first hit
+            j = self.cells.first_collision(poses)
+            if j < 0 or self.cells is self.model:
+                return j
+            k = self.model.first_collision(poses[j:])
+            return j + k if k >= 0 else -1
         d = self._centre(poses)
         hit = (d <= 0) | (d < self.radius - 1e-9)   # inside an obstacle, or the disc overlapping it
         return int(np.argmax(hit)) if hit.any() else -1
@@ -434,7 +426,7 @@ def _report(run, pieces, obstacles, vehicle, model, controller, g, v, dt, tol, l
     for k in range(len(pieces.bounds)):
         at = np.flatnonzero(piece == k)
         if len(at):
-            lateral[at] = lateral_errors(traj[at], pieces.piece_points(k), upper[at] + 1e-9)
+            lateral[at] = lateral_errors(traj[at], pieces.piece_points(k), upper[at])
         rows.append({"direction": pieces.directions[k], "length": pieces.piece_length(k),
                      "max_lateral_error": float(lateral[at].max()) if len(at) else None,
                      "mean_lateral_error": float(lateral[at].mean()) if len(at) else None,
