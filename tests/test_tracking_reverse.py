@@ -199,3 +199,13 @@ def test_hostile_values_give_a_parameter_error_or_a_run(name, value):
         return
     assert r["outcome"] in ("reached", "missed", "collided", "blocked", "timeout")
     assert np.isfinite(r["trajectory"]).all() and np.isfinite(r["velocity"]).all()
+
+
+def test_a_nanometre_last_step_does_not_turn_the_goal_line():
+    """A sampled path's last step can be far shorter than the others (Reeds-Shepp samples end on the cusp or the
+    goal): the piece's extension and its end line follow its last millimetre, not the rounding of that step."""
+    a = math.radians(80)
+    pts = np.array([[0, 0], [5, 0], [10, 0], [10 + 1e-9 * math.cos(a), 1e-9 * math.sin(a)]])
+    for controller in ("pure-pursuit", "stanley"):      # (along the nanometre: missed 0.93 m off, and 0.34 m)
+        r = track(pts, FORWARD_ONLY, controller=controller)
+        assert r["reached"] and r["max_lateral_error"] < 0.02 and r["time_s"] == pytest.approx(10.0, abs=1e-3)

@@ -100,7 +100,7 @@ from __future__ import annotations
 from ..checks import choice, number
 from ..exceptions import ParameterError
 
-__all__ = ["CONTROLLERS", "GAINS", "CONSTANT_SPEED", "controller_gains", "gains_text"]
+__all__ = ["CONTROLLERS", "GAINS", "GAIN_NOTES", "CONSTANT_SPEED", "controller_gains", "gains_text"]
 
 #: The controllers :func:`~hybridplan.driving.tracking.track` knows.
 CONTROLLERS = ("pure-pursuit", "stanley", "regulated-pure-pursuit")
@@ -109,9 +109,9 @@ CONSTANT_SPEED = ("pure-pursuit", "stanley")
 
 _POS = {"low": 0, "low_open": True}
 _NONNEG = {"low": 0}
-#: Each controller's gains: name -> (default, unit ("" for a pure number), allowed range as ``number()`` keywords).  Regulated Pure
-#: Pursuit's carry Nav2's names; where the default is not Nav2's (sized for its indoor robots at 0.5 m/s), the
-#: ``GAIN_NOTES`` say why.
+#: Each controller's gains: name -> (default, unit ("" for a pure number), allowed range as ``number()``
+#: keywords).  Regulated Pure Pursuit's carry Nav2's names; where the default is not Nav2's (sized for its indoor
+#: robots at 0.5 m/s), :data:`GAIN_NOTES` says why.
 GAINS = {
     "pure-pursuit": {"lookahead_gain": (0.5, "s", _NONNEG),
                      "lookahead_min": (1.5, "m", _POS),

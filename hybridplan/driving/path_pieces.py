@@ -48,6 +48,7 @@ from .feasibility import CUSP_DEG
 __all__ = ["PathPieces", "read_path", "piece_table"]
 
 _SAME = 1e-12   # metres: a point this close to the previous one repeats it
+_TAIL = 1e-3    # metres: the shortest chord a piece's extension is taken along
 
 
 def _wrap(a):
@@ -198,17 +199,22 @@ def _smoothed_curvature(piece: np.ndarray, window: float) -> np.ndarray:
 def piece_table(pieces: PathPieces, extension: float, window: float):
     """The kernel's path: every piece's segments plus a straight extension past its end.
 
-    Returns ``(seg, first, last)``: ``seg`` rows are start x, y; direction x,
-    y (the whole segment); length; arc length from the piece's start; signed
-    curvature in the direction of motion (:func:`_smoothed_curvature`, 0 on
-    the extension).  Piece ``k``'s rows are ``first[k] .. last[k]`` (its
-    extension, the last row, included).
+    The extension continues the chord from the last point at least a
+    millimetre before the end.  Returns ``(seg, first, last)``: ``seg`` rows
+    are start x, y; direction x, y (the whole segment); length; arc length
+    from the piece's start; signed curvature in the direction of motion
+    (:func:`_smoothed_curvature`, 0 on the extension).  Piece ``k``'s rows are
+    ``first[k] .. last[k]`` (its extension, the last row, included).
     """
     rows, first, last = [], [], []
     at = 0
     for k in range(len(pieces.bounds)):
         p = pieces.piece_points(k)
-        tail = p[-1] - p[-2]
+        # the extension runs along the piece's last millimetre at least (a sampled path's last step can be far
+        # shorter than the others, its direction then only rounding)
+        back = np.hypot(*(p[-1] - p[:-1]).T)
+        j = np.flatnonzero(back >= _TAIL)
+        tail = p[-1] - p[j[-1] if len(j) else 0]
         ext = np.vstack([p, p[-1] + extension * tail / np.hypot(*tail)])
         d = np.diff(ext, axis=0)
         n = np.hypot(d[:, 0], d[:, 1])

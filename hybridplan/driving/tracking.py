@@ -353,7 +353,7 @@ def track(path, vehicle: Vehicle, *, controller: str = "pure-pursuit", speed: fl
     else:
         Ld = g.get("max_lookahead_dist", 0.0)
     seg, first, last = piece_table(pieces, extension=2 * (Ld + L) + 4 * v * dt + 1.0, window=L / 2)
-    tails = seg[last - 1, 2:4] / seg[last - 1, 4:5]
+    tails = seg[last, 2:4] / seg[last, 4:5]           # the direction each piece ends in: its extension's
     pend = np.ascontiguousarray(np.column_stack([seg[last, :2], tails]))
     pdir = np.array(pieces.directions, dtype=np.int64)
     prm = pack_params(
