@@ -206,3 +206,28 @@ def test_reverses_into_a_bay_without_a_false_stop():
     assert run["outcome"] == "reached" and run["cusps_passed"] == 1
     assert run["min_footprint_clearance"] > 0.4 and run["max_lateral_error"] < 0.1
     assert run["reverse_m"] == pytest.approx(3.0 + radius * math.pi / 2 + 2.5, rel=0.02)
+
+
+def test_follows_a_path_that_grazes_two_posts():
+    """A Dubins path (L+S+L+) with a post just inside each turn, 6 cm from the footprint, as Hybrid A*'s paths
+    keep 6-10 cm in the issue's yard: Regulated Pure Pursuit (look-ahead 0.3-0.9 m, slower near the posts) stays
+    off them; pure pursuit (2 m look-ahead) and Stanley cut into the turns and touch."""
+    from hybridplan.planners.car_paths import dubins_path
+
+    car = Vehicle.from_dict({"model": "ackermann", "wheelbase": 1.0, "max_steer_deg": 30}, radius=0.4)
+    s = dubins_path((2.0, 2.0, 0.0), (12.0, 9.0, math.pi / 2), 1.2 * car.min_turning_radius).sample(0.05)
+    pts, h = np.column_stack([s["x"], s["y"]]), np.unwrap(s["heading"])
+    occ = np.zeros((240, 320), dtype=bool)                  # 16 m x 12 m at 5 cm
+    turning = np.flatnonzero(np.abs(np.diff(h)) > 1e-6)
+    for k0 in (turning[0], turning[np.flatnonzero(np.diff(turning) > 1)[0] + 1]):   # each turn's start
+        k = k0 + 8
+        side = np.sign(h[k + 1] - h[k])                      # towards the turn's centre
+        cx, cy = pts[k] + 0.6 * side * np.array([-math.sin(h[k]), math.cos(h[k])])
+        occ[int(cy / 0.05) - 2:int(cy / 0.05) + 2, int(cx / 0.05) - 2:int(cx / 0.05) + 2] = True   # a 20 cm post
+    model = CollisionModel(GridMap(occ, resolution=0.05, border="wall"), car.footprint)
+    poses = np.column_stack([pts, h])
+    assert model.free(poses).all() and model.min_clearance(poses) == pytest.approx(0.062, abs=0.005)
+    run = track(pts, car, controller=RPP, headings=h, collision=model)
+    assert run["reached"] and run["min_footprint_clearance"] > 0.03 and run["max_lateral_error"] < 0.05
+    for controller in ("pure-pursuit", "stanley"):
+        assert track(pts, car, controller=controller, headings=h, collision=model)["outcome"] == "collided"

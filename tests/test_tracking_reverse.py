@@ -18,10 +18,10 @@ CAR = Vehicle.from_dict({"model": "ackermann", "wheelbase": 1.2, "max_steer_deg"
 FORWARD_ONLY = Vehicle.from_dict({"model": "ackermann", "wheelbase": 1.2, "max_steer_deg": 30}, radius=1.0)
 R = 1.2 * CAR.min_turning_radius        # the paths' arcs: 20 % wider than the car's tightest turn
 # (goal pose, the largest lateral error of pure pursuit, Stanley, Regulated Pure Pursuit; measured 0.36 / 0.05 /
-# 0.18, 0.24 / 0.21 / 0.14 and 0.11 / 0.23 / 0.05 m: pure pursuit cuts the short arcs with its 2 m look-ahead,
+# 0.07, 0.24 / 0.21 / 0.06 and 0.11 / 0.23 / 0.02 m: pure pursuit cuts the short arcs with its 2 m look-ahead,
 # Stanley's forward rear axle runs R - sqrt(R^2 - L^2) = 0.30 m inside an arc of R = 2.49 m)
-CUSP_PATHS = [((0.0, 3.0, 0.0), (0.45, 0.1, 0.25)), ((1.0, 4.0, math.pi / 2), (0.3, 0.3, 0.2)),
-              ((2.0, 0.0, math.pi), (0.2, 0.3, 0.1))]
+CUSP_PATHS = [((0.0, 3.0, 0.0), (0.45, 0.1, 0.1)), ((1.0, 4.0, math.pi / 2), (0.3, 0.3, 0.1)),
+              ((2.0, 0.0, math.pi), (0.2, 0.3, 0.05))]
 
 
 def sampled(goal):

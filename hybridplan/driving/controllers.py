@@ -120,8 +120,8 @@ GAINS = {
                 "softening": (0.1, "m/s", _POS)},
     "regulated-pure-pursuit": {
         "lookahead_time": (1.5, "s", _NONNEG),
-        "min_lookahead_dist": (1.0, "m", _POS),
-        "max_lookahead_dist": (5.0, "m", _POS),
+        "min_lookahead_dist": (0.3, "m", _POS),
+        "max_lookahead_dist": (0.9, "m", _POS),
         "regulated_linear_scaling_min_radius": (3.0, "m", _NONNEG),
         "regulated_linear_scaling_min_speed": (0.25, "m/s", _NONNEG),
         "cost_scaling_dist": (0.6, "m", _NONNEG),
@@ -133,11 +133,14 @@ GAINS = {
 }
 #: Where a default differs from Nav2's, and why.
 GAIN_NOTES = {
-    "min_lookahead_dist": "Nav2 0.3 m; a car's wheelbase is 1-3 m",
-    "max_lookahead_dist": "Nav2 0.9 m; 1.5 s at a car's few m/s",
     "regulated_linear_scaling_min_radius": "Nav2 0.9 m, below any car's turning radius; 3 m slows the shipped "
                                            "patrol car (2.08 m) to 69 % at full lock",
 }
+#: (Nav2's look-ahead of 0.3-0.9 m is kept for cars too: on the exact kinematic model a look-ahead shorter than the
+#: wheelbase does not oscillate, and over 8 Hybrid A* paths in a yard, 4 Reeds-Shepp paths with cusps, 6 reversals
+#: into a bay, PythonRobotics' world and 3 arcs it reached all 22 at 1 m/s (a largest lateral error of 0.18 m) and
+#: 20 at 2 m/s; a look-ahead of 1-5 m at 1.5 s reached 15 at 1 m/s and 13 at 2 m/s: the yard's paths keep only
+#: 0.04-0.07 m from the obstacles, and 7 of the 8 ended "blocked".)
 
 
 def controller_gains(controller: str, gains: dict) -> dict:
