@@ -3,8 +3,9 @@
 # along x = 40 m from y = 20 m to 60 m (walls 0.2 m thick, one cell); the car goes from (10, 10)
 # facing +y to (50, 50) facing -y.  Its car: wheelbase 3.0 m, steering up to 0.6 rad (R_min
 # 3.0 / tan 0.6 = 4.39 m), a 4.3 m x 2.0 m body reaching 1.0 m behind the rear axle, and it may
-# reverse.  The planning grid dilates the walls by the disc about the rear axle that holds the
-# body: hypot(3.3, 1.0) = 3.45 m.
+# reverse.  The car planners check that body itself; robot_radius is its half width, and the grid
+# planners' map is dilated by the disc about the rear axle that holds the body: hypot(3.3, 1.0) =
+# 3.45 m.
 name: pythonrobotics-60m
 paper: "none (issue 16's speed reference: PythonRobotics' Hybrid A* demo)"
 description: >
@@ -13,7 +14,7 @@ description: >
 size: [300, 300]          # cells of 0.2 m
 resolution: 0.2
 border: wall
-robot_radius: 3.45
+robot_radius: 1.0
 dilation: 3.45
 vehicle:
   model: ackermann

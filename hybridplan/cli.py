@@ -19,7 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from .checks import number
-from .cli_args import build_parser, cell_limit, flag_name, os_message, scalar, show_warning, spec_flags
+from .cli_args import (build_parser, cell_limit, flag_name, os_message, parse_param_items, scalar, show_warning,
+                       spec_flags)
+from .cli_drive import drive_command
 from .exceptions import HybridPlanError, InvalidEndpointError, MapError, ParameterError
 from .text import MAX_MESSAGE, shown, strict_json
 from .world.catalog import resolve_scene
@@ -111,7 +113,7 @@ def _planner_params(args) -> dict:
             raise HybridPlanError(f"{flag_name(name)}: does not apply to planner {spec.name!r} "
                                   f"(its parameters: {', '.join(spec.param_names) or 'none'})")
         given[name], where[name] = value, flag_name(name)
-    for name, value in _parse_params(args.param).items():
+    for name, value in parse_param_items(args.param).items():
         if name in given:
             raise HybridPlanError(f"--param {name}: also given as {flag_name(name)}")
         given[name], where[name] = value, f"--param {name}"
@@ -257,19 +259,6 @@ def _curve_feasibility(smoothed, scene) -> dict:
                        collision=CollisionModel.of_scene(scene))
 
 
-def _parse_params(items) -> dict:
-    """``NAME=VALUE`` pairs; values are read as YAML scalars (numbers, true/false, null, text)."""
-    out = {}
-    for item in items or []:
-        name, sep, value = item.partition("=")
-        if not sep or not name.strip():
-            raise HybridPlanError(f"--param {item}: give NAME=VALUE")
-        if name.strip() in out:
-            raise HybridPlanError(f"--param {name.strip()}: given twice")
-        out[name.strip()] = scalar(value, f"--param {name.strip()}")
-    return out
-
-
 def _sweep(args) -> int:
     from .analysis.sweeps import notebook_sweep, sweep
 
@@ -378,7 +367,8 @@ def _scenes(args) -> int:
     return 0
 
 
-COMMANDS = {"scen": _scen, "plan": _plan, "sweep": _sweep, "reproduce": _reproduce, "explore": _explore,
+COMMANDS = {"scen": _scen, "plan": _plan, "drive": drive_command, "sweep": _sweep, "reproduce": _reproduce,
+            "explore": _explore,
             "scenes": _scenes}
 
 

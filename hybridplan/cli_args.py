@@ -20,6 +20,7 @@ from .exceptions import HybridPlanError, HybridPlanWarning
 from .text import MAX_MESSAGE, encodable, excerpt, shown
 
 __all__ = ["build_parser", "Parser", "checked", "scalar", "flag_name", "spec_flags", "cell_limit", "os_message",
+           "parse_param_items",
            "show_warning", "MAX_WORKERS", "MAX_TRACK_SPEED"]
 
 def flag_name(name: str) -> str:
@@ -102,6 +103,19 @@ class Parser(argparse.ArgumentParser):
         raise HybridPlanError(" ".join(f"{message} (see {self.prog} --help)".split()))
 
 
+def parse_param_items(items) -> dict:
+    """``NAME=VALUE`` pairs; values are read as YAML scalars (numbers, true/false, null, text)."""
+    out = {}
+    for item in items or []:
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip():
+            raise HybridPlanError(f"--param {item}: give NAME=VALUE")
+        if name.strip() in out:
+            raise HybridPlanError(f"--param {name.strip()}: given twice")
+        out[name.strip()] = scalar(value, f"--param {name.strip()}")
+    return out
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``hybridplan`` parser: ``scen``, ``plan``, ``sweep``, ``reproduce`` and ``explore``, each with ``--max-cells``."""
     from .driving.controllers import CONTROLLERS, gains_text
@@ -112,7 +126,8 @@ def build_parser() -> argparse.ArgumentParser:
     common.add_argument("--max-cells", type=checked(whole, low=1, high=MAX_CELLS_LIMIT), metavar="N",
                         help=f"the largest map read or built, in cells (default {DEFAULT_MAX_CELLS}, or "
                              f"$HYBRIDPLAN_MAX_CELLS)")
-    p = Parser(prog="hybridplan", description="Grid path planning for mobile robots: scen, plan, sweep, reproduce, explore, scenes.")
+    p = Parser(prog="hybridplan", description="Grid and car-like path planning for mobile robots: scen, plan, drive, "
+                                              "sweep, reproduce, explore, scenes.")
     sub = p.add_subparsers(dest="command", required=True)
 
     s = sub.add_parser("scen", parents=[common], help="solve a MovingAI .map.scen file and check the optimal lengths")
@@ -155,6 +170,30 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--plot", metavar="FILE.png", help="save a figure of the scene and path (in the format of the "
                                                       "file's suffix; never over a file the run reads)")
     s.add_argument("--overwrite", action="store_true", help="let --plot replace an existing file")
+
+    s = sub.add_parser("drive", parents=[common], help="the closed loop: plan, drive, replan where the car is")
+    s.add_argument("scene", help="the scene .yaml file, or a shipped scene's name (appearing_obstacles: are sensed)")
+    s.add_argument("--planner", default="hybrid-astar", choices=planner_names(), metavar="PLANNER",
+                   help="the car planner (default hybrid-astar)")
+    s.add_argument("--param", action="append", metavar="NAME=VALUE", help="a planner parameter (repeatable)")
+    s.add_argument("--controller", default="regulated-pure-pursuit", choices=CONTROLLERS,
+                   help="the tracker's controller (default regulated-pure-pursuit)")
+    s.add_argument("--track-gain", type=_track_gain, action="append", metavar="NAME=V",
+                   help=f"a gain of the controller, repeatable; {gains_text()}")
+    s.add_argument("--speed", type=checked(number, low=0, low_open=True, high=MAX_TRACK_SPEED), default=1.0,
+                   metavar="V", help=f"cruise speed, m/s, in (0, {MAX_TRACK_SPEED:g}] (default 1)")
+    s.add_argument("--sensor-range", type=checked(number, low=0, high=1e4), default=8.0, metavar="M",
+                   help="metres within which an appeared obstacle is seen (default 8)")
+    s.add_argument("--max-deviation", type=checked(number, low=0, low_open=True, high=1e4), default=0.5,
+                   metavar="M", help="metres off the plan that trigger a replan (default 0.5)")
+    s.add_argument("--max-replans", type=checked(whole, low=1, high=1000), default=20, metavar="N",
+                   help="plans at most, the first included (default 20)")
+    s.add_argument("--max-time", type=checked(number, low=0, low_open=True, high=1e6), metavar="S",
+                   help="seconds of driving at most (default: ten times the first plan's length at the speed, "
+                        "and a minute)")
+    s.add_argument("--json", action="store_true", help="print one JSON object")
+    s.add_argument("--gif", metavar="FILE.gif", help="save an animation of the drive (never over an input)")
+    s.add_argument("--overwrite", action="store_true", help="let --gif replace an existing file")
 
     s = sub.add_parser("sweep", parents=[common],
                        help="run a notebook (papermill) or a planner over a product of parameter values",

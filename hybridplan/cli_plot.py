@@ -20,32 +20,31 @@ from .text import shown
 __all__ = ["plot_target", "refuse_inputs", "write_figure"]
 
 
-def plot_target(text: str, overwrite: bool = False) -> Path:
-    """The ``--plot`` file, checked before any work: a known image format, not a link, a directory or a FIFO,
-    and not an existing file unless ``overwrite``."""
-    from matplotlib.backend_bases import FigureCanvasBase
-
+def plot_target(text: str, overwrite: bool = False, *, flag: str = "--plot", suffixes=None) -> Path:
+    """The ``--plot`` file (``flag``'s), checked before any work: a known image format (one of ``suffixes``, default
+    matplotlib's), not a link, a directory or a FIFO, and not an existing file unless ``overwrite``."""
     p = Path(text)
-    formats = FigureCanvasBase.get_supported_filetypes()
-    suffix = p.suffix.lower().lstrip(".")
-    if suffix not in formats:
-        raise HybridPlanError(f"--plot: {shown(text)}: give a file name ending in one of "
-                              f"{', '.join('.' + f for f in sorted(formats))}")
+    if suffixes is None:
+        from matplotlib.backend_bases import FigureCanvasBase
+
+        suffixes = tuple("." + f for f in FigureCanvasBase.get_supported_filetypes())
+    if p.suffix.lower() not in suffixes:
+        raise HybridPlanError(f"{flag}: {shown(text)}: give a file name ending in one of {', '.join(sorted(suffixes))}")
     if p.is_symlink():
-        raise HybridPlanError(f"--plot: {shown(text)}: is a symbolic link; a figure is never written through one")
+        raise HybridPlanError(f"{flag}: {shown(text)}: is a symbolic link; a figure is never written through one")
     if p.exists() and not p.is_file():
-        raise HybridPlanError(f"--plot: {shown(text)}: exists and is not a regular file")
+        raise HybridPlanError(f"{flag}: {shown(text)}: exists and is not a regular file")
     if p.exists() and not overwrite:
-        raise HybridPlanError(f"--plot: {shown(text)}: exists; give --overwrite to replace it")
+        raise HybridPlanError(f"{flag}: {shown(text)}: exists; give --overwrite to replace it")
     folder = p.absolute().parent
     while not folder.exists():  # the folders to be created: the nearest existing one must take them
         folder = folder.parent
     if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
-        raise HybridPlanError(f"--plot: cannot write {shown(text)}: {shown(folder)} is not a folder we may write in")
+        raise HybridPlanError(f"{flag}: cannot write {shown(text)}: {shown(folder)} is not a folder we may write in")
     return p
 
 
-def refuse_inputs(target: Path, inputs) -> None:
+def refuse_inputs(target: Path, inputs, flag: str = "--plot") -> None:
     """A :class:`HybridPlanError` if ``target`` is one of the files the run read (the same file by any name)."""
     if not target.exists():
         return
@@ -55,7 +54,7 @@ def refuse_inputs(target: Path, inputs) -> None:
         except (OSError, ValueError):
             continue
         if same:
-            raise HybridPlanError(f"--plot: {shown(target)}: is {shown(f)}, which this run reads; a figure never "
+            raise HybridPlanError(f"{flag}: {shown(target)}: is {shown(f)}, which this run reads; a figure never "
                                   f"replaces an input (choose another name)")
 
 

@@ -25,8 +25,11 @@ from hybridplan.repro.reproduce import shared_dir as shared_dir_lookup
 
 
 
-# No example database: the suite writes nothing outside tests; deadline off for numba's first-call JIT.
-settings.register_profile("hybridplan", database=None, deadline=None)
+# No example database: the suite writes nothing outside tests; deadline off for numba's first-call JIT.  The default
+# profile is derandomized, so a run of the suite is repeatable (CI passes or fails on the code, not the draw);
+# HYPOTHESIS_PROFILE=explore draws new examples on every run, to hunt for counterexamples.
+settings.register_profile("hybridplan", database=None, deadline=None, derandomize=True)
+settings.register_profile("explore", database=None, deadline=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "hybridplan"))
 
 

@@ -131,3 +131,33 @@ def brute_force_collides(grid, footprint, pose, step: float) -> bool:
         return True
     rc = rc[on]
     return bool(grid.occupancy[rc[:, 0], rc[:, 1]].any())
+
+
+def outline_collides(grid, footprint, pose, step: float) -> bool:
+    """A polygon footprint at ``pose`` against the obstacle cells by brute force, outline and inside: a point of its
+    edge (sampled ``step`` apart) lies in an obstacle cell (or off a walled map), or an obstacle cell's centre lies
+    inside it (a cell wholly inside the body touches no edge); or the reference point is off the map."""
+    import numpy as np
+
+    v = footprint.outline(pose)
+    seg = np.diff(v, axis=0)
+    edge = np.vstack([v[k] + np.linspace(0, 1, max(2, int(math.ceil(np.hypot(*seg[k]) / step)) + 1))[:, None] * seg[k]
+                      for k in range(len(seg))])
+    if not grid.on_map(np.array([grid.world_to_cell((float(pose[0]), float(pose[1])))]))[0]:
+        return True
+    rc = grid.world_to_cell(edge)
+    on = grid.on_map(rc)
+    if grid.border == "wall" and not on.all():
+        return True
+    if grid.occupancy[rc[on, 0], rc[on, 1]].any():
+        return True
+    lo, hi = grid.world_to_cell(edge.min(axis=0)), grid.world_to_cell(edge.max(axis=0))
+    r0, r1 = max(lo[0], 0), min(hi[0], grid.height - 1)
+    c0, c1 = max(lo[1], 0), min(hi[1], grid.width - 1)
+    cells = np.argwhere(grid.occupancy[r0:r1 + 1, c0:c1 + 1]) + [r0, c0]
+    if not len(cells):
+        return False
+    p = grid.cell_to_world(cells).reshape(-1, 2)
+    e = np.roll(v[:-1], -1, axis=0) - v[:-1]
+    inside = np.all(e[:, 0] * (p[:, None, 1] - v[:-1, 1]) - e[:, 1] * (p[:, None, 0] - v[:-1, 0]) >= 0, axis=1)
+    return bool(inside.any())

@@ -213,10 +213,10 @@ def test_the_u_trap_with_a_car_through_plan(name, car_trap):
     res = plan(car_trap, name, iterations=300)
     assert res.reached and res.metrics.reached and res.metrics.effort_unit == "validity checks"
     assert res.info["turning_radius"] == pytest.approx(1.2 / math.tan(math.radians(30)))
-    grid = car_trap.grid
-    assert not grid.blocked(res.points).any()
-    assert not grid.blocked(sample_polyline(res.points, grid.resolution / 50)).any()
-    assert res.metrics.min_clearance >= car_trap.robot_radius - 1e-9   # the dilation leaves the disc clear
+    # the body checked, not a point on the dilated map: the disc keeps its radius from the real obstacles
+    dense = sample_polyline(res.points, car_trap.grid.resolution / 50)
+    assert car_trap.clearance(dense).min() >= car_trap.robot_radius - 1e-9
+    assert res.metrics.min_clearance >= car_trap.robot_radius - 1e-9
     report = feasibility(res.points, car_trap.vehicle, kind="samples", headings=res.arrays["heading"],
                          clearance_fn=car_trap.clearance_fn, collision_grid=car_trap.collision_grid)
     assert report["feasible"] and report["footprint_collides"] is False

@@ -233,3 +233,20 @@ def test_a_scene_is_judged_against_its_shapes_exactly_and_its_raster_conservativ
         else:
             assert dd == 0.0 and _brute_against_shapes(scene, fp.grown(0.03), pose, 0.02)
     assert model.min_clearance(poses) == d.min()
+
+
+def test_a_shape_past_a_free_border_still_blocks_the_body():
+    """A body that pokes past a free border into the part of a shape beyond the map collides in the exact model,
+    and the raster's conservative model (which cannot see past the edge) calls it colliding too."""
+    from hybridplan.world.collision import CollisionModel as Model
+    from hybridplan.world.scene import scene_from_dict
+
+    scene = scene_from_dict({"size": [10, 10], "resolution": 0.5, "border": "free", "start": [1, 1], "goal": [2, 2],
+                             "obstacles": [{"rect": [4.6, 1.0, 3.0, 1.0]}]})  # x from 4.6 to 7.6, the map ends at 5
+    car = Footprint.rectangle(2.0, 0.6, 0.0)
+    pose = np.array([[4.2, 1.5, 0.0]])  # nose at x = 6.2: past the edge, inside the rectangle
+    clear = np.array([[4.2, 3.5, 0.0]])  # the same body 1.5 m above the rectangle
+    exact = Model.of_scene(scene, car)
+    assert not exact.free(pose)[0] and exact.free(clear)[0]
+    assert not exact.conservative().free(pose)[0]
+    assert exact.clearance(clear)[0] == pytest.approx(1.2)

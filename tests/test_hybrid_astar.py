@@ -1,5 +1,6 @@
-"""Hybrid A*: against OMPL's Reeds-Shepp and Dubins lengths on an empty map, and drivable, collision-free
-paths on maps with obstacles."""
+"""Hybrid A*: against OMPL's Reeds-Shepp and Dubins lengths on an empty map, paths whose body is collision-free
+(checked independently, by probing the footprint along the exact curve), cars that fit bays a little wider than
+themselves, and the planner's errors."""
 
 from __future__ import annotations
 
@@ -9,16 +10,19 @@ import math
 import numpy as np
 import pytest
 
-from oracles import ompl_car_distance
+from oracles import ompl_car_distance, outline_collides
 from hybridplan import data_path, load_scene, plan
-from hybridplan.driving.feasibility import feasibility
-from hybridplan.exceptions import ParameterError
+from hybridplan.exceptions import InvalidEndpointError, ParameterError
 from hybridplan.planners import PLANNERS
 from hybridplan.planners.car_paths import CarPath
-from hybridplan.planners.hybrid_astar import DEFAULTS, holonomic_distance, hybrid_astar, primitive_set
+from hybridplan.planners.hybrid_astar import (DEFAULTS, auto_lattice, holonomic_distance, hybrid_astar,
+                                              inflation_field, primitive_set)
 from hybridplan.planners.problem import Problem
+from hybridplan.world.car_scenes import parking_lot
+from hybridplan.world.collision import Footprint
 from hybridplan.world.grid import GridMap
 from hybridplan.world.random_scenes import random_scene
+from hybridplan.world.scene import scene_from_dict
 from hybridplan.world.vehicle import Vehicle
 
 ob = pytest.importorskip("ompl.base")
@@ -28,7 +32,8 @@ R_CAR = 1.2 / math.tan(math.radians(30))
 #: The discretisation bound of the lattice alone (no analytic expansion), with cells of about half the
 #: turning radius: the path is at most 3 R longer than the shortest car path to where it ends.
 LATTICE_EXCESS = 3.0
-
+#: Penalties of 1: the cost of a path in the open is its length, comparable with the oracle's.
+PLAIN = {"reverse_penalty": 1.0, "change_penalty": 1.0, "cost_penalty": 0.0}
 
 ompl_length = ompl_car_distance
 
@@ -43,11 +48,44 @@ def end_pose(res):
     return (float(res.points[-1, 0]), float(res.points[-1, 1]), float(res.arrays["heading"][-1]))
 
 
+def exact_curve(res, start, radius, step):
+    """The driven curve rebuilt from the result's segments, sampled every ``step``: ``(x, y, heading)`` rows."""
+    segs = res.info["segments"]
+    curve = CarPath((start[0], start[1], res.info["start_heading"]), radius, "reeds-shepp",
+                    tuple(t for t, _ in segs), tuple(v for _, v in segs))
+    s = curve.sample(step)
+    return np.column_stack([s["x"], s["y"], s["heading"]]), s
+
+
+def check_body_free(grid, footprint, res, start, radius):
+    """Independently of the planner's own check: at poses a 5th of a cell apart along the exact curve, a disc's
+    centre keeps its radius from the obstacle squares, a polygon's edge (probed a 20th of a cell apart) touches no
+    obstacle cell and holds no obstacle cell's centre; the samples end where the curve does; the curvature stays
+    within 1 / R."""
+    poses, s = exact_curve(res, start, radius, grid.resolution / 5)
+    assert np.allclose(poses[-1, :2], res.points[-1], atol=1e-9)
+    assert s["s"][-1] == pytest.approx(res.length, abs=1e-9)
+    if footprint.kind == "disc":   # a disc's probe: the exact distance of the centre to the obstacle squares
+        from hybridplan.world.dilation import point_clearance
+        assert point_clearance(grid, poses[:, :2]).min() >= footprint.radius - 1e-9
+        assert grid.on_map(grid.world_to_cell(poses[:, :2])).all()
+    else:
+        assert not any(outline_collides(grid, footprint, p, grid.resolution / 20) for p in poses)
+    # three-point curvature 4 * area / (product of the sides), within each stretch of one direction
+    p, d = res.points, res.arrays["direction"]
+    a, b, c = p[:-2], p[1:-1], p[2:]
+    area2 = np.abs((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    sides = np.linalg.norm(b - a, axis=1) * np.linalg.norm(c - b, axis=1) * np.linalg.norm(c - a, axis=1)
+    one_way = (d[1:-1] == d[2:]) & (sides > 1e-12)
+    if one_way.any():
+        assert (2 * area2[one_way] / sides[one_way]).max() <= (1 + 1e-6) / radius
+
+
 @pytest.mark.parametrize("reverse", [True, False])
 def test_empty_map_first_analytic_expansion_is_the_oracle_path(reverse):
     grid = GridMap(np.zeros((60, 60), dtype=bool))
     for a, b in random_pose_pairs(6, 5, 25, 35):
-        res = hybrid_astar(grid, a, b, R_CAR, reverse=reverse, reverse_penalty=1.0, change_penalty=1.0)
+        res = hybrid_astar(grid, a, b, R_CAR, reverse=reverse, **PLAIN)
         assert res.reached and res.info["analytic"] and res.info["lattice_primitives"] == 0
         assert res.length == pytest.approx(ompl_length(reverse, R_CAR, a, b), rel=1e-6)
         assert res.info["goal_error_m"] < 1e-9 and res.info["goal_error_rad"] < 1e-9
@@ -55,12 +93,12 @@ def test_empty_map_first_analytic_expansion_is_the_oracle_path(reverse):
 
 @pytest.mark.parametrize("reverse", [True, False])
 def test_empty_map_lattice_alone_is_within_its_discretisation_bound(reverse):
-    """Without analytic expansion the path ends in the goal's cell and bin, at most 3 R longer than the
-    oracle's shortest path to where it ends, and never shorter."""
+    """Without analytic expansion (nor shortcuts) the path ends in the goal's lattice cell and bin, at most 3 R
+    longer than the oracle's shortest path to where it ends, and never shorter."""
     grid = GridMap(np.zeros((50, 50), dtype=bool))
     for a, b in random_pose_pairs(5, 11, 15, 35):
-        res = hybrid_astar(grid, a, b, R_CAR, reverse=reverse, analytic_every=0, reverse_penalty=1.0,
-                           change_penalty=1.0, time_budget=30)
+        res = hybrid_astar(grid, a, b, R_CAR, reverse=reverse, analytic_every=0, heading_bins=72,
+                           lattice_resolution=1.0, heuristic_weight=1.05, shortcuts=False, time_budget=30, **PLAIN)
         assert res.reached and not res.info["analytic"]
         end = end_pose(res)
         assert grid.world_to_cell(end[:2]) == grid.world_to_cell(b[:2])
@@ -71,8 +109,8 @@ def test_empty_map_lattice_alone_is_within_its_discretisation_bound(reverse):
 
 @pytest.mark.parametrize("reverse", [True, False])
 def test_around_a_block_the_path_is_no_shorter_than_the_oracle_and_within_the_bound(reverse):
-    """A block between start and goal stops the first shots; the path still ends exactly at the goal, no
-    shorter than the obstacle-free oracle's and within the lattice's bound of it."""
+    """A block between start and goal stops the first shots; the path still ends exactly at the goal, no shorter
+    than the obstacle-free oracle's and within the lattice's bound of it."""
     occ = np.zeros((30, 40), dtype=bool)
     occ[13:17, 18:22] = True
     grid = GridMap(occ)
@@ -80,42 +118,17 @@ def test_around_a_block_the_path_is_no_shorter_than_the_oracle_and_within_the_bo
     for _ in range(5):
         a = (rng.uniform(6, 12), rng.uniform(13, 17), rng.uniform(-0.4, 0.4))
         b = (rng.uniform(28, 34), rng.uniform(13, 17), rng.uniform(-0.4, 0.4))
-        res = hybrid_astar(grid, a, b, R_CAR, reverse=reverse, reverse_penalty=1.0, change_penalty=1.0)
+        res = hybrid_astar(grid, a, b, R_CAR, reverse=reverse, **PLAIN)
         assert res.reached and res.info["analytic"] and res.info["lattice_primitives"] > 0
         assert res.info["goal_error_m"] < 1e-9 and res.info["goal_error_rad"] < 1e-9
         oracle = ompl_length(reverse, R_CAR, a, b)
         assert oracle - 1e-9 <= res.length <= oracle + LATTICE_EXCESS * R_CAR
-
-
-def check_drivable(problem, res, radius):
-    """Collision-free at a twentieth of a cell along the driven curve, curvature within 1 / R."""
-    grid = problem.grid
-    segs = res.info["segments"]
-    curve = CarPath((problem.start.x, problem.start.y, res.info["start_heading"]), radius, "reeds-shepp",
-                    tuple(t for t, _ in segs), tuple(v for _, v in segs))
-    fine = curve.sample(grid.resolution / 20)
-    fine_xy = np.column_stack([fine["x"], fine["y"]])
-    assert not grid.blocked(fine_xy).any()
-    assert not grid.blocked(res.points).any()
-    assert np.allclose(fine_xy[-1], res.points[-1], atol=1e-9)
-    assert fine["s"][-1] == pytest.approx(res.length, abs=1e-9)
-    # three-point curvature 4 * area / (product of the sides), within each stretch of one direction
-    p, d = res.points, res.arrays["direction"]
-    a, b, c = p[:-2], p[1:-1], p[2:]
-    area2 = np.abs((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
-    sides = np.linalg.norm(b - a, axis=1) * np.linalg.norm(c - b, axis=1) * np.linalg.norm(c - a, axis=1)
-    one_way = (d[1:-1] == d[2:]) & (sides > 1e-12)
-    kappa = 2 * area2[one_way] / sides[one_way]
-    assert kappa.max() <= (1 + 1e-6) / radius
-    assert kappa.max() >= 0.9 / radius   # it does turn at the limit somewhere
-    rep = feasibility(res.points, problem.vehicle, kind="samples", headings=res.arrays["heading"])
-    assert rep["feasible"], rep
-    assert rep["cusps"] == res.info["cusps"]
+        check_body_free(grid, Footprint.disc(0.0), res, a, R_CAR)
 
 
 @pytest.mark.parametrize("reverse", [True, False])
 @pytest.mark.parametrize("goal_heading", [None, math.pi / 2])
-def test_u_trap_paths_are_collision_free_and_drivable(reverse, goal_heading):
+def test_u_trap_paths_keep_the_disc_off_the_real_obstacles(reverse, goal_heading):
     scene = load_scene(data_path("u-trap.yaml"))
     pb = Problem.from_scene(scene)
     pb.vehicle = Vehicle.from_dict({**CAR, "reverse": reverse}, radius=scene.robot_radius)
@@ -126,24 +139,69 @@ def test_u_trap_paths_are_collision_free_and_drivable(reverse, goal_heading):
     assert res.info["goal_error_m"] < 1e-9
     if goal_heading is not None:
         assert abs(math.remainder(res.arrays["heading"][-1] - goal_heading, 2 * math.pi)) < 1e-9
-    # the U's back wall is in the way: around it, not through it
+    # the U's back wall is in the way: around it, not through it; the disc, not its centre, keeps clear
     assert res.length > 85 - 10 and res.metrics.min_clearance >= scene.robot_radius - 1e-9
-    check_drivable(pb, res, pb.vehicle.min_turning_radius)
+    assert res.feasibility["feasible"] and res.feasibility["footprint_clearance"] >= 0
+    check_body_free(pb.collision_grid, pb.footprint, res, pb.start.as_tuple(), pb.vehicle.min_turning_radius)
     if not reverse:
         assert (res.arrays["direction"] == 1).all() and res.info["cusps"] == 0
         assert res.info["reverse_length"] == 0
 
 
-@pytest.mark.parametrize("seed", [0, 3, 5])
-def test_random_scenes_give_drivable_paths(seed):
-    scene = random_scene(seed)
+@pytest.mark.parametrize("manoeuvre", ["reverse-in", "nose-in"])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_car_fits_a_bay_1_2_m_wider_than_itself(manoeuvre, seed):
+    """A random car (4-5 m long) and lot; the gap between the bay's neighbours is the car's width + 1.2 m.  Backing
+    in ends facing the aisle, nose first facing away; the body never touches a parked car; and the same bay made
+    narrower than the car has no way in."""
+    d = parking_lot(seed, manoeuvre=manoeuvre, car=_car(seed, reverse=True))
+    scene = scene_from_dict(d)
+    res = plan(scene, "hybrid-astar")
+    assert res.reached, res.outcome
+    rep = res.feasibility
+    assert rep["feasible"] and rep["footprint_collides"] is False and rep["footprint_clearance"] > 0
     pb = Problem.from_scene(scene)
-    pb.vehicle = Vehicle.from_dict({"model": "ackermann", "min_turning_radius": 2.0, "reverse": True},
-                                   radius=scene.robot_radius)
-    pb = pb.with_endpoints((*pb.start.xy, 0.0), (*pb.goal.xy, math.pi))
-    res = plan(pb, "hybrid-astar", heading_bins=36)
-    assert res.reached
-    check_drivable(pb, res, 2.0)
+    check_body_free(pb.collision_grid, pb.footprint, res, pb.start.as_tuple(), pb.vehicle.min_turning_radius)
+    end_heading = res.arrays["heading"][-1]
+    assert abs(math.remainder(end_heading - (math.pi / 2 if manoeuvre == "reverse-in" else -math.pi / 2),
+                              2 * math.pi)) < 1e-9
+    if manoeuvre == "reverse-in":  # it drives into the bay backwards
+        assert res.arrays["direction"][-1] == -1 and res.info["cusps"] >= 1
+    narrow = scene_from_dict(_squeezed(d))
+    with pytest.raises(InvalidEndpointError):   # the goal pose itself no longer fits
+        plan(narrow, "hybrid-astar")
+
+
+def _car(seed, reverse):
+    from hybridplan.world.car_scenes import random_car
+
+    return random_car(seed, reverse=reverse)
+
+
+def _squeezed(d):
+    """The lot with the bay's two neighbours moved in until the gap is 0.1 m narrower than the car."""
+    out = dict(d, obstacles=[dict(o) for o in d["obstacles"]])
+    gx, width = d["goal"][0], d["vehicle"]["width"]
+    for o in out["obstacles"]:
+        x, y, w, h = o["rect"]
+        if y < 1.0 and abs(x + w / 2 - gx) < 1.5 * (width + 1.2):
+            o["rect"] = [gx + width / 2 - 0.05 if x > gx else gx - width / 2 + 0.05 - w, y, w, h]
+    return out
+
+
+def test_the_body_not_the_disc_decides_the_pythonrobotics_world():
+    """PythonRobotics' car (4.3 m x 2.0 m, its rear axle 1.0 m from its back) in its own world, with the scene's
+    robot_radius its half width: the real body's path, free by the independent probe; the same car as a disc of
+    its half width cuts closer to the wall tips than the body could."""
+    scene = load_scene(data_path("pythonrobotics-60m.yaml"))
+    res = plan(scene, "hybrid-astar")
+    assert res.reached and res.info["goal_error_m"] < 1e-9
+    assert abs(math.remainder(res.arrays["heading"][-1] + math.pi / 2, 2 * math.pi)) < 1e-9
+    pb = Problem.from_scene(scene)
+    assert pb.footprint.kind == "rectangle" and pb.vehicle.reverse
+    rep = res.feasibility
+    assert rep["feasible"] and not rep["footprint_collides"], rep
+    check_body_free(pb.collision_grid, pb.footprint, res, pb.start.as_tuple(), pb.vehicle.min_turning_radius)
 
 
 def test_a_goal_behind_the_car_is_reached_in_reverse_unless_it_cannot_reverse():
@@ -164,14 +222,15 @@ def test_a_tiny_time_budget_times_out():
     pb = Problem.from_scene(scene)
     pb.vehicle = Vehicle.from_dict(CAR, radius=scene.robot_radius)
     pb = pb.with_endpoints(pb.start.as_tuple(), (*pb.goal.xy, math.pi))
-    res = plan(pb, "hybrid-astar", time_budget=0.05, analytic_every=0, heading_bins=144)
+    res = plan(pb, "hybrid-astar", time_budget=0.05, analytic_every=0, heading_bins=144, lattice_resolution=1.0,
+               heuristic_weight=1.0)
     assert not res.reached and res.outcome == "timeout"
     assert res.expanded > 0 and res.time_ms < 1000
     res = plan(pb, "hybrid-astar", time_budget=1e-6)
     assert res.outcome == "timeout" and not res.reached
 
 
-def test_no_path_says_so():
+def test_no_path_says_so_in_bounded_time():
     occ = np.zeros((20, 30), dtype=bool)
     occ[:, 14:16] = True          # a wall across the map
     grid = GridMap(occ)
@@ -182,11 +241,12 @@ def test_no_path_says_so():
     occ[:, :20] = False
     occ[9:12, 20:36] = False
     grid = GridMap(occ)
-    into = hybrid_astar(grid, (5.0, 10.5, 0.0), (33.5, 10.5, 0.0), 4.0, reverse=False, heading_bins=16)
+    into = hybrid_astar(grid, (5.0, 10.5, 0.0), (33.5, 10.5, 0.0), 4.0, reverse=False)
     assert into.reached
-    out = hybrid_astar(grid, (5.0, 10.5, 0.0), (33.5, 10.5, math.pi), 4.0, reverse=False, heading_bins=16)
+    out = hybrid_astar(grid, (5.0, 10.5, 0.0), (33.5, 10.5, math.pi), 4.0, reverse=False, time_budget=60)
     assert not out.reached and out.outcome == "no_path" and out.expanded > 100
-    backed_in = hybrid_astar(grid, (5.0, 10.5, 0.0), (33.5, 10.5, math.pi), 4.0, reverse=True, heading_bins=16)
+    assert out.time_ms < 5000    # the lattice is exhausted, not the budget
+    backed_in = hybrid_astar(grid, (5.0, 10.5, 0.0), (33.5, 10.5, math.pi), 4.0, reverse=True)
     assert backed_in.reached and backed_in.info["cusps"] >= 1
     inside = backed_in.points[:, 0] > 20.0
     assert (backed_in.arrays["direction"][inside] == -1).any()   # it backs up in the corridor at some point
@@ -195,6 +255,7 @@ def test_no_path_says_so():
 def test_the_registered_planner_and_its_checks():
     spec = PLANNERS["hybrid-astar"]
     assert spec.family == "car search" and spec.path_kind == "samples" and spec.effort == "states"
+    assert spec.footprint
     sig = inspect.signature(hybrid_astar).parameters
     for prm in spec.params:
         assert prm.default == DEFAULTS[prm.name] == sig[prm.name].default, prm.name
@@ -207,10 +268,28 @@ def test_the_registered_planner_and_its_checks():
         plan(pb, "hybrid-astar", heading_bins=4)
     with pytest.raises(ParameterError, match="reverse_penalty"):
         plan(pb, "hybrid-astar", reverse_penalty=0.5)
+    with pytest.raises(ParameterError, match="lattice_resolution"):
+        plan(pb, "hybrid-astar", lattice_resolution=0.5)         # finer than the map's 1 m cells
+    grid = GridMap(np.zeros((10, 10), dtype=bool))
+    with pytest.raises(ParameterError, match="turning_radius"):
+        hybrid_astar(grid, (2, 2, 0), (8, 8, 0), 1e-300)         # not a car: a point that turns on nothing
+    occ = np.zeros((10, 10), dtype=bool)
+    occ[4, 4] = True                                           # one obstacle cell, x and y in [4, 5]
+    post = GridMap(occ)
+    with pytest.raises(InvalidEndpointError, match="start"):   # the body over it, the axle beside it
+        hybrid_astar(post, (3.5, 4.5, 0), (8, 8, 0), 1.0, footprint=Footprint.rectangle(2.0, 1.0, 0.5))
+
+
+def test_a_heading_of_1e300_is_a_heading_and_the_budget_holds():
+    """A huge heading is wrapped (it used to hang the search, deaf to its budget and to Ctrl-C)."""
+    grid = GridMap(np.zeros((30, 30), dtype=bool))
+    res = hybrid_astar(grid, (5, 5, 1e300), (25, 25, -1e300), 2.0, time_budget=2.0)
+    assert res.reached and res.time_ms < 3000
+    assert abs(math.remainder(res.arrays["heading"][0] - math.remainder(1e300, 2 * math.pi), 2 * math.pi)) < 1e-9
 
 
 def test_primitives_leave_their_cell_and_reach_every_heading_bin():
-    for radius, res_m, bins in ((2.078, 1.0, 72), (5.0, 0.25, 72), (0.4, 1.0, 36), (3.0, 0.5, 16)):
+    for radius, res_m, bins in ((2.078, 1.0, 72), (5.0, 0.25, 72), (0.4, 1.0, 36), (3.0, 0.5, 16), (3.57, 0.66, 24)):
         types, lens, shift, _ = primitive_set(radius, res_m, bins, reverse=True)
         assert math.gcd(bins, *np.abs(shift).tolist()) == 1       # some sequence of them reaches every bin
         for ty, ln, k in zip(types, lens, shift):
@@ -219,6 +298,26 @@ def test_primitives_leave_their_cell_and_reach_every_heading_bin():
             assert math.hypot(x, y) >= math.sqrt(2) * res_m - 1e-9      # at least a cell diagonal away
             assert abs(math.remainder(th - k * 2 * math.pi / bins, 2 * math.pi)) < 1e-9   # on its bin
             assert len(set(np.sign(ln[ln != 0]))) == 1                   # one direction per primitive
+
+
+def test_the_default_lattice_follows_the_gentlest_turn():
+    assert auto_lattice(0.1, 3.57, 24) == pytest.approx(2 * 3.57 * math.sin(math.pi / 24) / math.sqrt(2))
+    assert auto_lattice(1.0, 2.0, 72) == 1.0     # never finer than the map
+    types, lens, shift, _ = primitive_set(3.57, auto_lattice(0.1, 3.57, 24), 24, reverse=False)
+    assert 1 in np.abs(shift)                    # a one-bin arc is a primitive of its own
+
+
+def test_the_inflation_field_decays_from_the_body_and_stops_at_its_radius():
+    occ = np.zeros((1, 12), dtype=bool)
+    occ[0, 0] = True
+    grid = GridMap(occ, resolution=0.5)
+    f = inflation_field(grid, 1.0, 2.0, 1.5)
+    d = np.arange(12) * 0.5 - 0.25   # centre to the obstacle square
+    d[0] = 0.0
+    want = np.where(d <= 1.0, 1.0, np.exp(-1.5 * (d - 1.0)))
+    want[d - 1.0 > 2.0] = 0.0
+    assert np.allclose(f[0], want)
+    assert inflation_field(grid, 1.0, 2.0, 1.5) is f   # cached on the map
 
 
 def test_the_holonomic_distance_is_a_cached_dijkstra():
@@ -251,3 +350,26 @@ def test_the_holonomic_distance_is_a_cached_dijkstra():
                         m[r * w + c, (r + dr) * w + c + dc] = math.hypot(dr, dc) * 0.5
     ref = scipy_graph.dijkstra(m.tocsr(), indices=6 * w + 7).reshape(h, w)
     assert np.allclose(np.where(np.isinf(ref), -1, ref), np.where(np.isinf(d), -1, d))
+    # a reference point keeping 1 m from the obstacles: no cell that no point of keeps it
+    inner = holonomic_distance(grid, (6, 7), inner=1.0)
+    usable = np.isfinite(inner)
+    assert (grid.clearance[usable] >= 1.0 - 0.5 * math.sqrt(0.5) - 1e-9).all()
+    assert (inner[usable] >= d[usable] - 1e-9).all()   # fewer cells: never shorter
+    # weights: a move costs its length times 1 + the smaller weight of its cells
+    wt = np.full(occ.shape, 0.5)
+    wt.setflags(write=False)
+    heavy = holonomic_distance(grid, (6, 7), weight=wt)
+    assert np.allclose(heavy[np.isfinite(d)], 1.5 * d[np.isfinite(d)])
+
+
+@pytest.mark.parametrize("seed", [0, 3, 5])
+def test_random_scenes_give_drivable_paths(seed):
+    scene = random_scene(seed)
+    pb = Problem.from_scene(scene)
+    pb.vehicle = Vehicle.from_dict({"model": "ackermann", "min_turning_radius": 2.0, "reverse": True},
+                                   radius=scene.robot_radius)
+    pb = pb.with_endpoints((*pb.start.xy, 0.0), (*pb.goal.xy, math.pi))
+    res = plan(pb, "hybrid-astar")
+    assert res.reached
+    assert res.feasibility["feasible"]
+    check_body_free(pb.collision_grid, pb.footprint, res, pb.start.as_tuple(), 2.0)

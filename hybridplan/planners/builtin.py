@@ -271,7 +271,7 @@ def _car_spec(name: str, space: str, planner: str, summary: str) -> PlannerSpec:
         return car_plan_problem(pb, planner, space, name=name, **p)
 
     return PlannerSpec(name, "car sampling", run, _CAR_PARAMS, effort="validity checks", seeded=True,
-                       path_kind="samples", summary=summary)
+                       path_kind="samples", summary=summary, footprint=True)
 
 
 register(_car_spec("dubins-rrtstar", "dubins", "rrtstar", "OMPL's RRT* in Dubins space: a car that drives forward"))
@@ -288,6 +288,8 @@ register(PlannerSpec(
     "hybrid-astar", "car search", run_hybrid_astar,
     (Param("heading_bins", _HA["heading_bins"], "int", low=8, high=720, typical=(16, 144),
            doc="heading bins of the (x, y, heading) lattice"),
+     _pos("lattice_resolution", _HA["lattice_resolution"], "metres per lattice cell, at least a map cell (null: the "
+          "chord of a one-bin arc over sqrt 2, or a map cell if larger)", "m", nullable=True),
      Param("reverse_penalty", _HA["reverse_penalty"], "float", low=1, high=MAX_GAIN, typical=(1.0, 5.0),
            doc="multiplies the length of every primitive (and analytic segment) driven in reverse"),
      Param("change_penalty", _HA["change_penalty"], "float", low=1, high=MAX_GAIN, typical=(1.0, 10.0),
@@ -295,16 +297,25 @@ register(PlannerSpec(
                "(change_penalty - 1) primitive lengths"),
      Param("non_straight_penalty", _HA["non_straight_penalty"], "float", low=1, high=MAX_GAIN, typical=(1.0, 2.0),
            doc="multiplies the length of arcs (Nav2: 1.2)"),
+     Param("cost_penalty", _HA["cost_penalty"], "float", low=0, high=MAX_GAIN, typical=(0.0, 10.0),
+           doc="the clearance cost: a metre of path costs 1 + cost_penalty x the inflation field there (0: none)"),
+     _nonneg("inflation_radius", _HA["inflation_radius"], "how far beyond the footprint's inscribed radius the "
+             "inflation field reaches", "m", high=MAX_LENGTH, typical=(0.0, 5.0)),
+     _nonneg("cost_scaling_factor", _HA["cost_scaling_factor"], "decay of the inflation field, exp(-factor x "
+             "metres beyond the inscribed radius)", "1/m", typical=(0.1, 10.0)),
      Param("analytic_every", _HA["analytic_every"], "int", low=0, high=10**6, typical=(0, 50),
            doc="expansions between Reeds-Shepp / Dubins shots at the goal (0: never; more often near it)"),
      Param("heuristic_weight", _HA["heuristic_weight"], "float", low=1, high=MAX_GAIN, typical=(1.0, 3.0),
-           doc="weighted A*: f = g + w h; the cost is then at most w times the lattice's best (1: exact)"),
+           doc="weighted A*: f = g + w h; the cost is then at most w times the lattice's best (1: exact); "
+               "the found path's stretches are then shortcut by cheaper free words"),
      Param("shot_tolerance", _HA["shot_tolerance"], "float", low=1, high=MAX_GAIN, typical=(1.0, 2.0),
            doc="a shot at the goal ends the search once it costs at most this times the smallest open f "
                "(very large: the first free shot, as Nav2)"),
      _pos("time_budget", _HA["time_budget"], "seconds for the whole search; then outcome 'timeout'", "s",
           high=MAX_TIME, typical=(0.1, 30.0)),
-     _step("step", _HA["step"], "spacing of the returned samples (null: a quarter cell)", nullable=True)),
-    effort="states", path_kind="samples",
-    summary="Hybrid A* (Nav2 Smac style): arcs of the turning radius over (cell, heading), "
-            "Reeds-Shepp / Dubins heuristic and analytic expansion"))
+     _step("step", _HA["step"], "spacing of the returned samples (null: a quarter cell)", nullable=True),
+     _step("check_step", _HA["check_step"], "spacing of the footprint checks along every curve (null: half a "
+           "cell, at most 0.1 m); the footprint is grown by the motion between checks", nullable=True)),
+    effort="states", path_kind="samples", footprint=True,
+    summary="Hybrid A* (Nav2 Smac style) for the car's body: arcs of the turning radius over (cell, heading), "
+            "Reeds-Shepp / Dubins heuristic, analytic expansion, clearance cost"))

@@ -11,14 +11,16 @@ path such a car can drive on an empty plane:
   *Pacific J. Math.* 145, 1990).
 
 RRT* and RRTConnect then grow trees whose edges are these curves, so every
-path they return keeps its curvature at or below ``1 / R``.  As in
-:mod:`hybridplan.planners.sampling`, the validity check keeps a square of
-half-width ``check_step / 2`` about each state off the dilated obstacles (OMPL
-checks states ``check_step`` apart along a curve, so the squares cover the
-curve between them), the RNG is seeded, the log is quiet, and both planners
-stop after a fixed number of termination checks so that runs repeat exactly.
-The path is then sampled densely and checked again, independently, against the
-grid.
+path they return keeps its curvature at or below ``1 / R``.  The validity
+check is the car's own body: the collision model
+(:mod:`hybridplan.world.collision`) checks the footprint (disc, rectangle or
+polygon about the rear axle) at each state against the real obstacles, grown
+by the sweep margin of OMPL's motion-checking step, so the whole curve between
+checked states is free.  As in :mod:`hybridplan.planners.sampling` the RNG is
+seeded, the log is quiet, and both planners stop after a fixed number of
+termination checks so that runs repeat exactly.  The path is then sampled
+densely and its footprint checked again, independently, by the model without
+the margin.
 
 Missing headings: a start without a heading starts facing the goal (the
 bearing from the start to the goal); a goal without a heading may be reached
@@ -46,11 +48,10 @@ import numpy as np
 from ..checks import choice, number, point, whole
 from ..exceptions import InvalidEndpointError, ParameterError
 from ..optional import require
-from ..paths import sample_polyline
+from ..world.collision import CollisionModel, Footprint, curve_margin, dense_poses
 from ..world.grid import GridMap
 from .result import PlanResult
-from .sampling import Budget, extent_bounds, square_checker, square_free
-from .warmup import warm_up
+from .sampling import Budget, extent_bounds
 
 __all__ = ["car_plan", "car_plan_problem", "CAR_PLANNERS", "CAR_SPACES", "ANY_HEADINGS", "motion_directions"]
 
@@ -151,13 +152,15 @@ def _sample_path(space, states, step: float, reverses: bool):
 
 def car_plan(grid: GridMap, start, goal, planner: str = "rrtstar", *, turning_radius: float | None = None,
              space: str = "dubins", seed: int = 1, iterations: int = 500, check_step: float | None = None,
-             samples_step: float | None = None, time_budget: float = 60.0) -> PlanResult:
+             samples_step: float | None = None, time_budget: float = 60.0,
+             footprint: Footprint | None = None) -> PlanResult:
     """Plan a car's path of bounded curvature with OMPL on ``grid``.
 
     Parameters
     ----------
     grid : GridMap
-        The planning grid (obstacles dilated by the robot's radius); the
+        The real obstacles, which ``footprint`` is checked against (for a
+        point robot on a dilated map, pass that map and no footprint); the
         state space's bounds are its extent.
     start, goal : (x, y) or (x, y, heading)
         World poses, heading in radians counter-clockwise from +x.  A start
@@ -182,6 +185,8 @@ def car_plan(grid: GridMap, start, goal, planner: str = "rrtstar", *, turning_ra
         Seconds the solve may take, whatever ``iterations`` says; a run
         stopped by it without a path has outcome ``"timeout"``
         (``info["stopped_by"]`` says which limit ended the solve).
+    footprint : Footprint, optional
+        The car's body about its rear axle (default: a point).
 
     Returns
     -------
@@ -241,16 +246,27 @@ def car_plan(grid: GridMap, start, goal, planner: str = "rrtstar", *, turning_ra
     sample_step = (min(res, radius) / 4 if samples_step is None
                    else number(samples_step, "samples_step", low=0, low_open=True, unit=" of metres"))
     s_pose, g_pose = point(start, "start"), point(goal, "goal")
-    warm_up("motion check")  # the compiled state check, before the clock starts
+    fp = Footprint.disc(0.0) if footprint is None else footprint
+    if not isinstance(fp, Footprint):
+        raise ParameterError(f"footprint must be a Footprint, got {type(fp).__name__}")
+    bare = CollisionModel(grid, fp)
+    grown = CollisionModel(grid, fp, curve_margin(step, fp, radius, sample_step))
+    free_at = grown.checker()
+    free_at(0.0, 0.0, 0.0)  # the compiled state check, before the clock starts
     t0 = time.perf_counter()
-    for what, p in (("start", s_pose), ("goal", g_pose)):
-        if not square_free(grid.occupancy, grid, p[0], p[1], 0.0):
-            raise InvalidEndpointError(f"{what} ({p[0]:g}, {p[1]:g}) is off the map or inside an obstacle")
     bearing = math.atan2(g_pose[1] - s_pose[1], g_pose[0] - s_pose[0])
     start_heading = _wrap(s_pose[2] if len(s_pose) > 2 else bearing)
     goal_given = len(g_pose) > 2
     goal_headings = [_wrap(g_pose[2])] if goal_given else [
         _wrap(bearing + 2 * math.pi * k / ANY_HEADINGS) for k in range(ANY_HEADINGS)]
+    if not bare.free([(s_pose[0], s_pose[1], start_heading)])[0]:
+        raise InvalidEndpointError(f"start ({s_pose[0]:g}, {s_pose[1]:g}): the {fp.kind} footprint is off the map or "
+                                   f"touches an obstacle")
+    ok_goal = bare.free([(g_pose[0], g_pose[1], h) for h in goal_headings])
+    if not ok_goal.any():
+        raise InvalidEndpointError(f"goal ({g_pose[0]:g}, {g_pose[1]:g}): the {fp.kind} footprint is off the map or "
+                                   f"touches an obstacle")
+    goal_headings = [h for h, ok in zip(goal_headings, ok_goal) if ok]
 
     # re-seeding once OMPL's RNG exists works but logs an Error line: silence the log around it
     ou.setLogLevel(ou.LogLevel.LOG_NONE)
@@ -260,11 +276,10 @@ def car_plan(grid: GridMap, start, goal, planner: str = "rrtstar", *, turning_ra
     sp.setBounds(extent_bounds(grid))
     ss = og.SimpleSetup(sp)
     checks = [0]
-    free_at = square_checker(grid, step / 2)
 
     def valid(s):
         checks[0] += 1
-        return free_at(s.getX(), s.getY())
+        return free_at(s.getX(), s.getY(), s.getYaw())
 
     ss.setStateValidityChecker(valid)
     si = ss.getSpaceInformation()
@@ -313,8 +328,8 @@ def car_plan(grid: GridMap, start, goal, planner: str = "rrtstar", *, turning_ra
     seg = np.diff(pts, axis=0)
     info.update(cusps=cusps, has_cusps=cusps > 0, goal_heading=float(headings[-1]), path_states=len(states),
                 samples_length=float(np.hypot(seg[:, 0], seg[:, 1]).sum()))
-    # independent check: the sampled curve, densified, against the dilated grid's cells
-    ok = not grid.blocked(sample_polyline(pts, res / 20)).any()
+    # independent check: the footprint along the sampled curve, densified, by the model without the margin
+    ok = bare.first_collision(dense_poses(pts, headings, res / 10)[0]) < 0
     return PlanResult(label, ok, "reached" if ok else "collided", points=pts, length=length, expanded=checks[0],
                       time_ms=(time.perf_counter() - t0) * 1e3, info=info,
                       arrays={"heading": headings, "direction": direction})
@@ -324,7 +339,8 @@ def car_plan_problem(problem, planner: str, space: str, *, turning_radius: float
                      name: str = "", **params) -> PlanResult:
     """:func:`car_plan` on a :class:`~hybridplan.planners.problem.Problem`: what the registered car planners run.
 
-    Reads ``problem.grid``, ``problem.start``, ``problem.goal`` and, when
+    Reads ``problem.collision_grid`` (the real obstacles), the vehicle's
+    footprint, ``problem.start``, ``problem.goal`` and, when
     ``turning_radius`` is ``None``, ``problem.vehicle.min_turning_radius``.
     A vehicle that turns in place (a point or differential-drive robot,
     ``min_turning_radius`` 0) has no turning radius to plan with: that is a
@@ -348,5 +364,5 @@ def car_plan_problem(problem, planner: str, space: str, *, turning_radius: float
                 f"{name or space + '-' + planner} plans for a car, but the problem's vehicle (model "
                 f"{vehicle.model!r}) has min_turning_radius {turning_radius:g}: it turns in place; give the scene "
                 f"an Ackermann vehicle or pass turning_radius > 0")
-    return car_plan(problem.grid, problem.start.as_tuple(), problem.goal.as_tuple(), planner,
-                    turning_radius=turning_radius, space=space, **params)
+    return car_plan(problem.collision_grid, problem.start.as_tuple(), problem.goal.as_tuple(), planner,
+                    turning_radius=turning_radius, space=space, footprint=problem.footprint, **params)

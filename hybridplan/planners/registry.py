@@ -35,7 +35,7 @@ from .problem import Problem
 from .result import PlanResult, measure_path
 
 __all__ = ["Param", "PlannerSpec", "PLANNERS", "register", "unregister", "get_spec", "planner_names", "plan",
-           "as_problem"]
+           "as_problem", "check_footprint_endpoints"]
 
 _KINDS = ("float", "int", "bool", "choice", "text")
 
@@ -154,6 +154,10 @@ class PlannerSpec:
         each kind accordingly.
     summary : str
         One line for listings.
+    footprint : bool
+        The planner checks the robot's own footprint against the real
+        obstacles (the collision model), not a point against the dilated
+        grid; :func:`plan` then checks the endpoints the same way.
     """
 
     name: str
@@ -164,6 +168,7 @@ class PlannerSpec:
     seeded: bool = False
     path_kind: str = "polyline"
     summary: str = ""
+    footprint: bool = False
     _by_name: dict = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -253,6 +258,38 @@ def as_problem(where, *, dilation: float | None = None) -> Problem:
     raise ParameterError(f"plan takes a Problem, a Scene or a scene file, got {type(where).__name__}")
 
 
+def check_footprint_endpoints(problem: Problem) -> None:
+    """An :class:`~hybridplan.exceptions.InvalidEndpointError` unless the robot's body fits at the start and the goal.
+
+    A pose without a heading fits if some heading does (one in 72 is tried;
+    the start then faces the goal, as the car planners start).
+    """
+    import math
+
+    import numpy as np
+
+    from ..exceptions import InvalidEndpointError
+
+    model = problem.collision().conservative()
+    for what, pose in (("start", problem.start), ("goal", problem.goal)):
+        if not model.grid.on_map(np.array([model.grid.world_to_cell(pose.xy)]))[0]:
+            raise InvalidEndpointError(f"{what} {pose.xy} is off the map (extent {model.grid.extent})")
+        if pose.heading is not None:
+            tries = [pose.heading]
+        elif what == "start":
+            tries = [math.atan2(problem.goal.y - pose.y, problem.goal.x - pose.x)]
+        else:
+            tries = list(np.linspace(-math.pi, math.pi, 72, endpoint=False))
+        ok = model.free(np.array([[pose.x, pose.y, h] for h in tries]))
+        if not ok.any():
+            exact = problem.collision().free(np.array([[pose.x, pose.y, h] for h in tries])).any()
+            why = ("within a cell of an obstacle's edge (the planners check its cells)" if exact
+                   else "touching an obstacle or leaving the map")
+            raise InvalidEndpointError(f"{what} {pose.as_tuple()}: the robot's {problem.footprint.kind} footprint is "
+                                       f"{why}" + ("" if pose.heading is not None or what == "start"
+                                                   else " at every heading"))
+
+
 def plan(where, planner: str = "astar", *, dilation: float | None = None, **params) -> PlanResult:
     """Plan with a registered planner.
 
@@ -292,7 +329,10 @@ def plan(where, planner: str = "astar", *, dilation: float | None = None, **para
     spec = get_spec(planner)
     problem = as_problem(where, dilation=dilation)
     bound = spec.bind({**problem.suggested(planner), **params})
-    problem.start_cell, problem.goal_cell  # endpoints checked the same way for every planner
+    if spec.footprint:  # the body at each endpoint, by the collision model (any heading where the goal has none)
+        check_footprint_endpoints(problem)
+    else:
+        problem.start_cell, problem.goal_cell  # endpoints checked the same way for every grid planner
     res = spec.run(problem, **bound)
     if len(res.points):
         res.feasibility = feasibility(res.points, problem.vehicle, kind=spec.path_kind,

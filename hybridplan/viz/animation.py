@@ -21,19 +21,20 @@ from PIL import Image
 
 from ..checks import whole
 from ..exceptions import ParameterError
+from ..world.collision import Footprint
 from .plotting import plot_path, plot_scene
 
-__all__ = ["animate_tracking", "footprint_outline", "write_gif"]
+__all__ = ["animate_tracking", "animate_drive", "footprint_outline", "write_gif"]
 
 _CAR = "#d7301f"
 
 
 def footprint_outline(pose, footprint: dict) -> np.ndarray:
-    """The footprint's outline at ``pose = (x, y, heading)``: a closed ``(M, 2)`` polygon in world metres.
+    """The footprint's outline at ``pose = (x, y, heading)``: a closed polygon in world metres.
 
-    ``footprint`` is a tracked run's ``footprint`` entry: ``{"kind": "disc",
-    "radius": r}`` or ``{"kind": "rectangle", "length", "width",
-    "rear_overhang"}`` (the rectangle about the rear axle).
+    ``footprint`` is a tracked run's ``footprint`` entry
+    (:meth:`~hybridplan.world.collision.Footprint.to_dict`: a disc, a rectangle
+    about the rear axle or a polygon).
 
     Examples
     --------
@@ -41,17 +42,7 @@ def footprint_outline(pose, footprint: dict) -> np.ndarray:
     array([[ 0.5, -0.5],
            [ 2.5, -0.5]])
     """
-    x, y, th = (float(v) for v in pose[:3])
-    if footprint.get("kind") == "rectangle":
-        back, front = -footprint["rear_overhang"], footprint["length"] - footprint["rear_overhang"]
-        w = footprint["width"] / 2
-        body = np.array([[back, -w], [front, -w], [front, w], [back, w]])
-    else:
-        r = max(float(footprint.get("radius", 0.0)), 0.0)
-        a = np.linspace(0, 2 * math.pi, 33)[:-1]
-        body = np.column_stack([r * np.cos(a), r * np.sin(a)])
-    c, s = math.cos(th), math.sin(th)
-    return np.column_stack([x + c * body[:, 0] - s * body[:, 1], y + s * body[:, 0] + c * body[:, 1]])
+    return Footprint.from_dict(footprint).outline(pose)
 
 
 def write_gif(fig, moving, update, frames, out, *, fps: int = 10, dpi: int = 80) -> Path:
@@ -172,5 +163,61 @@ def animate_tracking(scene, path, tracked: dict, filename: str, figures_dir="../
     try:
         return write_gif(fig, [trail, body, nose, ax.title], show, frames, Path(figures_dir) / filename, fps=fps,
                          dpi=dpi)
+    finally:
+        plt.close(fig)
+
+
+def animate_drive(scene, run: dict, out, *, fps: int = 10, max_frames: int = 60, dpi: int = 80,
+                  width_in: float = 6.0) -> Path:
+    """Write a GIF of a closed-loop run (:func:`hybridplan.driving.closed_loop.drive`) to the path ``out``: the
+    scene, each appearing obstacle from its time on (grey until the car sees it, red after), the plan the car is
+    following, its footprint and its trail.
+    """
+    out = Path(out)
+    if out.suffix.lower() != ".gif":
+        raise ParameterError(f"the animation is a .gif file, got {str(out)!r}")
+    if not isinstance(run, dict) or "trajectory" not in run:
+        raise ParameterError("run must be the dict hybridplan.driving.closed_loop.drive returned")
+    fps = whole(fps, "fps", low=1, high=50)
+    max_frames = whole(max_frames, "max_frames", low=2, high=500)
+    dpi = whole(dpi, "dpi", low=20, high=300)
+    traj, times = np.asarray(run["trajectory"], dtype=float), np.asarray(run["time"], dtype=float)
+    plan_times = [r["time_s"] for r in run["replans"] if r["length"] is not None]
+    fp = scene.vehicle.footprint.to_dict()
+    x0, x1, y0, y1 = scene.grid.extent
+    fig, ax = plt.subplots(figsize=(width_in, max(2.0, width_in * (y1 - y0) / (x1 - x0) + 0.8)))
+    plot_scene(scene, ax)
+    boxes = []
+    for (at, shape), seen in zip(scene.appearing, run["sensed"]):
+        mask = np.zeros(scene.grid.shape, dtype=bool)
+        shape.paint(mask, scene.grid)
+        im = ax.imshow(np.ma.masked_where(~mask, mask), origin="lower", extent=scene.grid.extent, cmap="Greys",
+                       vmin=0, vmax=1.5, alpha=0.0, zorder=3)
+        boxes.append((at, seen, im))
+    planned, = ax.plot([], [], color="#4d4d4d", ls="--", lw=1.2, label="plan")
+    trail, = ax.plot([], [], color=_CAR, lw=1.6, zorder=7, label="driven")
+    body = plt.Polygon(footprint_outline(traj[0], fp), closed=True, facecolor=_CAR, alpha=0.45, edgecolor=_CAR,
+                       zorder=8)
+    ax.add_patch(body)
+    ax.legend(loc="upper left", fontsize=7)
+    frames = _frame_indices(len(traj), max_frames)
+
+    def show(k):
+        t = times[min(k, len(times) - 1)]
+        for at, seen, im in boxes:
+            im.set_alpha(0.0 if t < at else (0.9 if seen is not None and t >= seen else 0.4))
+            im.set_cmap("Reds" if seen is not None and t >= seen else "Greys")
+        j = max(i for i, pt in enumerate(plan_times) if pt <= t + 1e-9) if plan_times else None
+        if j is not None and j < len(run["plans"]):
+            planned.set_data(run["plans"][j][:, 0], run["plans"][j][:, 1])
+        trail.set_data(traj[: k + 1, 0], traj[: k + 1, 1])
+        body.set_xy(footprint_outline(traj[k], fp))
+        end = f" - {run['outcome']}" if k == len(traj) - 1 else ""
+        ax.set_title(f"closed loop: plan {0 if j is None else j + 1} of {len(plan_times)}  t = {t:.1f} s{end}",
+                     fontsize=9)
+
+    try:
+        return write_gif(fig, [planned, trail, body, ax.title] + [im for _, _, im in boxes], show, frames, out,
+                         fps=fps, dpi=dpi)
     finally:
         plt.close(fig)

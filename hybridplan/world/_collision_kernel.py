@@ -117,24 +117,77 @@ def pose_free(prefix, clr, wall, res, ox, oy, inner, outer, kind, radius, verts,
             if _row_hit(prefix, row, x - w, x + w, res, ox, W, wall):
                 return False
         return True
-    n = verts.shape[0]
     place(verts, x, y, th, wx, wy)
-    ymin, ymax = wy[0], wy[0]
+    return polygon_free(prefix, wall, res, ox, oy, wx, wy, verts.shape[0])
+
+
+@nb.njit(cache=True, inline="always")
+def _chain_x(wx, wy, a, b, y):
+    """x where the edge from vertex ``a`` up to vertex ``b`` reaches height ``y`` (``a``'s own x on a flat one)."""
+    dy = wy[b] - wy[a]
+    if dy <= 0.0:
+        return wx[a]
+    t = min(max((y - wy[a]) / dy, 0.0), 1.0)
+    return wx[a] + t * (wx[b] - wx[a])
+
+
+@nb.njit(cache=True)
+def polygon_free(prefix, wall, res, ox, oy, wx, wy, n):
+    """The convex polygon (vertices ``wx``, ``wy``, counter-clockwise) meets no obstacle cell (nor a wall).
+
+    Its left and right chains run from the lowest vertex up to the highest;
+    walking both up one row band at a time, a band's x-extent is the left
+    chain's least x and the right chain's greatest there, found at the band's
+    ends or at a vertex inside it (the left chain's x is convex in y, the
+    right's concave).
+    """
+    H = prefix.shape[0]
+    W = prefix.shape[1] - 1
+    ib, it = 0, 0
     for k in range(1, n):
-        ymin = min(ymin, wy[k])
-        ymax = max(ymax, wy[k])
-    r0 = int(math.floor((ymin - oy) / res))
-    r1 = int(math.floor((ymax - oy) / res))
+        if wy[k] < wy[ib]:
+            ib = k
+        if wy[k] > wy[it]:
+            it = k
+    ymin, ymax = wy[ib], wy[it]
+    r0 = int(math.floor((ymin - oy) / res)) if abs(ymin - oy) < 1e300 else -(1 << 62)
+    r1 = int(math.floor((ymax - oy) / res)) if abs(ymax - oy) < 1e300 else 1 << 62
     if wall and (r0 < 0 or r1 >= H):
         return False
-    for row in range(max(r0, 0), min(r1, H - 1) + 1):
-        yb = oy + row * res
-        lo, hi = band_extent(wx, wy, n, yb, yb + res)
-        if lo > hi:
-            continue
+    rs, re = max(r0, 0), min(r1, H - 1)
+    if rs > re:
+        return True
+    ra, rb = ib, (ib + 1) % n        # the right chain: counter-clockwise from the lowest vertex
+    la, lb = ib, (ib - 1 + n) % n    # the left chain: clockwise
+    ylo = max(ymin, oy + rs * res)
+    while ra != it and wy[rb] < ylo:
+        ra, rb = rb, (rb + 1) % n
+    while la != it and wy[lb] < ylo:
+        la, lb = lb, (lb - 1 + n) % n
+    for row in range(rs, re + 1):
+        yhi = min(oy + (row + 1) * res, ymax)
+        lo = wx[it] if la == it else _chain_x(wx, wy, la, lb, ylo)
+        hi = wx[it] if ra == it else _chain_x(wx, wy, ra, rb, ylo)
+        while ra != it and wy[rb] <= yhi:
+            hi = max(hi, wx[rb])
+            ra, rb = rb, (rb + 1) % n
+        while la != it and wy[lb] <= yhi:
+            lo = min(lo, wx[lb])
+            la, lb = lb, (lb - 1 + n) % n
+        lo = min(lo, wx[it] if la == it else _chain_x(wx, wy, la, lb, yhi))
+        hi = max(hi, wx[it] if ra == it else _chain_x(wx, wy, ra, rb, yhi))
         if _row_hit(prefix, row, lo, hi, res, ox, W, wall):
             return False
+        ylo = yhi
     return True
+
+
+@nb.njit(cache=True)
+def one_pose_free(prefix, clr, wall, res, ox, oy, inner, outer, kind, radius, verts, x, y, th):
+    """:func:`pose_free` for one pose, with its own scratch arrays (for callers outside compiled code)."""
+    n = max(verts.shape[0], 1)
+    return pose_free(prefix, clr, wall, res, ox, oy, inner, outer, kind, radius, verts, np.empty(n), np.empty(n), x, y,
+                     th)
 
 
 @nb.njit(cache=True)

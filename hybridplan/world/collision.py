@@ -47,199 +47,18 @@ Examples
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from ..checks import number
 from ..exceptions import ParameterError
-from ._collision_kernel import DISC, POLYGON, first_collision, poses_clearance, poses_free
+from ._collision_kernel import DISC, POLYGON, first_collision, one_pose_free, poses_clearance, poses_free
 from ._shapes_kernel import poses_shapes_distance, poses_shapes_free
 from .dilation import boundary_buckets
+from .footprint import FOOTPRINT_KINDS, Footprint, curve_margin, dense_poses, sweep_margin
 from .grid import GridMap
 
-__all__ = ["Footprint", "CollisionModel", "FOOTPRINT_KINDS", "sweep_margin", "dense_poses"]
-
-#: The footprint shapes.
-FOOTPRINT_KINDS = ("disc", "rectangle", "polygon")
-
-
-def _convex_ccw(vertices) -> np.ndarray:
-    v = np.asarray(vertices, dtype=float)
-    if v.ndim != 2 or v.shape[1] != 2 or len(v) < 3 or not np.isfinite(v).all():
-        raise ParameterError(f"a polygon footprint needs 3 or more finite (x, y) vertices, got shape {v.shape}")
-    area = 0.5 * float(np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1]))
-    if area < 0:
-        v = v[::-1]
-    if not abs(area) > 1e-12:
-        raise ParameterError("a polygon footprint must enclose an area")
-    e = np.roll(v, -1, axis=0) - v
-    cross = e[:, 0] * np.roll(e[:, 1], -1) - e[:, 1] * np.roll(e[:, 0], -1)
-    if (cross < -1e-12 * max(1.0, float(np.abs(v).max()) ** 2)).any():
-        raise ParameterError("a polygon footprint must be convex (split a concave body into convex parts)")
-    return np.ascontiguousarray(v)
-
-
-@dataclass(frozen=True)
-class Footprint:
-    """A robot's body about its reference point, in its own frame (x forward, y to the left), metres.
-
-    Build one with :meth:`disc`, :meth:`rectangle` or :meth:`polygon`.
-
-    Attributes
-    ----------
-    kind : {"disc", "rectangle", "polygon"}
-    radius : float
-        A disc's radius (0 otherwise).
-    vertices : tuple of (x, y)
-        A rectangle's or polygon's corners, counter-clockwise (empty for a disc).
-    length, width, rear_overhang : float
-        A rectangle's (0 otherwise).
-
-    Examples
-    --------
-    >>> f = Footprint.rectangle(4.3, 2.0, rear_overhang=1.0)
-    >>> round(f.inscribed_radius, 3), round(f.circumscribed_radius, 3)
-    (1.0, 3.448)
-    >>> Footprint.disc(0.5).grown(0.1).radius
-    0.6
-    """
-
-    kind: str
-    radius: float = 0.0
-    vertices: tuple = ()
-    length: float = 0.0
-    width: float = 0.0
-    rear_overhang: float = 0.0
-
-    @classmethod
-    def disc(cls, radius: float) -> "Footprint":
-        return cls("disc", radius=number(radius, "radius", low=0, unit=" of metres"))
-
-    @classmethod
-    def rectangle(cls, length: float, width: float, rear_overhang: float | None = None) -> "Footprint":
-        """``length`` x ``width``, its back ``rear_overhang`` behind the reference point (default: centred)."""
-        length = number(length, "length", low=0, low_open=True, unit=" of metres")
-        width = number(width, "width", low=0, low_open=True, unit=" of metres")
-        back = length / 2 if rear_overhang is None else number(rear_overhang, "rear_overhang", low=0, high=length,
-                                                               unit=" of metres")
-        front, w = length - back, width / 2
-        corners = ((-back, -w), (front, -w), (front, w), (-back, w))
-        return cls("rectangle", vertices=corners, length=length, width=width, rear_overhang=back)
-
-    @classmethod
-    def polygon(cls, vertices) -> "Footprint":
-        """Any convex polygon (its vertices in either order) about the reference point."""
-        v = _convex_ccw(vertices)
-        return cls("polygon", vertices=tuple(map(tuple, v.tolist())))
-
-    # -- derived ---------------------------------------------------------------
-    @property
-    def corners(self) -> np.ndarray:
-        """The vertices as an ``(n, 2)`` array (``(0, 2)`` for a disc)."""
-        return np.asarray(self.vertices, dtype=float).reshape(-1, 2)
-
-    @property
-    def circumscribed_radius(self) -> float:
-        """The farthest body point from the reference point."""
-        if self.kind == "disc":
-            return self.radius
-        return float(np.hypot(*self.corners.T).max())
-
-    @property
-    def inscribed_radius(self) -> float:
-        """The largest disc about the reference point inside the body (0 if the point is on its edge or outside)."""
-        if self.kind == "disc":
-            return self.radius
-        v = self.corners
-        e = np.roll(v, -1, axis=0) - v
-        # signed distance of the origin inside each edge (counter-clockwise: inside is to the left)
-        d = (e[:, 0] * (0 - v[:, 1]) - e[:, 1] * (0 - v[:, 0])) / np.hypot(e[:, 0], e[:, 1])
-        return max(float(d.min()), 0.0)
-
-    def grown(self, margin: float) -> "Footprint":
-        """A footprint holding every point within ``margin`` of this one (a disc's radius plus ``margin``; a
-        polygon's edges moved out by ``margin``, its corners mitred)."""
-        m = number(margin, "margin", low=0, unit=" of metres")
-        if m == 0:
-            return self
-        if self.kind == "disc":
-            return Footprint("disc", radius=self.radius + m)
-        if self.kind == "rectangle":
-            return Footprint.rectangle(self.length + 2 * m, self.width + 2 * m, self.rear_overhang + m)
-        v = self.corners
-        e = np.roll(v, -1, axis=0) - v
-        nrm = np.column_stack([e[:, 1], -e[:, 0]]) / np.hypot(e[:, 0], e[:, 1])[:, None]
-        p = v + m * nrm  # each edge's line moved out, through its moved start
-        out = []
-        for k in range(len(v)):  # vertex k joins edge k - 1 and edge k
-            a, da, b, db = p[k - 1], e[k - 1], p[k], e[k]
-            den = da[0] * db[1] - da[1] * db[0]
-            t = ((b[0] - a[0]) * db[1] - (b[1] - a[1]) * db[0]) / den
-            out.append(a + t * da)
-        return Footprint("polygon", vertices=tuple(map(tuple, np.asarray(out).tolist())))
-
-    def outline(self, pose, samples: int = 32) -> np.ndarray:
-        """The body's outline at world ``pose`` ``(x, y, heading)``, closed, for plots."""
-        x, y = float(pose[0]), float(pose[1])
-        th = float(pose[2]) if len(pose) > 2 else 0.0
-        if self.kind == "disc":
-            t = np.linspace(0, 2 * math.pi, samples + 1)
-            return np.column_stack([x + self.radius * np.cos(t), y + self.radius * np.sin(t)])
-        v = np.vstack([self.corners, self.corners[:1]])
-        c, s = math.cos(th), math.sin(th)
-        return np.column_stack([x + c * v[:, 0] - s * v[:, 1], y + s * v[:, 0] + c * v[:, 1]])
-
-    def to_dict(self) -> dict:
-        if self.kind == "disc":
-            return {"kind": "disc", "radius": self.radius}
-        if self.kind == "rectangle":
-            return {"kind": "rectangle", "length": self.length, "width": self.width,
-                    "rear_overhang": self.rear_overhang}
-        return {"kind": "polygon", "vertices": [list(v) for v in self.vertices]}
-
-
-def sweep_margin(step: float, reach: float, curvature: float) -> float:
-    """Half the farthest any body point moves while the reference point runs ``step`` metres with at most
-    ``curvature`` (1/m): ``step (1 + reach curvature) / 2``, ``reach`` the circumscribed radius.
-
-    Grown by it, a footprint checked at poses ``step`` apart along a curve covers the whole motion.
-
-    >>> round(sweep_margin(0.05, 3.0, 0.25), 6)
-    0.04375
-    """
-    if not math.isfinite(curvature):
-        raise ParameterError("a motion of unbounded curvature has no sweep margin")
-    return 0.5 * step * (1.0 + reach * curvature)
-
-
-def _wrap(a):
-    return (a + math.pi) % (2 * math.pi) - math.pi
-
-
-def dense_poses(points, headings, step: float):
-    """Poses every ``step`` metres (at most) along a polyline, the heading turning evenly along each segment.
-
-    Returns ``(poses (M, 3), source (M,))``: ``source[i]`` is the segment the
-    pose lies on (its start point's index).
-
-    >>> poses, src = dense_poses([[0, 0], [1, 0]], [0.0, 0.0], 0.25)
-    >>> poses[:, 0].tolist(), src.tolist()
-    ([0.0, 0.25, 0.5, 0.75, 1.0], [0, 0, 0, 0, 0])
-    """
-    pts = np.asarray(points, dtype=float).reshape(-1, 2)
-    h = np.asarray(headings, dtype=float).reshape(-1)
-    if len(pts) < 2:
-        return np.column_stack([pts, h[: len(pts)]]), np.zeros(len(pts), dtype=np.int64)
-    seg = np.diff(pts, axis=0)
-    n = np.maximum(np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / step).astype(np.int64), 1)
-    i = np.repeat(np.arange(len(seg)), n)
-    frac = (np.arange(len(i)) - np.repeat(np.cumsum(n) - n, n)) / n[i]
-    turn = _wrap(np.diff(h))
-    xy = np.vstack([pts[:-1][i] + frac[:, None] * seg[i], pts[-1:]])
-    th = np.r_[h[:-1][i] + frac * turn[i], h[-1]]
-    return np.column_stack([xy, th]), np.r_[i, len(seg) - 1]
-
+__all__ = ["Footprint", "CollisionModel", "FOOTPRINT_KINDS", "sweep_margin", "curve_margin", "dense_poses"]
 
 class CollisionModel:
     """A footprint against the real obstacles (see the module notes).
@@ -287,6 +106,9 @@ class CollisionModel:
                 raise ParameterError("the base map must have the grid's shape, resolution and origin")
             self.base_map = b.replace(border=grid.border)
             self._packed = pack_shapes(self.shapes)
+        # the raster covers the shapes on the map only: on a free border, a shape reaching past the edge is
+        # checked exactly for every body that reaches past it too
+        self._outside = grid.border != "wall" and _reach_past(self.shapes, grid.extent)
 
     @classmethod
     def of_scene(cls, scene, footprint: Footprint | None = None, margin: float = 0.0) -> "CollisionModel":
@@ -300,10 +122,13 @@ class CollisionModel:
         return self.base_map is not None
 
     def conservative(self) -> "CollisionModel":
-        """The same footprint against the cells of ``grid`` only (the raster covers the shapes)."""
+        """The same footprint against the cells of ``grid`` only: the raster covers the shapes on the map, and a map
+        with a free border that some shape reaches past is walled, so this never calls free what the exact model
+        does not."""
         if not self.exact_shapes:
             return self
-        return CollisionModel(self.grid, self.base, self.margin)
+        g = self.grid.replace(border="wall") if self._outside else self.grid  # walled: the raster sees no further
+        return CollisionModel(g, self.base, self.margin)
 
     def __repr__(self):
         what = f", {len(self.shapes)} shapes exactly" if self.exact_shapes else ""
@@ -340,8 +165,13 @@ class CollisionModel:
         p = self._poses(poses)
         out = np.empty(len(p), dtype=bool)
         poses_free(*self.kernel_args(), p, out)
-        if self.exact_shapes and not out.all():  # the raster's answer stands where it is free; the rest exactly
-            rest = np.flatnonzero(~out)
+        doubt = ~out
+        if self._outside:
+            x0, x1, y0, y1 = self.grid.extent
+            r = self.outer
+            doubt |= (p[:, 0] - r < x0) | (p[:, 0] + r > x1) | (p[:, 1] - r < y0) | (p[:, 1] + r > y1)
+        if self.exact_shapes and doubt.any():  # the raster's answer stands where it is free; the rest exactly
+            rest = np.flatnonzero(doubt)
             q = np.ascontiguousarray(p[rest])
             ok = np.empty(len(q), dtype=bool)
             poses_free(*self._cell_args(self.base_map), q, ok)
@@ -350,6 +180,16 @@ class CollisionModel:
                               on_shapes)
             out[rest] = ok & on_shapes
         return out
+
+    def checker(self):
+        """A fast ``f(x, y, heading) -> bool`` (free) for one pose at a time against ``grid``'s cells, for callers
+        outside compiled code (OMPL's validity checks)."""
+        args = self.kernel_args()
+
+        def free(x: float, y: float, heading: float) -> bool:
+            return bool(one_pose_free(*args, float(x), float(y), float(heading)))
+
+        return free
 
     def first_collision(self, poses) -> int:
         """The index of the first pose whose footprint collides, or -1."""
@@ -391,6 +231,23 @@ class CollisionModel:
         """The smallest footprint clearance over the poses (``inf`` with no obstacle and no wall)."""
         p = self._poses(poses)
         return float(self.clearance(p, running=True).min()) if len(p) else math.nan
+
+
+def _reach_past(shapes, extent) -> bool:
+    """Some shape's bounding box reaches past the map's ``(xmin, xmax, ymin, ymax)``."""
+    x0, x1, y0, y1 = extent
+    for s in shapes:
+        kind = type(s).__name__
+        if kind == "Rect":
+            box = (s.x, s.x + s.width, s.y, s.y + s.height)
+        elif kind == "Circle":
+            box = (s.cx - s.radius, s.cx + s.radius, s.cy - s.radius, s.cy + s.radius)
+        else:
+            v = np.asarray(s.vertices, dtype=float)
+            box = (v[:, 0].min(), v[:, 0].max(), v[:, 1].min(), v[:, 1].max())
+        if box[0] < x0 or box[1] > x1 or box[2] < y0 or box[3] > y1:
+            return True
+    return False
 
 
 def pack_shapes(shapes) -> tuple:

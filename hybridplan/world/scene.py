@@ -22,6 +22,9 @@ A scene file (YAML 1.2, read by :func:`~hybridplan.world.yaml12.load_yaml`)::
       - circle: [70, 40, 1]
         track: [[70, 40], [70, 10]]
         speed: 0.8               # m/s, back and forth between the two points
+    appearing_obstacles:     # optional: static shapes that are there only from a time on (a closed loop's
+      - at: 5.0                  # surprise: hybridplan drive senses them within its sensor range)
+        rect: [40, 20, 4, 4]
 
 ``border: wall`` makes everything beyond the map's outer edge an obstacle: the
 dilation grows from the edge, the clearance is measured to it, and the
@@ -55,7 +58,7 @@ from .dilation import dilate, point_clearance
 from .formats import MAX_YAML_BYTES, load_yaml, read_map, read_text
 from .grid import BORDERS, MIN_RESOLUTION, GridMap, check_cells, max_cells
 from .raster import raster_work
-from .shapes import MAX_MOVING, Polygon, moving_from_dict, shape_from_dict, shapes_distance
+from .shapes import MAX_MOVING, Polygon, appearing_from_list, moving_from_dict, shape_from_dict, shapes_distance
 from .vehicle import Vehicle
 
 __all__ = ["Scene", "load_scene", "scene_from_dict", "endpoint_cell", "scene_inputs", "MAX_OBSTACLES",
@@ -97,6 +100,9 @@ class Scene:
         time re-read them every step.
     vehicle : Vehicle
         How the robot steers (``vehicle:``; default a point robot of ``robot_radius``).
+    appearing : list of (float, shape)
+        Static obstacles that are there from a time (s) on (``appearing_obstacles:``), sorted by time; not in
+        ``grid`` or ``shapes`` (:meth:`with_obstacles` adds them).
     base : GridMap or None
         The base occupancy from a ``map:`` file, if any.
     border : str
@@ -116,6 +122,7 @@ class Scene:
     extra: dict = field(default_factory=dict)
     moving: list = field(default_factory=list)
     vehicle: Vehicle | None = None
+    appearing: list = field(default_factory=list)
 
     def __post_init__(self):
         for what, v in (("robot_radius", self.robot_radius), ("dilation", self.dilation)):
@@ -128,6 +135,29 @@ class Scene:
     @property
     def border(self) -> str:
         return self.grid.border
+
+    def with_obstacles(self, shapes) -> "Scene":
+        """The same scene with more static obstacles (rasterised onto its grid, judged exactly by the collision
+        model); the appearing ones are kept as they are.
+
+        Examples
+        --------
+        >>> from hybridplan import data_path, load_scene
+        >>> from hybridplan.world.shapes import Rect
+        >>> s = load_scene(data_path("u-trap.yaml"))
+        >>> t = s.with_obstacles([Rect(0, 0, 2, 2)])
+        >>> len(t.shapes) - len(s.shapes), int(t.grid.occupancy.sum() - s.grid.occupancy.sum())
+        (1, 4)
+        """
+        shapes = list(shapes)
+        if not shapes:
+            return self
+        occ = self.grid.occupancy.copy()
+        for sh in shapes:
+            sh.paint(occ, self.grid)
+        scene = replace(self, grid=self.grid.replace(occupancy=occ), shapes=list(self.shapes) + shapes)
+        scene.source = self.source
+        return scene
 
     def with_border(self, border: str) -> "Scene":
         """The same scene with another ``border`` (``"wall"``: the outer edge is an obstacle).
@@ -244,7 +274,8 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
     if not isinstance(data, dict):
         raise SceneError("a scene must be a mapping of keys (name, size, resolution, ...)")
     known = {"name", "size", "resolution", "origin", "robot_radius", "dilation", "map", "obstacles",
-             "start", "goal", "description", "paper", "moving_obstacles", "planner", "vehicle", "border"}
+             "start", "goal", "description", "paper", "moving_obstacles", "planner", "vehicle", "border",
+             "appearing_obstacles"}
     unknown = set(map(str, data)) - known
     if unknown:
         raise SceneError(f"unknown scene key(s) {sorted(unknown)}; known keys: {sorted(known)}")
@@ -315,6 +346,7 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
         raise SceneError("moving_obstacles must be a list")
     if len(moving) > MAX_MOVING:
         raise SceneError(f"moving_obstacles: {len(moving)} is more than the {MAX_MOVING} a scene may have")
+    appearing = appearing_from_list(data.get("appearing_obstacles"), MAX_OBSTACLES - len(obstacles))
     scene = Scene(
         name=name,
         grid=GridMap(occ, res, origin, name, border),
@@ -327,6 +359,7 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
         extra=extra,
         moving=[moving_from_dict(m) for m in moving],
         vehicle=vehicle,
+        appearing=appearing,
     )
     check_tracks(scene)
     return scene

@@ -286,6 +286,34 @@ def shapes_distance(shapes, pts: np.ndarray) -> np.ndarray:
     return d
 
 
+def appearing_from_list(items, room: int) -> list:
+    """``appearing_obstacles:`` as ``(time, shape)`` pairs, sorted by time (each item a shape and ``at:``); at most
+    ``room`` of them (what the scene's obstacle limit leaves).
+
+    >>> [(at, type(s).__name__) for at, s in appearing_from_list([{"at": 5, "circle": [1, 1, 1]}], 10)]
+    [(5.0, 'Circle')]
+    """
+    if items is None:
+        return []
+    if not isinstance(items, list):
+        raise SceneError("appearing_obstacles must be a list of shapes, each with an 'at:' time in seconds")
+    if len(items) > room:
+        raise SceneError(f"appearing_obstacles: {len(items)} more obstacles than the scene's limit leaves room for "
+                         f"({room})")
+    out = []
+    for k, item in enumerate(items):
+        if not isinstance(item, dict) or "at" not in item:
+            raise SceneError(f"appearing_obstacles[{k}] must be a shape with an 'at:' time, got {excerpt(item)}")
+        at = number(item["at"], f"appearing_obstacles[{k}].at", low=0, high=1e6, unit=" of seconds",
+                    error=SceneError)
+        shape = {key: v for key, v in item.items() if key != "at"}
+        try:
+            out.append((at, shape_from_dict(shape)))
+        except SceneError as e:
+            raise SceneError(f"appearing_obstacles[{k}]: {e}") from None
+    return sorted(out, key=lambda p: p[0])
+
+
 def moving_from_dict(item) -> MovingDisc:
     """A :class:`MovingDisc` from a scene's ``moving_obstacles:`` entry; speeds are at most :data:`MAX_SPEED` m/s."""
     if not isinstance(item, dict) or "circle" not in item:
