@@ -373,3 +373,22 @@ def test_random_scenes_give_drivable_paths(seed):
     assert res.reached
     assert res.feasibility["feasible"]
     check_body_free(pb.collision_grid, pb.footprint, res, pb.start.as_tuple(), 2.0)
+
+
+def test_a_start_that_grazes_a_wall_by_less_than_the_sweep_margin_is_still_driven_off():
+    """A forward-only car 5 cm off a wall, heading 9 degrees into it: the only way out is a turn away that first dips
+    2 cm nearer the wall, less than the sweep margin (3 cm).  Refused by the grown check alone; found because a
+    grown collision only means the step around it is walked finely (and the path is then free by the report)."""
+    occ = np.zeros((60, 300), dtype=bool)
+    occ[0, :] = True                                   # a wall along y in [0, 0.1)
+    grid = GridMap(occ, resolution=0.1)
+    R = 1.0 / math.tan(math.radians(30))
+    start = (27.0, 0.1 + 0.4 + 0.05, math.pi + math.radians(9))
+    res = hybrid_astar(grid, start, (12.0, 3.0), R, footprint=Footprint.disc(0.4), reverse=False)
+    assert res.reached, res.outcome
+    assert res.info["margin"] > 0.021                  # the dip is inside the margin, so the fine walk found it
+    pts = np.column_stack([res.points[:, :2], res.arrays["heading"]])
+    from hybridplan.world.collision import CollisionModel
+
+    model = CollisionModel(grid, Footprint.disc(0.4))
+    assert model.free(pts).all() and 0 < model.min_clearance(pts) < 0.05

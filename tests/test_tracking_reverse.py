@@ -209,3 +209,21 @@ def test_a_nanometre_last_step_does_not_turn_the_goal_line():
     for controller in ("pure-pursuit", "stanley"):      # (along the nanometre: missed 0.93 m off, and 0.34 m)
         r = track(pts, FORWARD_ONLY, controller=controller)
         assert r["reached"] and r["max_lateral_error"] < 0.02 and r["time_s"] == pytest.approx(10.0, abs=1e-3)
+
+
+@pytest.mark.parametrize("controller", CONTROLLERS)
+def test_a_piece_that_loops_back_past_its_own_cusp_line_is_driven_to_its_cusp(controller):
+    """West 15 m, a U-turn to face east, then back up west: the start lies beyond the first piece's end line (the
+    line through its cusp across its last heading), which must not count as being at the cusp."""
+    R3 = 3.0
+    straight = np.column_stack([np.linspace(20, 5, 301), np.full(301, 5.0), np.full(301, math.pi)])
+    a = np.linspace(0, math.pi, 200)[1:]    # clockwise from heading west to heading east, centre (5, 8)
+    turn = np.column_stack([5 - R3 * np.sin(a), 8 - R3 * np.cos(a), math.pi - a])
+    back = np.column_stack([np.linspace(5, 2, 61)[1:], np.full(60, 11.0), np.zeros(60)])
+    pts = np.vstack([straight, turn, back])
+    direction = np.r_[np.ones(len(straight) + len(turn), dtype=np.int8), -np.ones(len(back), dtype=np.int8)]
+    res = PlanResult("loop", True, "reached", points=pts[:, :2], arrays={"heading": pts[:, 2], "direction": direction})
+    r = track(res, CAR, controller=controller)
+    assert r["outcome"] == "reached" and r["cusps_passed"] == 1
+    stop = r["cusp_stops"][0]
+    assert math.hypot(stop["x"] - 5.0, stop["y"] - 11.0) < 0.5 and stop["time_s"] > 10

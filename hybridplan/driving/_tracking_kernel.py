@@ -309,7 +309,8 @@ def drive(seg, first, last, pdir, pend, prm, st, ist, traj, spd, steer, curv, cm
             if ist[I_MOVED] == 1 and n > 1:
                 _cut_on_line(st, traj, spd, tim, upper, n, ex, ey, ux, uy)
             return CROSSED
-        if not final and v == 0.0 and (d_rem <= cusp_tol or line >= -1e-9):   # at rest at the cusp: turn round
+        # at rest at the cusp (or past its line, near the piece's end: not a piece that loops back past it)
+        if not final and v == 0.0 and (d_rem <= cusp_tol or (i_rear >= r1 - 1 and line >= -1e-9)):
             cusp_log[p, 0], cusp_log[p, 1], cusp_log[p, 2], cusp_log[p, 3] = x, y, t, to_end
             p += 1
             ist[I_P], ist[I_REAR], ist[I_FRONT], ist[I_MOVED] = p, first[p], first[p], 0
@@ -381,8 +382,11 @@ def _regulated_speed(seg, prm, st, ist, query, answer, world, reach, x, y, th, d
     look-ahead arc (the commanded curvature, up to the carrot and no farther
     than the piece's end, for at most
     ``max_allowed_time_to_collision_up_to_carrot`` at the commanded speed,
-    and never shorter than the distance to stop in) is checked by the
-    collision model; a hit blocks the car for good.  The arc's length is
+    and never shorter than the distance to stop in unless the piece ends
+    first) is checked by the
+    collision model; a hit makes the car brake, and the block lifts when a
+    later arc is clear (the car steered back towards the path while braking);
+    at rest and still blocked, the run ends ``"blocked"``.  The arc's length is
     taken at the speed before the proximity term (which needs the answer):
     at least the commanded speed's, as every term only lowers it.
     """
@@ -398,8 +402,12 @@ def _regulated_speed(seg, prm, st, ist, query, answer, world, reach, x, y, th, d
         if prm[P_T_COLLISION] > 0.0:
             u_arc = _approach(max(u_reg, v_min), d_app, d_rem, to_end, prm[P_V_APPROACH])
             reach_d = min(target_dist, to_end, min(u_arc, v_des) * prm[P_T_COLLISION])
-            reach_d = max(reach_d, u0 * u0 / (2.0 * prm[P_DECEL]) + u0 * prm[P_DT])
+            # never shorter than the distance to stop in, and never past the piece's end: the car stops at a
+            # cusp (it brakes for it) and the run ends at the goal line, so what lies beyond is not driven
+            reach_d = min(max(reach_d, u0 * u0 / (2.0 * prm[P_DECEL]) + u0 * prm[P_DT]), to_end)
         need = (cost_dist > 0.0 and c < cost_dist) or (reach_d > 0.0 and c <= reach_d * (1.0 + reach * abs(kappa)))
+        if not (reach_d > 0.0 and c <= reach_d * (1.0 + reach * abs(kappa))):
+            ist[I_BLOCKED] = 0   # the arc cannot reach an obstacle: a block lifts
         if need:
             if ist[I_ANSWERED] == 0:
                 query[0, 0], query[0, 1], query[0, 2] = x, y, th
@@ -415,9 +423,12 @@ def _regulated_speed(seg, prm, st, ist, query, answer, world, reach, x, y, th, d
             c = answer[0]
             st[S_CLB] = c
             hit = int(answer[1])
-            if hit >= 0 and ist[I_BLOCKED] == 0:
+            if hit >= 0:
+                if ist[I_BLOCKED] == 0:
+                    st[S_BX], st[S_BY], st[S_BTH] = query[hit + 1, 0], query[hit + 1, 1], query[hit + 1, 2]
                 ist[I_BLOCKED] = 1
-                st[S_BX], st[S_BY], st[S_BTH] = query[hit + 1, 0], query[hit + 1, 1], query[hit + 1, 2]
+            elif reach_d > 0.0:
+                ist[I_BLOCKED] = 0   # the arc is clear again (the car steered back onto the path while braking)
     u_cost = v_des
     if world and cost_dist > 0.0 and c < cost_dist:
         u_cost = v_des * prm[P_COST_GAIN] * c / cost_dist

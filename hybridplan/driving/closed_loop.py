@@ -18,7 +18,9 @@
 The run ends ``"reached"``, ``"collided"`` (the footprint touched a real obstacle: one that appeared too close to
 be avoided, or one the controller drove into), ``"no_path"`` (the planner found none from where the car is, or
 a sensed obstacle took the goal),
-``"gave_up"`` (``max_replans`` replans) or ``"timeout"`` (``max_time``).
+``"plan_failed"`` (the planner returned a run that did not reach the goal: a potential field that stalled or
+collided, a sampling planner out of iterations; its outcome is in the last replan), ``"gave_up"``
+(``max_replans`` replans) or ``"timeout"`` (``max_time``).
 
 The tracker is causal and deterministic, so driving a plan to its end and cutting the trajectory at the first
 event is the same as stopping there: each plan is tracked once.
@@ -51,7 +53,7 @@ __all__ = ["drive", "REPLAN_REASONS", "OUTCOMES"]
 #: Why a plan was made.
 REPLAN_REASONS = ("start", "sensed", "deviated", "blocked", "missed")
 #: How a closed-loop run ends.
-OUTCOMES = ("reached", "collided", "no_path", "gave_up", "timeout")
+OUTCOMES = ("reached", "collided", "no_path", "plan_failed", "gave_up", "timeout")
 
 
 def _plan_from(scene: Scene, pose, planner: str, params: dict):
@@ -159,7 +161,7 @@ def drive(scene: Scene, *, planner: str = "hybrid-astar", controller: str = "reg
                                "outcome": res.outcome, "planning_ms": res.time_ms,
                                "length": res.length if res.reached else None, "expanded": int(res.expanded)})
         if not res.reached:
-            outcome = "no_path" if res.outcome == "no_path" else "gave_up"
+            outcome = "no_path" if res.outcome == "no_path" else "plan_failed"
             break
         out["plans"].append(res.points.copy())
         if t_max is None:

@@ -65,10 +65,13 @@ Pure Pursuit for Robot Path Tracking", Autonomous Robots 47, 2023; Nav2's
     it would drive (its curvature, in its direction, up to the carrot and for
     at most ``max_allowed_time_to_collision_up_to_carrot`` at the commanded
     speed) is checked with the collision model; where the footprint would
-    touch an obstacle the car brakes to a stop and the run ends
-    ``"blocked"``.  Unlike Nav2 the checked arc is never shorter than the
-    distance the car needs to stop (``v^2 / (2 max_decel) + v dt``), so a
-    stop before the obstacle is always possible.  The speed starts from rest.
+    touch an obstacle the car brakes; the block lifts when a later arc is
+    clear, and a car at rest still blocked ends the run ``"blocked"`` (or
+    ``"reached"`` within the goal tolerance).  Unlike Nav2 the checked arc is
+    never shorter than the distance the car needs to stop (``v^2 / (2
+    max_decel) + v dt``), so a stop before the obstacle is always possible,
+    and never runs past the piece's end (the car stops at a cusp; the run
+    ends at the goal line).  The speed starts from rest.
     A value of 0 turns a regulation off (``regulated_linear_scaling_min_radius``,
     ``cost_scaling_dist``, ``approach_velocity_scaling_dist``,
     ``max_allowed_time_to_collision_up_to_carrot``).

@@ -410,7 +410,10 @@ def _report(run, pieces, obstacles, vehicle, model, controller, g, v, dt, tol, l
     steer, curv, cmd, upper = run["steer"], run["curv"], run["cmd"], run["upper"]
     end = run["end"]
     goal = pieces.points[-1]
-    outcome = _END.get(end) or ("reached" if math.hypot(*(traj[-1, :2] - goal)) <= tol else "missed")
+    at_goal = math.hypot(*(traj[-1, :2] - goal)) <= tol
+    outcome = _END.get(end) or ("reached" if at_goal else "missed")
+    if outcome == "blocked" and at_goal and piece[-1] == len(pieces.bounds) - 1:
+        outcome = "reached"   # at rest within the tolerance of the goal, before an obstacle past it
     hit_at = -1
     if obstacles.known:  # the run ends at the first state whose footprint collides
         for k in range(0, len(traj), _CHUNK):

@@ -15,7 +15,9 @@ walk along the segment, at poses ``ds`` apart:
   whatever the heading, and the walk skips them.  An endpoint that is free
   only without the margin (a start or goal pose close to an obstacle) has the
   ``ds`` next to it checked every ``ds / 8`` with ``fine``, the model grown by
-  that smaller step's margin.
+  that smaller step's margin; so has every step next to a pose whose grown
+  footprint collides, so a curve that grazes an obstacle by less than the
+  margin is still found.
 * **Cost.**  ``cost`` is a field of values in ``[0, 1]`` per cell (the
   inflation field of :mod:`hybridplan.planners.hybrid_astar`) and the body
   points it is read under; the walk adds, at poses at most a cell apart, the
@@ -93,11 +95,31 @@ def pose_ok(cm, memo, wx, wy, x, y, th):
 
 
 @nb.njit(cache=True)
+def _fine_walk(fine, wx, wy, x, y, th, ty, sg, s0, s1, R):
+    """The footprint of ``fine`` is free at ``s1`` and at ``FINE`` even sub-steps of ``(s0, s1]`` along the segment."""
+    px, py, pth = advance(x, y, th, ty, sg * s1, R)
+    if not _exact(fine, wx, wy, px, py, pth):  # the likeliest place of a real collision first
+        return False
+    for j in range(1, FINE):
+        q = s0 + j * (s1 - s0) / FINE
+        qx, qy, qth = advance(x, y, th, ty, sg * q, R)
+        if not _exact(fine, wx, wy, qx, qy, qth):
+            return False
+    return True
+
+
+@nb.njit(cache=True)
 def segment_walk(cm, fine, memo, cost, wx, wy, x, y, th, ty, l, R, ds, first, last, with_cost):
     """``(free, integral)`` of one segment of signed length ``l`` from pose ``(x, y, th)`` (known free).
 
     ``first`` / ``last``: the segment starts / ends at an endpoint checked
     only without the margin; its neighbouring step is then walked finely.
+    Elsewhere a pose whose grown footprint collides is not yet a collision:
+    the step before it (and the step after, unless the next pose is free
+    grown again) is walked finely, so a curve that grazes an obstacle by less
+    than the margin is refused only when it comes within ``fine``'s margin.
+    The segment's start needs only be free for ``fine``: its first step is
+    walked finely when it is not free grown.
     ``integral`` (when ``with_cost``) is the cost's integral along the
     segment (metres), by the midpoint rule on pieces of at most a cell:
     ``cost = (field, probes)``, the cost at a pose the largest value of
@@ -114,6 +136,9 @@ def segment_walk(cm, fine, memo, cost, wx, wy, x, y, th, ty, l, R, ds, first, la
     h = L / n
     half = res * 0.7071067811865476
     free_until = 0.0
+    # the pose before is free for the grown footprint (so the motion from it is covered); a segment's start is
+    # free at least for the fine one (a bare endpoint, or the end of a segment walked finely)
+    prev_grown = (not first) and pose_ok(cm, memo, wx, wy, x, y, th)
     k = 1
     while k <= n:
         s = k * h
@@ -122,28 +147,27 @@ def segment_walk(cm, fine, memo, cost, wx, wy, x, y, th, ty, l, R, ds, first, la
         r = int(math.floor((py - oy) / res))
         if r < 0 or c < 0 or r >= H or c >= W:
             return False, 0.0
-        if (first and k == 1) or (last and k == n):  # next to a bare endpoint: the step in fine sub-steps
-            for j in range(1, FINE + 1):
-                q = s - h + j * h / FINE
-                if k == n and last and j == FINE:
-                    break  # the endpoint itself, checked by the caller
-                qx, qy, qth = advance(x, y, th, ty, sg * q, R)
+        if last and k == n:  # the step into a bare endpoint, which the caller checks: in fine sub-steps
+            for j in range(1, FINE):
+                qx, qy, qth = advance(x, y, th, ty, sg * (s - h + j * h / FINE), R)
                 if not _exact(fine, wx, wy, qx, qy, qth):
                     return False, 0.0
-            if not (k == n and last) and not pose_ok(cm, memo, wx, wy, px, py, pth):
-                return False, 0.0
             k += 1
             continue
-        # free here and for the next d metres whatever the heading, with the reference point still on the map
-        d = min(clr[r, c] - half - outer, px - ox, ox + W * res - px, py - oy, oy + H * res - py)
-        if d >= h:  # skip the poses in between
-            free_until = s + d
-            k = max(k + 1, int(math.floor(free_until / h)) + 1)
-            if last and k > n - 1:
-                k = min(k, n)  # the step before a bare goal is still walked finely
-            continue
-        if not pose_ok(cm, memo, wx, wy, px, py, pth):
-            return False, 0.0
+        grown = pose_ok(cm, memo, wx, wy, px, py, pth)
+        if not (grown and prev_grown):  # the motion from the pose before is not covered: walk it finely
+            if not _fine_walk(fine, wx, wy, x, y, th, ty, sg, s - h, s, R):
+                return False, 0.0
+        prev_grown = grown
+        if grown:
+            # free here and for the next d metres whatever the heading, with the reference point still on the map
+            d = min(clr[r, c] - half - outer, px - ox, ox + W * res - px, py - oy, oy + H * res - py)
+            if d >= h:  # skip the poses in between
+                free_until = s + d
+                k = max(k + 1, int(math.floor(free_until / h)) + 1)
+                if last and k > n - 1:
+                    k = min(k, n)  # the step before a bare goal is still walked finely
+                continue
         k += 1
     total = 0.0
     if with_cost:
