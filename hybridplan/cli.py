@@ -340,6 +340,17 @@ def _check_swept(planner: str, params: dict) -> None:
 def _reproduce(args) -> int:
     from .repro.reproduce import reproduce
 
+    if args.confirm is not None:
+        from .repro.confirm import confirm
+
+        if args.output_dir:
+            raise HybridPlanError("--output-dir: a confirmatory pass writes its notebooks to a temporary folder")
+        done = confirm(args.confirm, notebooks=args.notebooks or None, figures_dir=args.figures, jobs=args.jobs)
+        for r in done["runs"]:
+            same = "confirmed" if r["verdict"] == r["committed_verdict"] else f"changed to {r['verdict']}"
+            print(f"{r['target']} ({r['notebook']}): {same} with seed {r['seed']}")
+        print(f"wrote {shown(done['report'])}")
+        return 0
     out = reproduce(notebooks=args.notebooks or None, figures_dir=args.figures,
                     output_dir=args.output_dir, jobs=args.jobs)
     print(f"wrote {shown(out)}")

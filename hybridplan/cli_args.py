@@ -232,6 +232,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--output-dir", help="write executed notebooks here instead of in place")
     s.add_argument("--jobs", "-j", type=checked(whole, low=1, high=256),
                    help="notebooks run at once, each in its own kernel (default: one per core)")
+    s.add_argument("--confirm", type=checked(whole, low=0), metavar="SEED",
+                   help="confirmatory pass: re-run the notebooks that have a seed parameter with this new seed "
+                        "(into a temporary folder), record in figures/confirmations.json whether each verdict held, "
+                        "and rewrite figures/REPRODUCTION.md")
 
     s = sub.add_parser("explore", parents=[common],
                        help="start JupyterLab on the interactive explorer of a scene and print its URL")

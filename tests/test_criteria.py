@@ -31,9 +31,9 @@ def test_a_criterion_refuses_incomplete_evidence():
 def test_a_criterion_cannot_be_registered_twice_or_without_two_verdicts():
     target = next(iter(RULES))
     with pytest.raises(ValueError, match="already"):
-        criteria.criterion(target, "x", {"reproduced": {}, "partly": {}})(lambda: "partly")
+        criteria.criterion(target, "x", {"reproduced": {}, "partly": {}}, provenance="declared before the run")(lambda: "partly")
     with pytest.raises(ValueError, match="at least two"):
-        criteria.criterion("T999-F1", "x", {"reproduced": {}})(lambda: "reproduced")
+        criteria.criterion("T999-F1", "x", {"reproduced": {}}, provenance="declared before the run")(lambda: "reproduced")
 
 
 def test_the_record_carries_the_criterion_and_the_computed_verdict(capsys):

@@ -1,4 +1,10 @@
-"""Execute the notebooks and gather their verdicts into ``figures/REPRODUCTION.md``."""
+"""Execute the notebooks and gather their verdicts into ``figures/REPRODUCTION.md``.
+
+The report's claims come from the project's own target list
+(:func:`~hybridplan.repro.report.package_targets`), not from ``../shared/``, so a
+clone alone writes the same report; its ``confirmed`` column from
+``figures/confirmations.json`` (:mod:`hybridplan.repro.confirm`).
+"""
 
 from __future__ import annotations
 
@@ -12,9 +18,12 @@ from ..checks import whole
 from ..repro.report import collect_verdicts, write_report
 from ..optional import require
 
-__all__ = ["reproduce", "tidy_notebook", "shared_dir", "ROOT"]
+__all__ = ["reproduce", "tidy_notebook", "shared_dir", "execute_notebooks", "report_from_notebooks",
+           "load_confirmations", "ROOT", "CONFIRMATIONS"]
 
 ROOT = Path(__file__).resolve().parents[2]
+#: The confirmatory pass's runs, beside the report in ``figures/``.
+CONFIRMATIONS = "confirmations.json"
 
 
 def shared_dir() -> Path | None:
@@ -62,16 +71,49 @@ def tidy_notebook(path) -> None:
     path.write_text(nbformat.writes(nbformat.from_dict(nb)))  # as papermill writes it
 
 
-def _run_notebook(nb: str, out: str, figures_rel: str) -> None:
+def _run_notebook(nb: str, out: str, parameters: dict) -> None:
     """Execute one notebook with papermill in this process, then tidy it (a worker of :func:`reproduce`)."""
     pm = require("papermill", "notebooks", "hybridplan reproduce")
     from . import kernels
 
     Path(out).parent.mkdir(parents=True, exist_ok=True)
     pm.execute_notebook(nb, out, cwd=str(Path(nb).parent), progress_bar=False,
-                        parameters={"figures_dir": figures_rel}, **kernels.papermill_options(),
+                        parameters=parameters, **kernels.papermill_options(),
                         store_widget_state=False)  # an explorer's widget state is large and changes every run
     tidy_notebook(Path(out))
+
+
+def execute_notebooks(paths, outs, parameters, jobs=None, progress=True) -> None:
+    """Run each notebook of ``paths`` into ``outs`` with its ``parameters`` dict, one process per running notebook."""
+    from . import kernels  # needs jupyter_client, which papermill brings
+    from ..progress import progress_bar
+
+    jobs = whole(jobs if jobs is not None else (os.cpu_count() or 1), "jobs", low=1, high=256)
+    # One process per running notebook: papermill changes the working directory of its process
+    # (``cwd=``), so two notebooks in threads of one process would race for it.  Each process forks its
+    # notebooks' kernels from a zygote (repro/kernels.py) that it starts first, to import while papermill does.
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=min(jobs, len(paths)), mp_context=ctx,
+                             initializer=kernels.start_zygote) as pool, \
+            progress_bar(total=len(paths), desc="notebooks", unit="nb", disable=not progress) as bar:
+        futures = [pool.submit(_run_notebook, str(nb), str(out), p) for nb, out, p in zip(paths, outs, parameters)]
+        for _ in as_completed(futures):
+            bar.update(1)
+        for f in futures:
+            f.result()  # the first failure, in the notebooks' order
+
+
+def load_confirmations(figures_dir=None) -> dict:
+    """The confirmatory pass's runs, ``figures/confirmations.json`` (empty when none has run)."""
+    path = Path(figures_dir or ROOT / "figures") / CONFIRMATIONS
+    return json.loads(path.read_text()) if path.exists() else {"runs": []}
+
+
+def report_from_notebooks(notebooks, figures_dir=None) -> Path:
+    """Write ``REPRODUCTION.md`` in ``figures_dir`` from the executed ``notebooks``, the package's targets and the confirmations."""
+    fig_dir = Path(figures_dir or ROOT / "figures")
+    records = [rec for nb in sorted(notebooks) for rec in collect_verdicts(nb)]
+    return write_report(records, fig_dir / "REPRODUCTION.md", confirmations=load_confirmations(fig_dir))
 
 
 def reproduce(notebooks=None, notebooks_dir=None, figures_dir=None, output_dir=None,
@@ -101,36 +143,16 @@ def reproduce(notebooks=None, notebooks_dir=None, figures_dir=None, output_dir=N
     Path of the report.
     """
     require("papermill", "notebooks", "hybridplan reproduce")  # the one-line error, before any work
-    from . import kernels  # needs jupyter_client, which papermill brings
-
-    from ..progress import progress_bar
-
     nb_dir = Path(notebooks_dir or ROOT / "notebooks").resolve()
     fig_dir = Path(figures_dir or ROOT / "figures").resolve()
     paths = [Path(p).resolve() for p in notebooks] if notebooks else sorted(nb_dir.glob("*.ipynb"))
     if not paths:
         raise FileNotFoundError(f"no notebooks found in {nb_dir}")
     fig_dir.mkdir(parents=True, exist_ok=True)
-    jobs = whole(jobs if jobs is not None else (os.cpu_count() or 1), "jobs", low=1, high=256)
-
     outs = [Path(output_dir).resolve() / nb.name if output_dir else nb for nb in paths]
-    rel = [os.path.relpath(fig_dir, nb.parent) for nb in paths]
-    # One process per running notebook: papermill changes the working directory of its process
-    # (``cwd=``), so two notebooks in threads of one process would race for it.  Each process forks its
-    # notebooks' kernels from a zygote (repro/kernels.py) that it starts first, to import while papermill does.
-    ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=min(jobs, len(paths)), mp_context=ctx,
-                             initializer=kernels.start_zygote) as pool, \
-            progress_bar(total=len(paths), desc="notebooks", unit="nb", disable=not progress) as bar:
-        futures = [pool.submit(_run_notebook, str(nb), str(out), r) for nb, out, r in zip(paths, outs, rel)]
-        for _ in as_completed(futures):
-            bar.update(1)
-        for f in futures:
-            f.result()  # the first failure, in the notebooks' order
+    params = [{"figures_dir": os.path.relpath(fig_dir, nb.parent)} for nb in paths]
+    execute_notebooks(paths, outs, params, jobs=jobs, progress=progress)
     # the report covers every executed notebook where these were written, not only the ones run now: running
     # one notebook again updates its rows and keeps the others'
     executed = sorted({nb for folder in {out.parent for out in outs} for nb in folder.glob("*.ipynb")})
-    records = [rec for out in executed for rec in collect_verdicts(out)]
-    shared = shared_dir()
-    targets = shared / "REPRODUCTION-TARGETS.md" if shared else None
-    return write_report(records, fig_dir / "REPRODUCTION.md", targets)
+    return report_from_notebooks(executed, fig_dir)

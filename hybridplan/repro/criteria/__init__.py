@@ -1,14 +1,27 @@
-"""The test that decides each reproduction target's verdict, declared before any number is seen.
+"""The test that decides each reproduction target's verdict, with an honest record of when it was written.
 
-Every target in ``REPRODUCTION-TARGETS.md`` has one :class:`Criterion`: a
-sentence saying what is measured, on which runs and against which threshold,
-and a function that turns the measured evidence into a verdict.  A notebook
-passes its evidence to :func:`~hybridplan.repro.report.report_target`, which
-looks the criterion up here, computes the verdict and writes the criterion's
-sentence into the record; no notebook writes a verdict as a literal.
+Every target of the project's list (``hybridplan/repro/targets.csv``) has one
+:class:`Criterion`: a sentence saying what is measured, on which runs and
+against which threshold, and a function that turns the measured evidence into
+a verdict.  A notebook passes its evidence to
+:func:`~hybridplan.repro.report.report_target`, which looks the criterion up
+here, computes the verdict and writes the criterion's sentence into the
+record; no notebook writes a verdict as a literal.
+
+Most of these criteria were *not* declared before any number was seen: the
+registry was written after the notebooks had printed their numbers, and some
+rules were changed once the numbers were known.  Each criterion says so in its
+``provenance``: ``"declared before the run"`` only where that is true,
+otherwise ``"written after the numbers: ..."`` or ``"revised after the
+numbers: <what changed, why>"``.  From the freeze on
+(:mod:`hybridplan.repro.freeze`, ``criteria/frozen.json``) every change to a
+criterion's code or text must be said in its provenance and re-frozen, and
+the confirmatory pass (``hybridplan reproduce --confirm SEED``) re-runs the
+notebooks on seeds chosen after the freeze.
 
 Each criterion also carries ``examples``: one evidence set per verdict it can
-return.  ``tests/test_criteria.py`` runs them, so every criterion is shown to be
+return, synthetic (made-up numbers near the rule's edges, not the measured
+ones).  ``tests/test_criteria.py`` runs them, so every criterion is shown to be
 able to say each of its verdicts (a test that can only pass is no test).
 
 The modules group the targets by subject, in the order of the data path:
@@ -21,7 +34,7 @@ The modules group the targets by subject, in the order of the data path:
 * :mod:`.grid_search`: A*'s directions and heuristics (T001-F2, E2);
 * :mod:`.fusion`: the A*-APF fusion (T001-E12, F7, F9);
 * :mod:`.smoothing`: curve fitting (T000-F13, T004-F1);
-* :mod:`.paper003`: the 2 m world (T003-F1, F3, T1).
+* :mod:`.paper003`: the 2 m world (T003-F1, F3, T1a, T1b).
 
 Examples
 --------
@@ -39,13 +52,14 @@ from __future__ import annotations
 
 import importlib
 import inspect
+import re
 from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
 from ...analysis.statistics import SuccessRate
 
 __all__ = ["Criterion", "criterion", "get", "decide", "registry", "parts_verdict", "rate_verdict", "share_examples",
-           "VERDICTS", "SUBJECTS"]
+           "check_provenance", "VERDICTS", "SUBJECTS", "PROVENANCE"]
 
 VERDICTS = ("reproduced", "partly", "not reproduced")
 SUBJECTS = ("dilation", "potential", "baselines", "hybrid", "grid_search", "fusion", "smoothing", "paper003")
@@ -67,12 +81,18 @@ class Criterion:
         Keyword evidence -> one of :data:`VERDICTS`.
     examples : dict
         Verdict -> evidence that yields it; one entry per verdict the rule can return.
+    provenance : str
+        When the rule was written relative to the numbers it judges:
+        ``"declared before the run"`` (only where true), ``"written after the
+        numbers: ..."`` or ``"revised after the numbers: <what changed,
+        why>"`` (:data:`PROVENANCE`).
     """
 
     target: str
     text: str
     decide: Callable[..., str]
     examples: Mapping[str, Mapping] = field(default_factory=dict)
+    provenance: str = ""
 
     @property
     def verdicts(self) -> tuple[str, ...]:
@@ -91,15 +111,38 @@ class Criterion:
         return verdict
 
 
-def criterion(target: str, text: str, examples: Mapping[str, Mapping]):
-    """Register the decorated function as ``target``'s criterion (one registration per target)."""
+#: The three forms a criterion's provenance takes; the last two say what, and why, after a colon.
+PROVENANCE = ("declared before the run", "written after the numbers: ", "revised after the numbers: ")
+
+
+def check_provenance(target: str, provenance: str) -> str:
+    """``provenance`` with its whitespace folded, or ``ValueError`` unless it has one of the forms of :data:`PROVENANCE`.
+
+    >>> check_provenance("T000-F1", "revised after the numbers:  the threshold moved")
+    'revised after the numbers: the threshold moved'
+    """
+    text = " ".join(str(provenance).split())
+    ok = text == PROVENANCE[0] or any(re.match(re.escape(p.strip()) + r" \S", text) for p in PROVENANCE[1:])
+    if not ok:
+        raise ValueError(f"{target}: provenance must be {PROVENANCE[0]!r}, or start with {PROVENANCE[1]!r} or "
+                         f"{PROVENANCE[2]!r} and say what and why; got {provenance!r}")
+    return text
+
+
+def criterion(target: str, text: str, examples: Mapping[str, Mapping], *, provenance: str):
+    """Register the decorated function as ``target``'s criterion (one registration per target).
+
+    ``provenance`` is required: when the rule was written relative to the
+    numbers (:func:`check_provenance`).
+    """
     def register(fn):
         if target in _REGISTRY:
             raise ValueError(f"{target} already has a criterion")
         unknown = set(examples) - set(VERDICTS)
         if unknown or len(examples) < 2:
             raise ValueError(f"{target}: examples must name at least two of {VERDICTS}, got {sorted(examples)}")
-        _REGISTRY[target] = Criterion(target, " ".join(text.split()), fn, dict(examples))
+        _REGISTRY[target] = Criterion(target, " ".join(text.split()), fn, dict(examples),
+                                      check_provenance(target, provenance))
         return fn
     return register
 

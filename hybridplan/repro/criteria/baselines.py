@@ -28,6 +28,10 @@ from . import criterion, rate_verdict, share_examples
         "partly": dict(longer=success_rate(20, 20), time_ratio=1.2),
         "not reproduced": dict(longer=success_rate(2, 20), time_ratio=0.5),
     },
+    provenance=("revised after the numbers: the notebook's earlier rule also required RRT's simplified "
+                "path to be longer than A*'s, which held on 8 of 20 seeds (partly); the registry dropped that part "
+                "and the verdict became reproduced, a change that went the project's way (issue 34, point 2); the "
+                "dropped part is to be restored or shown beside the verdict"),
 )
 def _t000_f7(longer: SuccessRate, time_ratio: float) -> str:
     length = rate_verdict(longer, at_least=0.5)
@@ -47,6 +51,9 @@ def _t000_f7(longer: SuccessRate, time_ratio: float) -> str:
     paper sets it against). The share of such queries, with its 95 % Wilson interval, is judged against 50 %:
     whole interval at or above: reproduced; straddling: partly; whole interval below: not reproduced.""",
     examples=share_examples("sharper", 26),
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms"),
 )
 def _t000_f8(sharper: SuccessRate) -> str:
     return rate_verdict(sharper, at_least=0.5)
@@ -62,10 +69,13 @@ def _t000_f8(sharper: SuccessRate) -> str:
     path turns more sharply than IA*'s, with its 95 % Wilson interval, is judged against 50 %: whole interval
     at or above: reproduced; straddling: partly; whole interval below: not reproduced.""",
     examples={
-        "reproduced": dict(repairs_optimal=True, sharper=success_rate(40, 48)),
-        "partly": dict(repairs_optimal=True, sharper=success_rate(22, 48)),
-        "not reproduced": dict(repairs_optimal=True, sharper=success_rate(5, 48)),
+        "reproduced": dict(repairs_optimal=True, sharper=success_rate(30, 36)),
+        "partly": dict(repairs_optimal=True, sharper=success_rate(17, 36)),
+        "not reproduced": dict(repairs_optimal=True, sharper=success_rate(4, 36)),
     },
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms; an addition, not a claim of the paper"),
 )
 def _t000_f8b(repairs_optimal: bool, sharper: SuccessRate) -> str:
     if not repairs_optimal:
@@ -87,6 +97,9 @@ def _t000_f8b(repairs_optimal: bool, sharper: SuccessRate) -> str:
         "partly": dict(grid_keep=success_rate(42, 42), field_keep=success_rate(15, 18)),
         "not reproduced": dict(grid_keep=success_rate(40, 42), field_keep=success_rate(18, 18)),
     },
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms"),
 )
 def _t000_f9(grid_keep: SuccessRate, field_keep: SuccessRate) -> str:
     if grid_keep.successes < grid_keep.trials:

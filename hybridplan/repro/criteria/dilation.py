@@ -20,6 +20,9 @@ from . import criterion, parts_verdict
         "partly": dict(clearance=success_rate(300, 300), fewer_nodes=success_rate(34, 300)),
         "not reproduced": dict(clearance=success_rate(290, 300), fewer_nodes=success_rate(34, 300)),
     },
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms"),
 )
 def _t000_f1(clearance: SuccessRate, fewer_nodes: SuccessRate) -> str:
     return parts_verdict({"clearance": clearance.trials > 0 and clearance.successes == clearance.trials,

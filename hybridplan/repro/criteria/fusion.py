@@ -26,6 +26,9 @@ from . import criterion, rate_verdict
         "partly": dict(further_f=success_rate(20, 64), further_cost=success_rate(60, 64)),
         "not reproduced": dict(further_f=success_rate(10, 64), further_cost=success_rate(12, 64)),
     },
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms"),
 )
 def _t001_e12(further_f: SuccessRate, further_cost: SuccessRate) -> str:
     as_written = rate_verdict(further_f, 0.5)
@@ -50,6 +53,9 @@ def _t001_e12(further_f: SuccessRate, further_cost: SuccessRate) -> str:
         "partly": dict(own_alone="stalled", own_fusion="reached", trapped_reached=success_rate(8, 27)),
         "not reproduced": dict(own_alone="reached", own_fusion="reached", trapped_reached=success_rate(3, 27)),
     },
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms; it runs paper 000's force law, not paper 001's eqs. 7-10 (issue 34, point 4)"),
 )
 def _t001_f7(own_alone: str, own_fusion: str, trapped_reached: SuccessRate) -> str:
     own = own_alone != "reached" and own_fusion == "reached"
@@ -78,6 +84,9 @@ def _t001_f7(own_alone: str, own_fusion: str, trapped_reached: SuccessRate) -> s
         "not reproduced": dict(avoided=success_rate(5, 31), near=success_rate(30, 31),
                                blind_overlapped=success_rate(20, 31)),
     },
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms"),
 )
 def _t001_f9(avoided: SuccessRate, near: SuccessRate, blind_overlapped: SuccessRate) -> str:
     avoid = rate_verdict(avoided, 0.5)

@@ -16,6 +16,9 @@ from . import criterion, rate_verdict, share_examples
     queries where it holds: its 95 % interval at or above 50 %: reproduced; straddling 50 %: partly; below:
     not reproduced.""",
     examples=share_examples("holds", 200),
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms"),
 )
 def _t001_f2(holds: SuccessRate) -> str:
     return rate_verdict(holds, at_least=0.5)
@@ -35,6 +38,9 @@ def _t001_f2(holds: SuccessRate) -> str:
         "partly": dict(fewer_nodes=success_rate(190, 200), longer=success_rate(0, 200)),
         "not reproduced": dict(fewer_nodes=success_rate(20, 200), longer=success_rate(120, 200)),
     },
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms"),
 )
 def _t001_e2(fewer_nodes: SuccessRate, longer: SuccessRate) -> str:
     nodes = rate_verdict(fewer_nodes, at_least=0.5)

@@ -16,10 +16,13 @@ from . import criterion, parts_verdict, rate_verdict
     above 50 %. Reproduced: it holds for both motions; partly: for one; not reproduced: for neither. The
     hybrid's costs (length against A*, largest turn, states IA* expands) are reported, not judged.""",
     examples={
-        "reproduced": dict(passes={"turn-in-place": success_rate(13, 13), "vehicle": success_rate(12, 13)}),
-        "partly": dict(passes={"turn-in-place": success_rate(13, 13), "vehicle": success_rate(0, 13)}),
-        "not reproduced": dict(passes={"turn-in-place": success_rate(2, 13), "vehicle": success_rate(0, 13)}),
+        "reproduced": dict(passes={"turn-in-place": success_rate(11, 12), "vehicle": success_rate(10, 12)}),
+        "partly": dict(passes={"turn-in-place": success_rate(11, 12), "vehicle": success_rate(1, 12)}),
+        "not reproduced": dict(passes={"turn-in-place": success_rate(2, 12), "vehicle": success_rate(1, 12)}),
     },
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms"),
 )
 def _t000_f12(passes: dict) -> str:
     return parts_verdict({m: r.low >= 0.5 for m, r in passes.items()})
@@ -43,6 +46,9 @@ def _t000_f12(passes: dict) -> str:
         "not reproduced": dict(ia_fewer=success_rate(3, 20), ia_smooth=success_rate(4, 20),
                                hybrid_smooth=success_rate(1, 20), hybrid_time_ratio=3.0),
     },
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms"),
 )
 def _t000_t1(ia_fewer: SuccessRate, ia_smooth: SuccessRate, hybrid_smooth: SuccessRate,
              hybrid_time_ratio: float) -> str:
@@ -65,6 +71,9 @@ def _t000_t1(ia_fewer: SuccessRate, ia_smooth: SuccessRate, hybrid_smooth: Succe
         "partly": dict(rescued=success_rate(4, 5), fewer_turns=success_rate(2, 7)),
         "not reproduced": dict(rescued=success_rate(0, 5), fewer_turns=success_rate(0, 7)),
     },
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms; it runs paper 000's force law, not paper 001's eqs. 7-10 (issue 34, point 4)"),
 )
 def _t001_f10(rescued: SuccessRate, fewer_turns: SuccessRate) -> str:
     parts = {rate_verdict(rescued, 0.5), rate_verdict(fewer_turns, 0.5)}

@@ -26,10 +26,13 @@ def _holds(rate: SuccessRate, at_least: float = 0.5) -> bool:
     is a basin, not a knife edge); partly: the on-axis run stalls at a balance point but the off-axis share does
     not; not reproduced: the on-axis run does not.""",
     examples={
-        "reproduced": dict(on_axis_stalled=True, balance=True, off_axis=success_rate(25, 30)),
-        "partly": dict(on_axis_stalled=True, balance=True, off_axis=success_rate(8, 30)),
-        "not reproduced": dict(on_axis_stalled=True, balance=False, off_axis=success_rate(25, 30)),
+        "reproduced": dict(on_axis_stalled=True, balance=True, off_axis=success_rate(20, 24)),
+        "partly": dict(on_axis_stalled=True, balance=True, off_axis=success_rate(5, 24)),
+        "not reproduced": dict(on_axis_stalled=True, balance=False, off_axis=success_rate(20, 24)),
     },
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms; the off-axis queries were added because the scene's start lies on a symmetry axis"),
 )
 def _t000_f2(on_axis_stalled: bool, balance: bool, off_axis: SuccessRate) -> str:
     if not (on_axis_stalled and balance):
@@ -50,6 +53,9 @@ def _t000_f2(on_axis_stalled: bool, balance: bool, off_axis: SuccessRate) -> str
         "partly": dict(scene=True, collinear=success_rate(5, 27)),
         "not reproduced": dict(scene=False, collinear=success_rate(2, 27)),
     },
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms; its 27 collinear variants are a designed grid, not a sample (issue 34, point 3)"),
 )
 def _t001_f5a(scene: bool, collinear: SuccessRate) -> str:
     return parts_verdict({"scene": scene, "collinear variants": _holds(collinear)})
@@ -65,13 +71,16 @@ def _t001_f5a(scene: bool, collinear: SuccessRate) -> str:
     gaps passed on the dilated map (so that the dilation closes only what the robot cannot pass), each share with
     its interval at or above 50 %. Reproduced: both parts hold; partly: one; not reproduced: neither.""",
     examples={
-        "reproduced": dict(u_scene=True, u_perturbed=success_rate(30, 30), gap_closed=success_rate(15, 15),
-                           gap_open=success_rate(10, 10)),
-        "partly": dict(u_scene=True, u_perturbed=success_rate(30, 30), gap_closed=success_rate(15, 15),
-                       gap_open=success_rate(0, 10)),
-        "not reproduced": dict(u_scene=False, u_perturbed=success_rate(30, 30), gap_closed=success_rate(2, 15),
-                               gap_open=success_rate(10, 10)),
+        "reproduced": dict(u_scene=True, u_perturbed=success_rate(24, 28), gap_closed=success_rate(14, 16),
+                           gap_open=success_rate(9, 10)),
+        "partly": dict(u_scene=True, u_perturbed=success_rate(24, 28), gap_closed=success_rate(14, 16),
+                       gap_open=success_rate(1, 10)),
+        "not reproduced": dict(u_scene=False, u_perturbed=success_rate(24, 28), gap_closed=success_rate(3, 16),
+                               gap_open=success_rate(9, 10)),
     },
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms; the gap widths are the notebook's own, chosen around the robot's 5 m diameter"),
 )
 def _t000_f3(u_scene: bool, u_perturbed: SuccessRate, gap_closed: SuccessRate, gap_open: SuccessRate) -> str:
     return parts_verdict({"U": u_scene and _holds(u_perturbed), "gap": _holds(gap_closed) and _holds(gap_open)})
@@ -94,6 +103,10 @@ def _t000_f3(u_scene: bool, u_perturbed: SuccessRate, gap_closed: SuccessRate, g
         "not reproduced": dict(clip={10: success_rate(0, 13), 30: success_rate(0, 13)},
                                purpose={10: success_rate(0, 13), 30: success_rate(0, 13)}),
     },
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms; issue 34 asks to split it into the mechanism (F4a) and drivability by the car "
+                "(F4b), not done yet"),
 )
 def _t000_f4(clip: dict, purpose: dict) -> str:
     every = [r.successes == r.trials for r in clip.values()]
@@ -112,10 +125,13 @@ def _t000_f4(clip: dict, purpose: dict) -> str:
     virtual target leads to the goal must have a 95 % interval at or above 50 %. Reproduced: both hold; partly:
     one; not reproduced: neither.""",
     examples={
-        "reproduced": dict(scene=True, escapes=success_rate(93, 100)),
-        "partly": dict(scene=True, escapes=success_rate(30, 100)),
-        "not reproduced": dict(scene=False, escapes=success_rate(10, 100)),
+        "reproduced": dict(scene=True, escapes=success_rate(70, 80)),
+        "partly": dict(scene=True, escapes=success_rate(35, 80)),
+        "not reproduced": dict(scene=False, escapes=success_rate(8, 80)),
     },
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms; its (query, distance) pairs are not independent instances (issue 34, point 3)"),
 )
 def _t000_f5(scene: bool, escapes: SuccessRate) -> str:
     return parts_verdict({"scene": scene, "perturbed": _holds(escapes)})
@@ -132,10 +148,14 @@ def _t000_f5(scene: bool, escapes: SuccessRate) -> str:
     the rescaling); partly: the paper's m_d = 0.6 (theta = pi/2) reaches more goals than the classic APF with
     the scene's gains, but not more than the retuned one; not reproduced: not even that.""",
     examples={
-        "reproduced": dict(paper_factor=12, classic_scene=1, best_factor=15, best_classic=13),
-        "partly": dict(paper_factor=12, classic_scene=1, best_factor=13, best_classic=13),
-        "not reproduced": dict(paper_factor=1, classic_scene=1, best_factor=13, best_classic=13),
+        "reproduced": dict(paper_factor=9, classic_scene=2, best_factor=14, best_classic=11),
+        "partly": dict(paper_factor=9, classic_scene=2, best_factor=11, best_classic=12),
+        "not reproduced": dict(paper_factor=2, classic_scene=2, best_factor=11, best_classic=12),
     },
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms; the reading of the paper's theta (pi/2 here) was chosen before the registry, and "
+                "under the other reading (theta = pi) the paper's m_d reaches 0 of 18 (issue 34)"),
 )
 def _t000_e8(paper_factor: int, classic_scene: int, best_factor: int, best_classic: int) -> str:
     if paper_factor <= classic_scene:
@@ -157,6 +177,9 @@ def _t000_e8(paper_factor: int, classic_scene: int, best_factor: int, best_class
         "partly": dict(a_scene=False, a_perturbed=success_rate(7, 30), b_enclosed=success_rate(31, 31)),
         "not reproduced": dict(a_scene=False, a_perturbed=success_rate(7, 30), b_enclosed=success_rate(3, 31)),
     },
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms"),
 )
 def _t001_f4(a_scene: bool, a_perturbed: SuccessRate, b_enclosed: SuccessRate) -> str:
     return parts_verdict({"(a) scene": a_scene, "(a) perturbed": _holds(a_perturbed), "(b)": _holds(b_enclosed)})
@@ -177,6 +200,9 @@ def _t001_f4(a_scene: bool, a_perturbed: SuccessRate, b_enclosed: SuccessRate) -
         "partly": dict(scene_width=success_rate(6, 6), widths=success_rate(6, 24), damped=success_rate(6, 6)),
         "not reproduced": dict(scene_width=success_rate(1, 6), widths=success_rate(1, 24), damped=success_rate(1, 1)),
     },
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms"),
 )
 def _t001_f5b(scene_width: SuccessRate, widths: SuccessRate, damped: SuccessRate) -> str:
     if not _holds(scene_width):

@@ -34,13 +34,16 @@ def _most(rate: SuccessRate) -> bool:
     The B-spline's largest curvature against paper 000's car (1/R_min) is measured on the same queries and reported
     beside the verdict without entering it: the claim says collision-free, not drivable.""",
     examples={
-        "reproduced": dict(smoothest=success_rate(38, 40), leaves=success_rate(40, 40), hits=success_rate(13, 40),
-                           local=success_rate(40, 40), shorter=success_rate(40, 40), clear=success_rate(160, 160)),
-        "partly": dict(smoothest=success_rate(38, 40), leaves=success_rate(40, 40), hits=success_rate(0, 40),
-                       local=success_rate(40, 40), shorter=success_rate(40, 40), clear=success_rate(158, 160)),
-        "not reproduced": dict(smoothest=success_rate(10, 40), leaves=success_rate(5, 40), hits=success_rate(0, 40),
-                               local=success_rate(12, 40), shorter=success_rate(15, 40), clear=success_rate(100, 160)),
+        "reproduced": dict(smoothest=success_rate(30, 36), leaves=success_rate(33, 36), hits=success_rate(4, 36),
+                           local=success_rate(34, 36), shorter=success_rate(31, 36), clear=success_rate(144, 144)),
+        "partly": dict(smoothest=success_rate(30, 36), leaves=success_rate(33, 36), hits=success_rate(0, 36),
+                       local=success_rate(34, 36), shorter=success_rate(31, 36), clear=success_rate(141, 144)),
+        "not reproduced": dict(smoothest=success_rate(9, 36), leaves=success_rate(6, 36), hits=success_rate(0, 36),
+                               local=success_rate(11, 36), shorter=success_rate(12, 36), clear=success_rate(90, 144)),
     },
+    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
+                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
+                "in the same terms"),
 )
 def _t000_f13(smoothest: SuccessRate, leaves: SuccessRate, hits: SuccessRate, local: SuccessRate,
               shorter: SuccessRate, clear: SuccessRate) -> str:
@@ -55,27 +58,34 @@ def _t000_f13(smoothest: SuccessRate, leaves: SuccessRate, hits: SuccessRate, lo
 
 @criterion(
     "T004-F1",
-    """A* (eight moves, octile) on the fire floor's own query and on random start/goal queries of it (seeded), each
-    path fitted by x(s), y(s) least-squares polynomials of the chord parameter s. Smoother: the degree-5 fit has
-    fewer turning points (bends of 10 degrees or more) and a lower mean curvature than the A* path, both as first
-    fitted and after 3 refits, on most queries (each 95 % interval's lower end at least 50 %). Collision-free: some
-    degree the paper's method can fit (from 3 up to the highest at which its normal equations, eq. 6, still agree with
-    numpy to 1 mm on the floor's path, measured first) keeps the first fit out of the dilated map, on most queries;
-    higher degrees, fitted by numpy only, are reported beside it. Reproduced: smoother and
-    collision-free; partly: smoother only, or the smoothing share's interval straddles 50 %; not reproduced: the
-    first fit's smoothing share lies wholly below 50 %. How far the curve leaves the path and how refits move it are
-    measured and reported beside the verdict.""",
+    """A* (eight moves, octile) on the fire floor's own query and on 40 random start/goal queries of it (seeded,
+    paths with at least two corners), each path fitted by x(t), y(t) least-squares polynomials of its chord-length
+    parameter t, centred on [-1, 1]. The paper's method can fit the degrees from 3 up to the highest at which its
+    normal equations (eq. 6) agree with numpy to 1 mm on the floor's path (measured first, up to degree 20).
+    Smoothness and collision-freedom are judged on the same fit: a query passes when one degree the paper's method
+    can fit gives a first fit that has fewer turning points (bends of 10 degrees or more) and a lower mean curvature
+    than the A* path and has no point in the dilated map. Smoothing alone: the degree-5 fit is smoother than the A*
+    path in the same sense, as first fitted and after 3 refits. Each share has its 95 % Wilson interval.
+    Reproduced: the passing share's interval lies at or above 50 %; not reproduced: the degree-5 first fit's
+    smoothing share's interval lies wholly below 50 %; partly: otherwise (then the collision test is what decides
+    against the claim). How far the curve leaves the path and how refits move it are reported beside.""",
     examples={
-        "reproduced": dict(smoother_first=success_rate(40, 41), smoother_refit=success_rate(39, 41),
-                           clear=success_rate(35, 41)),
-        "partly": dict(smoother_first=success_rate(40, 41), smoother_refit=success_rate(39, 41),
-                       clear=success_rate(3, 41)),
-        "not reproduced": dict(smoother_first=success_rate(5, 41), smoother_refit=success_rate(39, 41),
-                               clear=success_rate(35, 41)),
+        "reproduced": dict(passes=success_rate(30, 36), smoother_first=success_rate(33, 36),
+                           smoother_refit=success_rate(32, 36)),
+        "partly": dict(passes=success_rate(6, 36), smoother_first=success_rate(33, 36),
+                       smoother_refit=success_rate(32, 36)),
+        "not reproduced": dict(passes=success_rate(2, 36), smoother_first=success_rate(6, 36),
+                               smoother_refit=success_rate(30, 36)),
     },
+    provenance=("revised after the numbers: first written for every degree from 3 to 20, then narrowed to the "
+                "degrees the normal equations solve on a parameter scaled to [0, 1] (up to 9) once the runs showed "
+                "that the fits clear of the dilated map were of degree 12 and above (the notebook said so). "
+                "Revised again for issue 34: that degree cut came from the parameter's scaling (centred on [-1, 1] "
+                "the normal equations agree with numpy up to degree 20), so the scaling is now a declared reading "
+                "with [0, 1] as its alternative, and smoothness and collision-freedom are judged on the same fit "
+                "instead of on different degrees"),
 )
-def _t004_f1(smoother_first: SuccessRate, smoother_refit: SuccessRate, clear: SuccessRate) -> str:
+def _t004_f1(passes: SuccessRate, smoother_first: SuccessRate, smoother_refit: SuccessRate) -> str:
     if smoother_first.high < 0.5:
         return "not reproduced"
-    smooth = _most(smoother_first) and _most(smoother_refit)
-    return "reproduced" if smooth and _most(clear) else "partly"
+    return "reproduced" if _most(passes) else "partly"
