@@ -169,11 +169,11 @@ class PairedTest:
     text: str
 
     def __str__(self) -> str:
-        return f"{self.text}, {self.test} p = {_p(self.pvalue)}"
+        return f"{self.text}, {self.test} p {_p(self.pvalue)}"
 
 
 def _p(p: float) -> str:
-    return "< 0.001" if p < 0.001 else f"{p:.3f}"
+    return "< 0.001" if p < 0.001 else f"= {p:.3f}"
 
 
 def _pair(a, b, name: str) -> tuple[np.ndarray, np.ndarray]:
