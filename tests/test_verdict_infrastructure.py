@@ -163,3 +163,19 @@ def test_freeze_status_sees_a_changed_criterion(monkeypatch):
 
     monkeypatch.setattr(p3, "GRID_TOLERANCE", 0.10)
     assert freeze_status(rule)["unchanged_since_freeze"] is False
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--confirm", "-1"], "--confirm: must be a whole number"),
+    (["--confirm", "x"], "--confirm"),
+    (["--confirm", "5", "NB:explore.ipynb"], "explore.ipynb: has no seed parameter"),
+    (["--confirm", "3", "NB:T003_2m_world.ipynb"], "was run with that seed"),
+    (["--confirm", "5", "--output-dir", "elsewhere"], "--output-dir: a confirmatory pass"),
+])
+def test_confirm_refuses_bad_input_in_one_line(argv, message, capsys):
+    from hybridplan.cli import main
+
+    argv = [a.replace("NB:", str(ROOT / "notebooks") + "/") for a in argv]
+    assert main(["reproduce", *argv]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("hybridplan: error: ") and message in err[0], err
