@@ -15,16 +15,16 @@ def test_the_freeze_file_lists_every_criterion_and_nothing_else():
     assert re.fullmatch(r"\d{4}-\d{2}-\d{2}", FROZEN["frozen"] or "")
     assert set(FROZEN["criteria"]) == set(RULES), (
         f"frozen.json lacks {sorted(set(RULES) - set(FROZEN['criteria']))}, lists gone "
-        f"{sorted(set(FROZEN['criteria']) - set(RULES))}: python -m hybridplan.repro.freeze TARGET")
+        f"{sorted(set(FROZEN['criteria']) - set(RULES))}: python -m hybridplan.repro.criteria TARGET")
 
 
 @pytest.mark.parametrize("target", sorted(RULES))
 def test_a_criterion_is_unchanged_since_its_freeze_or_says_why(target):
     rule, entry = RULES[target], FROZEN["criteria"].get(target)
-    assert entry, f"{target} is not frozen: python -m hybridplan.repro.freeze {target}"
+    assert entry, f"{target} is not frozen: python -m hybridplan.repro.criteria {target}"
     assert criterion_sha256(rule) == entry["sha256"], (
         f"{target}'s code or text changed since it was frozen on {entry['frozen']}: say what and why in its "
-        f"provenance ('revised after the freeze (<date>): ...') and run python -m hybridplan.repro.freeze {target} "
+        f"provenance ('revised after the freeze (<date>): ...') and run python -m hybridplan.repro.criteria {target} "
         f"({FROZEN_FILE.name})")
     assert rule.provenance == entry["provenance"], f"{target}: provenance changed without a re-freeze"
     if entry["frozen"] > FROZEN["frozen"]:

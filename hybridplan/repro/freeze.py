@@ -8,7 +8,7 @@ its frozen hash, and when an entry frozen after the first freeze does not say
 in its provenance that it was revised after the freeze.  A change to a
 criterion is therefore three edits: the code or text, its ``provenance``
 ("revised after the freeze (<date>): <what changed, why>"), and the frozen
-file, rewritten by ``python -m hybridplan.repro.freeze TARGET ...``.
+file, rewritten by ``python -m hybridplan.repro.criteria TARGET ...``.
 
 The hash covers the decision function's own source (from its ``def``, without
 the decorator that holds the text, the examples and the provenance), the
@@ -32,7 +32,6 @@ import ast
 import hashlib
 import inspect
 import json
-import sys
 import textwrap
 import types
 from datetime import date
@@ -124,7 +123,3 @@ def update_frozen(targets=None, when: str | None = None, path=FROZEN_FILE) -> di
     Path(path).write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n")
     return data
 
-
-if __name__ == "__main__":  # python -m hybridplan.repro.freeze [TARGET ...]
-    out = update_frozen(sys.argv[1:] or None)
-    print(f"froze {len(sys.argv[1:]) or 'the new'} criteria; {len(out['criteria'])} in {FROZEN_FILE}")
