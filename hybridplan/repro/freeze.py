@@ -14,7 +14,7 @@ The hash covers the decision function's own source (from its ``def``, without
 the decorator that holds the text, the examples and the provenance), the
 source of every function of the criteria package it names (helpers such as
 ``rate_verdict``, recursively), the value of every constant it names
-(``FIGURE_TOLERANCE``), and the criterion's text.
+(``GRID_TOLERANCE``), and the criterion's text.
 
 Examples
 --------
