@@ -19,12 +19,13 @@ from hybridplan.cli import main
 from hybridplan.exceptions import InvalidEndpointError, ParameterError
 from hybridplan.planners.car_sampling import car_plan
 from hybridplan.planners import (PLANNERS, Param, PathMetrics, PlannerSpec, PlanResult, Problem, apf, apf_grid, astar,
-                                 astar_apf, astar_apf_search, iapf, iapf_ia_star, ompl_plan, register, unregister)
+                                 astar_apf, astar_apf_search, apf_goal, iapf, iapf_ia_star, ompl_plan, register,
+                                 unregister)
 
 U_TRAP = data_path("u-trap.yaml")
 
 #: Each shipped planner's grid-level function; the spec's defaults must be that function's own.
-LOW_LEVEL = {"astar": astar, "apf": apf, "iapf": iapf, "astar-apf": astar_apf, "astar-apf-search": astar_apf_search,
+LOW_LEVEL = {"astar": astar, "apf": apf, "apf-goal": apf_goal, "iapf": iapf, "astar-apf": astar_apf, "astar-apf-search": astar_apf_search,
              "apf-grid": apf_grid, "rrt": ompl_plan, "rrtconnect": ompl_plan, "rrtstar": ompl_plan,
              "prm": ompl_plan, "bitstar": ompl_plan, "dubins-rrtstar": car_plan, "dubins-rrtconnect": car_plan,
              "reeds-shepp-rrtstar": car_plan}

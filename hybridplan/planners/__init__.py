@@ -8,7 +8,7 @@ functions stay as the low-level API:
 
 * grid search: :func:`~.grid_search.astar` (4, 6, 8 moves), :func:`~.grid_search.jps`,
   :func:`~.grid_batch.astar_many` (many queries in one compiled call);
-* potential fields: :func:`~.potential.apf`, :func:`~.potential.iapf`,
+* potential fields: :func:`~.potential.apf`, :func:`~.potential.iapf`, :func:`~.potential.apf_goal`,
   :func:`~.grid_potential.apf_grid`;
 * hybrids: :func:`~.hybrids.iapf_ia_star`, :func:`~.hybrids.astar_apf`,
   :func:`~.hybrids.astar_apf_search`;
@@ -28,7 +28,7 @@ from .grid_potential import apf_grid
 from .grid_batch import BatchResult, astar_many
 from .grid_search import astar, jps
 from .hybrids import astar_apf, astar_apf_search, iapf_ia_star
-from .potential import apf, force_field, iapf
+from .potential import apf, apf_goal, force_field, iapf
 from .problem import Pose, Problem, cell_queries
 from .registry import PLANNERS, Param, PlannerSpec, get_spec, plan, planner_names, register, unregister
 from .result import PathMetrics, PlanResult
@@ -39,6 +39,7 @@ from .hybrid_astar import hybrid_astar
 from .warmup import warm_up
 
 __all__ = ["Problem", "Pose", "cell_queries", "PlanResult", "PathMetrics", "PLANNERS", "Param", "PlannerSpec", "plan", "register",
-           "unregister", "get_spec", "planner_names", "warm_up", "astar", "jps", "astar_many", "BatchResult", "apf", "iapf", "apf_grid",
+           "unregister", "get_spec", "planner_names", "warm_up", "astar", "jps", "astar_many", "BatchResult", "apf", "apf_goal",
+           "iapf", "apf_grid",
            "force_field", "iapf_ia_star", "astar_apf", "astar_apf_search", "DStarLite", "dstar", "ompl_plan", "car_plan", "hybrid_astar",
            "reeds_shepp_path", "dubins_path"]

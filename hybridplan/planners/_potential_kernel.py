@@ -57,8 +57,12 @@ def boundary_points(grid: GridMap, rho0: float) -> Boundary:
 # ---------------------------------------------------------------------------
 @nb.njit(cache=True, error_model="numpy")
 def repulsion_force(px, py, gx, gy, pts, bstart, box, boy, bsize, nbx, nby, half, weight, k_rep, rho0,
-               nearest, m_d, theta):
-    """Repulsive force at (px, py): eqs. 3-5 (``m_d < 0``) or eqs. 8-10 (``m_d >= 0``)."""
+               nearest, m_d, theta, law, eta):
+    """Repulsive force at (px, py) with the target at (gx, gy).
+
+    ``law`` 0 is paper 000's: eqs. 3-5 (``m_d < 0``) or eqs. 8-10 (``m_d >= 0``); ``law`` 1 is paper 001's
+    repulsion scaled by the distance to the target (eqs. 7 and 10, the power ``eta`` of Tables 2-3).
+    """
     fx = 0.0
     fy = 0.0
     ix = int(math.floor((px - box) / bsize))
@@ -89,14 +93,27 @@ def repulsion_force(px, py, gx, gy, pts, bstart, box, boy, bsize, nbx, nby, half
                         bex = ex
                         bey = ey
                     continue
-                fx, fy = add_term(fx, fy, ex, ey, rho, ax, ay, an, weight, k_rep, rho0, m_d, theta)
+                fx, fy = add_term(fx, fy, ex, ey, rho, ax, ay, an, weight, k_rep, rho0, m_d, theta, law, eta)
     if nearest and best < rho0:
-        fx, fy = add_term(fx, fy, bex, bey, best, ax, ay, an, 1.0, k_rep, rho0, m_d, theta)
+        fx, fy = add_term(fx, fy, bex, bey, best, ax, ay, an, 1.0, k_rep, rho0, m_d, theta, law, eta)
     return fx, fy
 
 
 @nb.njit(cache=True, inline="always")
-def add_term(fx, fy, ex, ey, rho, ax, ay, an, weight, k_rep, rho0, m_d, theta):
+def add_term(fx, fy, ex, ey, rho, ax, ay, an, weight, k_rep, rho0, m_d, theta, law, eta):
+    """One obstacle point's repulsion added to (fx, fy); (ex, ey) points from it to the robot, (ax, ay) to the target."""
+    if law == 1:  # paper 001: -grad of U = k/2 (1/rho - 1/rho0)^2 rho_g^eta (eq. 7; eta = 2 as printed)
+        inv = 1.0 / rho - 1.0 / rho0
+        if inv <= 0.0:
+            return fx, fy
+        away = k_rep * inv * an ** eta / (rho * rho) * weight                # along obstacle -> robot
+        fx += away * ex
+        fy += away * ey
+        if an > 0.0:
+            pull = 0.5 * eta * k_rep * inv * inv * an ** (eta - 1.0) * weight  # along robot -> target
+            fx += pull * ax / an
+            fy += pull * ay / an
+        return fx, fy
     kd = 1.0
     if m_d >= 0.0:  # distance factor, eq. 9: phi between repulsion and attraction
         cphi = (ex * ax + ey * ay) / an if an > 0.0 else 1.0
@@ -160,7 +177,7 @@ def _sinc(x):
 def run_field(sx, sy, gx, gy, heading0, k_att, k_rep, rho0, step, max_steps, tol, window, nearest,
          theta1, m_d, theta, n_virtual, virtual_distance,
          pts, bstart, box, boy, bsize, nbx, nby, half, weight,
-         occ, ox, oy, res, traj, virt, mpos, mvel, mrad, sigma, speed, kappa_max, stats):
+         occ, ox, oy, res, traj, virt, mpos, mvel, mrad, sigma, speed, kappa_max, stats, law, eta):
     """Step the robot; returns (outcome, steps, virtual targets used, what was hit).
 
     ``mpos``/``mvel`` hold the moving discs' positions and velocities at
@@ -171,7 +188,8 @@ def run_field(sx, sy, gx, gy, heading0, k_att, k_rep, rho0, step, max_steps, tol
     obstacle or the map's edge, ``j + 1`` moving disc ``j``.
 
     ``theta1 <= 0`` means no steering limit; ``m_d < 0`` the classic
-    repulsion; ``n_virtual`` how many virtual targets may be set.
+    repulsion; ``law`` and ``eta`` choose the repulsion (:func:`repulsion_force`);
+    ``n_virtual`` how many virtual targets may be set.
     ``kappa_max > 0`` makes the robot an Ackermann car: every step is an arc
     of length ``step`` and curvature at most ``kappa_max``, and it never turns
     in place; when the force points behind it, it drives on at full lock
@@ -207,7 +225,7 @@ def run_field(sx, sy, gx, gy, heading0, k_att, k_rep, rho0, step, max_steps, tol
         fx = k_att * (tx - px)
         fy = k_att * (ty - py)
         rx, ry = repulsion_force(px, py, tx, ty, pts, bstart, box, boy, bsize, nbx, nby, half, weight, k_rep,
-                            rho0, nearest, m_d, theta)
+                            rho0, nearest, m_d, theta, law, eta)
         fx += rx
         fy += ry
         for j in range(n_moving):  # the moving discs where they are now
@@ -220,7 +238,7 @@ def run_field(sx, sy, gx, gy, heading0, k_att, k_rep, rho0, step, max_steps, tol
             ex = dx / dc
             ey = dy / dc
             fx, fy = add_term(fx, fy, ex, ey, rho, tx - px, ty - py, math.hypot(tx - px, ty - py), 1.0,
-                               k_rep, rho0, m_d, theta)
+                               k_rep, rho0, m_d, theta, law, eta)
             closing = (mvel[it - 1, j, 0] - vx) * ex + (mvel[it - 1, j, 1] - vy) * ey
             if closing > 0.0:
                 fx += sigma * closing * ex

@@ -15,7 +15,7 @@ from .dstar import dstar
 from .grid_potential import apf_grid
 from .grid_search import HEURISTICS, METHODS, OPEN_LISTS, SIX_MODES, astar, exact_endpoints, jps
 from .hybrids import astar_apf, astar_apf_search, iapf_ia_star
-from .potential import MAX_APF_STEPS, apf, iapf
+from .potential import FORCE_LAWS, MAX_APF_STEPS, apf, apf_goal, iapf
 from .registry import Param, PlannerSpec, register
 from .sampling import OMPL_PLANNERS, ompl_plan
 from ..world.shapes import min_moving_clearance
@@ -147,6 +147,11 @@ def _run_apf(pb, **p):
                           moving=_footprint(pb), **p))
 
 
+def _run_apf_goal(pb, **p):
+    return _timed(pb, apf_goal(pb.grid, pb.start.as_tuple(), pb.goal.xy, collision_grid=pb.collision_grid,
+                               moving=_footprint(pb), **p))
+
+
 def _car(pb, motion) -> dict:
     """An Ackermann vehicle's curvature limit for the improved APF; other robots turn in place."""
     v = pb.vehicle
@@ -185,6 +190,21 @@ register(PlannerSpec("dstar", "incremental search", _run_dstar, (), effort="node
                      summary="D* Lite (paper 000's D*), planned once"))
 register(PlannerSpec("apf", "potential field", _run_apf, APF_PARAMS, effort="steps", path_kind="samples",
                      summary="classic artificial potential field (paper 000, eqs. 2-6)"))
+register(PlannerSpec(
+    "apf-goal", "potential field", _run_apf_goal,
+    (_pos("m", 15.0, "gravitational gain (paper 001, eqs. 3-4; Table 1)", high=MAX_GAIN, typical=(0.1, 50.0)),
+     _nonneg("k", 50.0, "repulsive field constant (eqs. 7, 10; Table 1)", typical=(0.0, 500.0)),
+     _pos("rho0", 2.5, "obstacle influence distance (eq. 7; Table 1's gamma)", "m", typical=(0.5, 15.0)),
+     _pos("eta", 2.0, "power of the robot-goal distance in the repulsion (eq. 7: 2; Tables 2-3: 0.5)", high=10.0,
+          typical=(0.25, 4.0)),
+     _pos("step", 0.2, "distance moved per step (Table 1's l)", "m", typical=(0.05, 2.0)),
+     Param("max_steps", 5000, "int", low=1, high=MAX_APF_STEPS, doc="steps before giving up", typical=(10, 10000)),
+     APF_PARAMS[5], APF_PARAMS[6], APF_PARAMS[7],
+     _nonneg("sigma", 15.0, "closing-speed repulsion of moving obstacles (eq. 9's k_v2; Table 1)",
+             typical=(0.0, 50.0)),
+     APF_PARAMS[9]),
+    effort="steps", path_kind="samples",
+    summary="paper 001's APF: repulsion scaled by the distance to the goal, zero at the goal (eqs. 3-10)"))
 register(PlannerSpec("iapf", "potential field", _run_iapf, IAPF_PARAMS, effort="steps", path_kind="samples",
                      summary="improved APF: steering limit, distance factor, virtual target (paper 000, 3.1)"))
 register(PlannerSpec(
@@ -205,7 +225,13 @@ register(PlannerSpec(
      Param("max_steps", 5000, "int", low=1, high=MAX_APF_STEPS, doc="steps per leg"),
      Param("moves", 8, "choice", choices=(4, 6, 8), doc="the global A*'s neighbourhood"),
      APF_PARAMS[6], APF_PARAMS[7],
-     _nonneg("sigma", 15.0, "relative-velocity repulsion (paper 001, Table 1)"), APF_PARAMS[9]),
+     _nonneg("sigma", 15.0, "relative-velocity repulsion (paper 001, Table 1)"), APF_PARAMS[9],
+     Param("force_law", "paper000", "choice", choices=FORCE_LAWS,
+           doc="the legs' APF: paper 000's classic law or paper 001's goal-scaled repulsion (eqs. 7-10)"),
+     _pos("eta", 2.0, "paper001 law: power of the distance to the leg's goal (eq. 7: 2; Tables 2-3: 0.5)",
+          high=10.0, typical=(0.25, 4.0)),
+     _pos("k_virtual", None, "attraction gain towards the inflection points (Tables 2-3's virtual point gravity, "
+          "0.5; null: k_att)", high=MAX_GAIN, nullable=True)),
     effort="steps", path_kind="samples",
     summary="paper 001's fusion: the A* path's turning points as the APF's goals"))
 register(PlannerSpec(

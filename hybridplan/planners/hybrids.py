@@ -17,6 +17,7 @@ import time
 
 import numpy as np
 
+from ..exceptions import ParameterError
 from ..world.grid import GridMap
 from ..paths import sample_polyline
 from ..planners.potential import iapf
@@ -193,7 +194,7 @@ def astar_apf_search(grid: GridMap, start, goal, *, k_att=0.0, k_rep=1.0, moves=
 
 def astar_apf(grid: GridMap, start, goal, *, collision_grid=None, k_att=15.0, k_rep=50.0, rho0=2.5, step=0.2,
               waypoint_tolerance=None, max_steps=5000, moves=8, repulsion="boundary", window=40, moving=(),
-              sigma=15.0, speed=1.0) -> PlanResult:
+              sigma=15.0, speed=1.0, force_law="paper000", eta=2.0, k_virtual=None) -> PlanResult:
     """Global A*, local APF: the A* path's inflection points are the APF's goals in turn (paper 001, Fig. 7).
 
     A* plans on ``grid``; its turning cells become virtual goals, and the
@@ -201,8 +202,24 @@ def astar_apf(grid: GridMap, start, goal, *, collision_grid=None, k_att=15.0, k_
     ``waypoint_tolerance``, default ``rho0``: a waypoint hugs the obstacle it
     turns round, where repulsion would stall the robot) and finally to the goal.  The
     defaults are paper 001's Table 1 (m = 15, k = 50, influence distance 2.5,
-    step 0.2), used with paper 000's force law.  A leg that fails ends the run
-    with that leg's outcome; ``info["legs"]`` lists each leg's outcome.
+    step 0.2).  ``force_law`` picks the APF of the legs: ``"paper000"``, the
+    classic law of :func:`~hybridplan.planners.potential.apf`, or
+    ``"paper001"``, paper 001's own (:func:`~hybridplan.planners.potential.apf_goal`,
+    eqs. 7-10), whose repulsion vanishes at each leg's goal, with the power
+    ``eta`` (eq. 7: 2; Tables 2-3: 0.5).  ``k_virtual`` is the attraction
+    gain of the legs to the inflection points (Tables 2-3's "virtual point
+    gravity coefficient", 0.5; default ``k_att``); the last leg, to the real
+    goal, keeps ``k_att``.  A leg that fails ends the run with that leg's
+    outcome; ``info["legs"]`` lists each leg's outcome.
+
+    Examples
+    --------
+    >>> from hybridplan import data_path, load_scene
+    >>> from hybridplan.planners.hybrids import astar_apf
+    >>> s = load_scene(data_path("u-trap.yaml")).with_border("wall")
+    >>> [astar_apf(s.planning_grid(), s.start_xy, s.goal_xy, collision_grid=s.grid, force_law=law).outcome
+    ...  for law in ("paper000", "paper001")]
+    ['reached', 'reached']
 
     With ``moving`` obstacles (:class:`hybridplan.world.shapes.MovingDisc`) the
     global path is planned on the static map only; the APF re-reads the
@@ -212,13 +229,19 @@ def astar_apf(grid: GridMap, start, goal, *, collision_grid=None, k_att=15.0, k_
     """
     warm_up("grid search", "grid search heap", "potential field")
     t0 = time.perf_counter()
-    from ..planners.potential import apf
+    from ..planners.potential import FORCE_LAWS, apf, apf_goal
 
+    if force_law not in FORCE_LAWS:
+        raise ParameterError(f"force_law must be one of {', '.join(FORCE_LAWS)}, got {force_law!r}")
     s_cell = grid.world_to_cell(start[:2])
     g_cell = grid.world_to_cell(goal[:2])
     glob = astar(grid, s_cell, g_cell, moves=moves)
     info = {"global_length": glob.length, "global_expanded": glob.expanded, "k_att": k_att, "k_rep": k_rep,
-            "rho0": rho0, "step": step, "legs": []}
+            "rho0": rho0, "step": step, "force_law": force_law, "legs": []}
+    if force_law == "paper001":
+        info["eta"] = eta
+    if k_virtual is not None:
+        info["k_virtual"] = k_virtual
     if not glob.reached:
         return PlanResult("astar-apf", False, "no_path", expanded=glob.expanded,
                           time_ms=(time.perf_counter() - t0) * 1e3, info=info)
@@ -234,9 +257,14 @@ def astar_apf(grid: GridMap, start, goal, *, collision_grid=None, k_att=15.0, k_
     moving_trace = []
     for i, target in enumerate(targets):
         last = i == len(targets) - 1
-        leg = apf(grid, here, target, collision_grid=collision_grid, k_att=k_att, k_rep=k_rep, rho0=rho0, step=step,
-                  max_steps=max_steps, goal_tolerance=None if last else tol, repulsion=repulsion, window=window,
-                  moving=moving, sigma=sigma, speed=speed, time_offset=steps * step / speed)
+        gain = k_att if last or k_virtual is None else k_virtual
+        common = dict(collision_grid=collision_grid, rho0=rho0, step=step, max_steps=max_steps,
+                      goal_tolerance=None if last else tol, repulsion=repulsion, window=window, moving=moving,
+                      sigma=sigma, speed=speed, time_offset=steps * step / speed)
+        if force_law == "paper001":
+            leg = apf_goal(grid, here, target, m=gain, k=k_rep, eta=eta, **common)
+        else:
+            leg = apf(grid, here, target, k_att=gain, k_rep=k_rep, **common)
         info["legs"].append(leg.outcome)
         if "collided_with" in leg.info:
             info["collided_with"] = leg.info["collided_with"]

@@ -68,7 +68,10 @@ from .result import PlanResult
 from .warmup import register_warmup, warm_up
 from ._potential_kernel import OUTCOMES, boundary_points, repulsion_force, run_field
 
-__all__ = ["apf", "iapf", "force_field", "OUTCOMES", "MAX_APF_STEPS"]
+__all__ = ["apf", "iapf", "apf_goal", "force_field", "OUTCOMES", "MAX_APF_STEPS", "FORCE_LAWS"]
+
+#: The repulsion laws by the compiled core's codes: paper 000's (eqs. 3-5, 8-10) and paper 001's (eqs. 7, 10).
+FORCE_LAWS = ("paper000", "paper001")
 
 
 # ---------------------------------------------------------------------------
@@ -93,7 +96,7 @@ def _warm_kernels():
     occ = np.zeros((2, 4), dtype=bool)
     occ[0, 0] = True
     g = GridMap(occ)
-    for kw in ({}, {"theta1": 0.5, "m_d": 0.6, "n_virtual": 1}, {"max_curvature": 1.0}):
+    for kw in ({}, {"theta1": 0.5, "m_d": 0.6, "n_virtual": 1}, {"max_curvature": 1.0}, {"law": 1, "eta": 0.5}):
         _potential_run("warm-up", g, (1.5, 1.5), (3.5, 1.5), **{**_WARM_ARGS, **kw})
 
 
@@ -103,12 +106,13 @@ MAX_APF_STEPS = 200_000
 
 _WARM_ARGS = dict(k_att=1.0, k_rep=1.0, rho0=1.0, step=0.5, max_steps=4, goal_tolerance=None, repulsion="boundary",
                   collision_grid=None, window=2, start_heading=None, theta1=0.0, m_d=-1.0, theta=1.0,
-                  n_virtual=0, virtual_distance=1.0, moving=(), max_curvature=None)
+                  n_virtual=0, virtual_distance=1.0, moving=(), max_curvature=None, law=0, eta=2.0)
 
 
 def _potential_run(name, grid, start, goal, *, k_att, k_rep, rho0, step, max_steps, goal_tolerance,
                    repulsion, collision_grid, window, start_heading, theta1, m_d, theta, n_virtual,
-                   virtual_distance, moving=(), sigma=0.0, speed=1.0, time_offset=0.0, max_curvature=None):
+                   virtual_distance, moving=(), sigma=0.0, speed=1.0, time_offset=0.0, max_curvature=None, law=0,
+                   eta=2.0):
     if name != "warm-up":
         warm_up("potential field")
     t0 = time.perf_counter()
@@ -149,7 +153,7 @@ def _potential_run(name, grid, start, goal, *, k_att, k_rep, rho0, step, max_ste
         int(window), repulsion == "nearest", float(theta1), float(m_d), float(theta), int(n_virtual),
         float(virtual_distance), b.points, b.start, b.origin[0], b.origin[1], b.bucket, b.nx, b.ny,
         grid.resolution / 2.0, grid.resolution, coll.occupancy, coll.origin[0], coll.origin[1],
-        coll.resolution, traj, virt, mpos, mvel, mrad, float(sigma), float(speed), kappa, stats)
+        coll.resolution, traj, virt, mpos, mvel, mrad, float(sigma), float(speed), kappa, stats, int(law), float(eta))
     pts = traj[: n + 1, :2]
     outcome = OUTCOMES[code]
     if outcome == "reached" and kappa == 0:
@@ -161,6 +165,8 @@ def _potential_run(name, grid, start, goal, *, k_att, k_rep, rho0, step, max_ste
             "goal_distance": float(math.hypot(gx - traj[n, 0], gy - traj[n, 1])),
             "end_time": float(times[n]), "turns_in_place": int(stats[0]), "steps_at_steering_limit": int(stats[1]),
             "steps_with_force_behind": int(stats[2])}
+    if law:
+        info.update(force_law=FORCE_LAWS[int(law)], eta=eta)
     if kappa > 0:
         info.update(car=True, max_curvature=kappa)
     if hit >= 0:
@@ -299,9 +305,96 @@ def iapf(grid, start, goal, *, k_att=1.0, k_rep=100.0, rho0=5.0, step=0.5, max_s
 
 
 
+def apf_goal(grid, start, goal, *, m=15.0, k=50.0, rho0=2.5, eta=2.0, step=0.2, max_steps=5000,
+             goal_tolerance=None, repulsion="boundary", collision_grid=None, window=40, moving=(), sigma=15.0,
+             speed=1.0, time_offset=0.0) -> PlanResult:
+    """Paper 001's APF, whose repulsion fades with the distance to the goal (section 3.1, eqs. 3-10).
+
+    The robot steps ``step`` metres along the resultant of
+
+    * the attraction of eq. 4, ``m * rho_g`` towards the goal (``rho_g`` the
+      robot's distance to it; the velocity term ``k_v1`` has no value in the
+      paper's tables and is left out, the goal being still);
+    * for each obstacle point at distance ``rho < rho0``, the force ``-grad U``
+      of eq. 7's potential ``U = k/2 (1/rho - 1/rho0)^2 rho_g^eta``: eq. 10's
+      two terms, ``k (1/rho - 1/rho0) rho_g^eta / rho^2`` away from the
+      obstacle and ``eta/2 k (1/rho - 1/rho0)^2 rho_g^(eta-1)`` towards the
+      goal.  Eq. 7 prints ``eta = 2``; Tables 2 and 3 give "the eta-th power of
+      the robot and the target point" as 0.5.  Both terms vanish at the goal
+      (for ``eta > 1``; for ``eta < 1`` the second grows and pulls towards it),
+      so a goal beside an obstacle is the field's minimum, which the classic
+      law (:func:`apf`) moves away from it;
+    * for a moving obstacle that closes in (``alpha`` in ``(-pi/2, pi/2)``,
+      eqs. 8-9), also ``sigma`` times its closing speed, away from it
+      (``sigma`` is eq. 9's ``k_v2``, Table 1's "relative velocity repulsion
+      constant").
+
+    The defaults are paper 001's Table 1 (m = 15, k = 50, influence distance 2.5,
+    sigma = 15, step 0.2).  Obstacle points, their bucketing and the sum over
+    them (``repulsion``), the collision checks and the outcomes are those of
+    :func:`apf`, which shares the compiled stepping core.
+
+    Parameters
+    ----------
+    grid : GridMap
+        The obstacles the robot senses (normally dilated by its radius).
+    start, goal : (x, y)
+        World points, metres.
+    m : float
+        Gravitational gain (eqs. 3-4; Table 1's m).
+    k : float
+        Repulsive field constant (eqs. 7 and 10; Table 1's k).
+    rho0 : float
+        Obstacle influence distance, metres (Table 1 calls it gamma).
+    eta : float
+        Power of the robot-goal distance in the repulsion (eq. 7: 2; Tables 2-3: 0.5).
+    step, max_steps, goal_tolerance, repulsion, collision_grid, window, moving, speed, time_offset
+        As in :func:`apf`.
+    sigma : float
+        Gain of the closing-speed repulsion of moving obstacles (eq. 9's ``k_v2``).
+
+    Returns
+    -------
+    PlanResult
+        As :func:`apf`'s; ``info["force_law"]`` is ``"paper001"`` and ``info["eta"]`` the power.
+
+    Examples
+    --------
+    A goal 0.5 m in front of a wall: paper 001's law reaches it, the classic one stops short.
+
+    >>> import numpy as np
+    >>> from hybridplan.world.grid import GridMap
+    >>> from hybridplan.planners.potential import apf, apf_goal
+    >>> occ = np.zeros((20, 40), dtype=bool); occ[:, 30:] = True
+    >>> g = GridMap(occ)
+    >>> apf_goal(g, (5.0, 10.0), (29.5, 10.5)).outcome, apf(g, (5.0, 10.0), (29.5, 10.5), k_att=15, k_rep=50,
+    ...                                                     rho0=2.5, step=0.2).outcome
+    ('reached', 'stalled')
+    """
+    number(eta, "eta", low=0, low_open=True)
+    return _potential_run("apf-goal", grid, start, goal, k_att=m, k_rep=k, rho0=rho0, step=step,
+                          max_steps=max_steps, goal_tolerance=goal_tolerance, repulsion=repulsion,
+                          collision_grid=collision_grid, window=window, start_heading=None, theta1=0.0,
+                          m_d=-1.0, theta=math.pi / 2, n_virtual=0, virtual_distance=0.0, moving=moving,
+                          sigma=sigma, speed=speed, time_offset=time_offset, law=1, eta=eta)
+
+
 def force_field(grid: GridMap, goal, points, *, k_att=1.0, k_rep=100.0, rho0=5.0, repulsion="boundary",
-                m_d=None, theta=math.pi / 2):
-    """The resultant force ``F_att + F_rep`` at world points, shape ``(N, 2)``, for arrows in figures."""
+                m_d=None, theta=math.pi / 2, law="paper000", eta=2.0):
+    """The resultant force ``F_att + F_rep`` at world points, shape ``(N, 2)``, for arrows in figures.
+
+    ``law="paper001"`` is the repulsion of :func:`apf_goal` (paper 001, eqs. 7 and 10) with the power ``eta``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from hybridplan.world.grid import GridMap
+    >>> occ = np.zeros((10, 10), dtype=bool); occ[5, 5] = True      # the square [5, 6] x [5, 6]
+    >>> force_field(GridMap(occ), (7.0, 8.5), [(7.0, 5.5)], k_att=15, k_rep=50, rho0=2.5, repulsion="nearest",
+    ...             law="paper001").round(6).tolist()              # 50*0.6*9 away, 50*0.36*3 + 15*3 towards the goal
+    [[270.0, 99.0]]
+    """
+    choice(law, FORCE_LAWS, "law")
     pts = np.atleast_2d(np.asarray(points, dtype=float))
     b = boundary_points(grid, rho0)
     gx, gy = float(goal[0]), float(goal[1])
@@ -309,7 +402,8 @@ def force_field(grid: GridMap, goal, points, *, k_att=1.0, k_rep=100.0, rho0=5.0
     for i, (px, py) in enumerate(pts):
         rx, ry = repulsion_force(px, py, gx, gy, b.points, b.start, b.origin[0], b.origin[1], b.bucket, b.nx, b.ny,
                             grid.resolution / 2.0, grid.resolution, float(k_rep), float(rho0),
-                            repulsion == "nearest", -1.0 if m_d is None else float(m_d), float(theta))
+                            repulsion == "nearest", -1.0 if m_d is None else float(m_d), float(theta),
+                            FORCE_LAWS.index(law), float(eta))
         out[i] = (k_att * (gx - px) + rx, k_att * (gy - py) + ry)
     return out
 
