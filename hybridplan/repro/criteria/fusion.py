@@ -36,15 +36,20 @@ def _t001_e12(further_f: SuccessRate, further_cost: SuccessRate) -> str:
     return "not reproduced"
 
 
+# revised after the numbers (issue 34): the runs are now paper 001's own law (eqs. 7-10, eta = 2 as eq. 7 prints
+# it) for the APF alone and for the fusion's legs; paper 000's law, which the row ran before, is reported beside it
+# and as an alternative. The rule is unchanged. eta = 2 was fixed from the equation after both eta = 2 (19 of 30)
+# and Tables 2-3's 0.5 (30 of 30) had been run; the notebook prints both.
 @criterion(
     "T001-F7",
-    """With Table 1's parameters (m = 15, k = 50, influence distance 2.5, step 0.2) on the U-trap treated as a room,
-    the classic APF alone and the fusion (the global A* path's inflection points as the APF's goals in turn) run
-    the scene's own query (on the trap's symmetry axis) and 30 seeded off-axis queries, each a start in front of
-    the U's opening and a goal behind it. A trapped query is one where the APF alone does not reach the goal.
-    Reproduced: on the own query the APF alone is trapped and the fusion reaches the goal, and among the trapped
-    perturbed queries the share the fusion reaches has a 95 % Wilson interval whose lower end is at least 50 %;
-    partly: only one of the two holds; not reproduced: neither.""",
+    """With Table 1's parameters (m = 15, k = 50, influence distance 2.5, step 0.2) and paper 001's own force law
+    (eqs. 7-10: the repulsion scaled by the distance to the current goal, with eq. 7's power eta = 2) on the U-trap
+    treated as a room, that APF alone and the fusion (the global A* path's inflection points as the APF's goals in
+    turn, each reached within the influence distance) run the scene's own query (on the trap's symmetry axis) and
+    30 seeded off-axis queries, each a start in front of the U's opening and a goal behind it. A trapped query is
+    one where the APF alone does not reach the goal. Reproduced: on the own query the APF alone is trapped and the
+    fusion reaches the goal, and among the trapped perturbed queries the share the fusion reaches has a 95 % Wilson
+    interval whose lower end is at least 50 %; partly: only one of the two holds; not reproduced: neither.""",
     examples={
         "reproduced": dict(own_alone="stalled", own_fusion="reached", trapped_reached=success_rate(25, 27)),
         "partly": dict(own_alone="stalled", own_fusion="reached", trapped_reached=success_rate(8, 27)),
@@ -59,30 +64,36 @@ def _t001_f7(own_alone: str, own_fusion: str, trapped_reached: SuccessRate) -> s
     return "partly" if own or perturbed else "not reproduced"
 
 
+# revised after the numbers (issue 34): the row used to count "keeps near" over the runs that reached only (17 of
+# 23) and judged avoiding alone, which gave "reproduced"; the claim is one conjunction per run, counted over all
+# runs (17 of 31 on the earlier runs), and the paper's "smooth path, without polygonal path" is now judged
+# against the global A* path's turning per metre. Chosen law: paper 001's with Table 3's eta = 0.5 and virtual
+# point gravity 0.5, the one reading that uses every number of Table 3 (its numbers were seen before the choice).
 @criterion(
     "T001-F9",
     """On the 12 m room of Table 3 (17 static squares, 7 moving discs, goal (10, 10), border: wall) the fusion runs
-    with the discs' clocks shifted by 30 seeded random phases (plus the file's own phases). It avoids the discs on
-    a run that reaches the goal with the robot's body (radius 0.2 m) never overlapping a disc: the body-edge to
-    disc-edge distance, checked four times per step, stays above 0. It keeps near the global path when no point
-    of the run is more than 1 m (half the influence distance) from the global A* path. Control: the same robot
-    blind to the discs, checked against where they really were, must overlap one in at least a fifth of the
-    instances, or the discs were never in the way. Reproduced: the shares that avoid and that keep near both have
-    95 % Wilson intervals with lower ends of at least 50 %, and the control holds; partly: avoiding has an
-    interval that reaches 50 %, but not all of that holds; not reproduced: the avoid share's interval lies below
-    50 %. Smoothness (the largest turn at one step, the turning per metre, which is the mean curvature, and the
-    heading reversals) is measured and reported, not judged: the paper gives no threshold for it.""",
+    with Table 3's numbers (repulsion 0.75, gravity 1.5, virtual point gravity 0.5 towards the inflection points,
+    influence 2 m, eta = 0.5 in paper 001's law, step 0.1) and the discs' clocks shifted by 30 seeded random phases
+    (plus the file's own phases). A run passes when it reaches the goal, the robot's body (radius 0.2 m) never
+    overlaps a disc (the body-edge to disc-edge distance, checked four times per step, stays above 0) and no point
+    of it is more than 1 m (half the influence distance) from the global A* path: one conjunction per run, counted
+    over all runs. A run is smooth when it reaches with a turning per metre (the mean curvature) no larger than the
+    global A* path's, the polygonal path the paper says the fusion avoids. Control: the same robot blind to the
+    discs, checked against where they really were, must overlap one in at least a fifth of the instances, or the
+    discs were never in the way. Reproduced: the pass share and the smooth share both have 95 % Wilson intervals
+    with lower ends of at least 50 %, and the control holds; not reproduced: the pass share's interval lies below
+    50 %; partly otherwise.""",
     examples={
-        "reproduced": dict(avoided=success_rate(29, 31), near=success_rate(30, 31), blind_overlapped=success_rate(20, 31)),
-        "partly": dict(avoided=success_rate(29, 31), near=success_rate(30, 31), blind_overlapped=success_rate(2, 31)),
-        "not reproduced": dict(avoided=success_rate(5, 31), near=success_rate(30, 31),
-                               blind_overlapped=success_rate(20, 31)),
+        "reproduced": dict(passes=success_rate(28, 31), smooth=success_rate(27, 31), blind_overlapped=success_rate(19, 31)),
+        "partly": dict(passes=success_rate(28, 31), smooth=success_rate(1, 31), blind_overlapped=success_rate(19, 31)),
+        "not reproduced": dict(passes=success_rate(4, 31), smooth=success_rate(27, 31),
+                               blind_overlapped=success_rate(19, 31)),
     },
 )
-def _t001_f9(avoided: SuccessRate, near: SuccessRate, blind_overlapped: SuccessRate) -> str:
-    avoid = rate_verdict(avoided, 0.5)
-    if avoid == "not reproduced":
+def _t001_f9(passes: SuccessRate, smooth: SuccessRate, blind_overlapped: SuccessRate) -> str:
+    held = rate_verdict(passes, 0.5)
+    if held == "not reproduced":
         return "not reproduced"
-    if avoid == "reproduced" and rate_verdict(near, 0.5) == "reproduced" and blind_overlapped.rate >= 0.2:
+    if held == "reproduced" and rate_verdict(smooth, 0.5) == "reproduced" and blind_overlapped.rate >= 0.2:
         return "reproduced"
     return "partly"

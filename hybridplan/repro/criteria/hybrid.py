@@ -51,19 +51,23 @@ def _t000_t1(ia_fewer: SuccessRate, ia_smooth: SuccessRate, hybrid_smooth: Succe
                           "IAPF-IA* smooth and fast": held(hybrid_smooth) and hybrid_time_ratio <= 1})
 
 
+# revised after the numbers (issue 34): one query per scene (n = 5 and 7) became each scene's own query and 7
+# seeded random ones, counted as queries; the APF alone and the fusion's legs run paper 001's law (eqs. 7-10,
+# eta = 2) instead of paper 000's, which is reported beside. The two parts and their thresholds are unchanged.
 @criterion(
     "T001-F10",
-    """A*, the classic APF and A*_APF (the APF with the A* path's inflection points as goals, same force
-    parameters) run on eight scenes. Two parts, each a share with its 95 % Wilson interval judged against 50 %
-    (whole interval at or above: the part is reproduced; straddling: partly; below: not reproduced). (1) Rescue:
-    of the scenes where the APF alone fails, the share A*_APF reaches. (2) Turns: of the scenes where both A*
-    and A*_APF reach, the share where A*_APF has fewer turns sharper than 30 degrees than A*. Reproduced: both
-    parts reproduced; not reproduced: both not reproduced; otherwise partly. Scenes where A*_APF fails but A*
-    reaches, lengths and clearance are reported as costs.""",
+    """A*, paper 001's APF (eqs. 7-10, eta = 2) and A*_APF (the same APF with the A* path's inflection points as
+    goals, same force parameters: Table 1's, or the scene's own) run on eight scenes, each on its own query and 7
+    seeded random queries (64 queries). Two parts, each a share of queries with its 95 % Wilson interval judged
+    against 50 % (whole interval at or above: the part is reproduced; straddling: partly; below: not
+    reproduced). (1) Rescue: of the queries where the APF alone fails, the share A*_APF reaches. (2) Turns: of the
+    queries where both A* and A*_APF reach, the share where A*_APF has fewer turns sharper than 30 degrees than
+    A*. Reproduced: both parts reproduced; not reproduced: both not reproduced; otherwise partly. Queries where
+    A*_APF fails but A* reaches, lengths and clearance are reported as costs.""",
     examples={
-        "reproduced": dict(rescued=success_rate(5, 5), fewer_turns=success_rate(7, 7)),
-        "partly": dict(rescued=success_rate(4, 5), fewer_turns=success_rate(2, 7)),
-        "not reproduced": dict(rescued=success_rate(0, 5), fewer_turns=success_rate(0, 7)),
+        "reproduced": dict(rescued=success_rate(30, 33), fewer_turns=success_rate(40, 45)),
+        "partly": dict(rescued=success_rate(30, 33), fewer_turns=success_rate(3, 45)),
+        "not reproduced": dict(rescued=success_rate(2, 33), fewer_turns=success_rate(3, 45)),
     },
 )
 def _t001_f10(rescued: SuccessRate, fewer_turns: SuccessRate) -> str:
