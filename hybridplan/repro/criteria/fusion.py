@@ -60,7 +60,10 @@ def _t001_e12(further_f: SuccessRate, further_cost: SuccessRate) -> str:
     },
     provenance=("written after the numbers: the rule entered the registry after the notebook had already "
                 "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
-                "in the same terms; it runs paper 000's force law, not paper 001's eqs. 7-10 (issue 34, point 4)"),
+                "in the same terms. Then revised after the numbers (issue 34, point 4): the runs became paper 001's "
+                "own law (eqs. 7-10, eta = 2 as eq. 7 prints it) instead of paper 000's, which is kept as an "
+                "alternative; the rule is unchanged; eta = 2 was fixed from the equation after both eta = 2 and "
+                "Tables 2-3's 0.5 had been run (the notebook prints both)"),
 )
 def _t001_f7(own_alone: str, own_fusion: str, trapped_reached: SuccessRate) -> str:
     own = own_alone != "reached" and own_fusion == "reached"
@@ -95,9 +98,11 @@ def _t001_f7(own_alone: str, own_fusion: str, trapped_reached: SuccessRate) -> s
         "not reproduced": dict(passes=success_rate(4, 31), smooth=success_rate(27, 31),
                                blind_overlapped=success_rate(19, 31)),
     },
-    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
-                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
-                "in the same terms"),
+    provenance=("revised after the numbers: (issue 34, point 1 and the row's own point) the row used to count "
+                "'keeps near' over the runs that reached only and judged avoiding alone (reproduced); now one "
+                "conjunction per run over all runs, smoothness judged against the global A* path's turning per "
+                "metre, and Table 3 read whole (paper 001's law with eta = 0.5 and virtual point gravity 0.5), a "
+                "reading chosen after its numbers had been seen"),
 )
 def _t001_f9(passes: SuccessRate, smooth: SuccessRate, blind_overlapped: SuccessRate) -> str:
     held = rate_verdict(passes, 0.5)

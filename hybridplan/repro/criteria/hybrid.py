@@ -77,7 +77,9 @@ def _t000_t1(ia_fewer: SuccessRate, ia_smooth: SuccessRate, hybrid_smooth: Succe
     },
     provenance=("written after the numbers: the rule entered the registry after the notebook had already "
                 "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
-                "in the same terms; it runs paper 000's force law, not paper 001's eqs. 7-10 (issue 34, point 4)"),
+                "in the same terms. Then revised after the numbers (issue 34, point 4 and the row's own point): one "
+                "query per scene became each scene's own query and 7 seeded ones (64 queries), and paper 001's law "
+                "(eqs. 7-10) replaced paper 000's, which is kept as an alternative"),
 )
 def _t001_f10(rescued: SuccessRate, fewer_turns: SuccessRate) -> str:
     parts = {rate_verdict(rescued, 0.5), rate_verdict(fewer_turns, 0.5)}
