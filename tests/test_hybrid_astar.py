@@ -392,3 +392,34 @@ def test_a_start_that_grazes_a_wall_by_less_than_the_sweep_margin_is_still_drive
 
     model = CollisionModel(grid, Footprint.disc(0.4))
     assert model.free(pts).all() and 0 < model.min_clearance(pts) < 0.05
+
+
+@pytest.mark.parametrize("wide_gap", [True, False])
+def test_the_padding_keeps_room_for_the_tracker_and_gives_way_where_there_is_none(wide_gap):
+    """A wall with a gap 3 cm wider than the disc on each side, and (or not) a 2 m gap further off.  Padded by 5 cm,
+    the search takes the wide gap; with no wide gap the padded search finds nothing and the bare body answers
+    through the narrow one, saying so."""
+    from hybridplan.world.collision import CollisionModel
+
+    occ = np.zeros((100, 300), dtype=bool)
+    occ[:, 150:152] = True
+    occ[20:29, 150:152] = False            # y from 2.0 to 2.9: 3 cm to spare each side of the 0.84 m disc
+    if wide_gap:
+        occ[70:90, 150:152] = False
+    grid = GridMap(occ, resolution=0.1, border="wall")
+    disc = Footprint.disc(0.42)
+    args = (grid, (5.0, 2.45, 0.0), (25.0, 2.45, 0.0), 2.0)
+    padded = hybrid_astar(*args, footprint=disc, cost_penalty=0.0)
+    bare = hybrid_astar(*args, footprint=disc, cost_penalty=0.0, footprint_padding=0.0)
+    model = CollisionModel(grid, disc)
+
+    def clearance(res):
+        return model.min_clearance(np.column_stack([res.points[:, :2], res.arrays["heading"]]))
+
+    assert padded.reached and bare.reached
+    assert clearance(bare) < 0.05
+    if wide_gap:
+        assert padded.info["padding"] == 0.05 and clearance(padded) >= 0.05 - 1e-6 and padded.length > bare.length
+    else:
+        assert padded.info["padding"] == 0.0 and padded.info["padded_outcome"] == "no_path"
+        assert clearance(padded) < 0.05

@@ -312,7 +312,10 @@ from .hybrid_astar import DEFAULTS as _HA, run_hybrid_astar  # noqa: E402  (an a
 
 register(PlannerSpec(
     "hybrid-astar", "car search", run_hybrid_astar,
-    (Param("heading_bins", _HA["heading_bins"], "int", low=8, high=720, typical=(16, 144),
+    (_nonneg("footprint_padding", _HA["footprint_padding"], "metres the body is grown by for the search, room for "
+             "the tracker's error (where the padded body finds no path, the bare body is searched)", "m", high=10,
+             typical=(0.0, 0.2)),
+     Param("heading_bins", _HA["heading_bins"], "int", low=8, high=720, typical=(16, 144),
            doc="heading bins of the (x, y, heading) lattice"),
      _pos("lattice_resolution", _HA["lattice_resolution"], "metres per lattice cell, at least a map cell (null: the "
           "chord of a one-bin arc over sqrt 2, or a map cell if larger)", "m", nullable=True),

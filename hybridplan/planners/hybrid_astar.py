@@ -73,9 +73,9 @@ IJRR 29(5), 2010) as Nav2's Smac Hybrid-A* runs it, with the car's footprint:
   (``info["shortcuts"]``).  Over the benchmark's scenes this keeps the median
   path as long as an unweighted search's at a fraction of its expansions
   (``benchmarks/bench_car.py``).
-* **Time.** ``time_budget`` seconds bound the whole call, the 2-D Dijkstra
-  search of a new goal included; when they run out the result is
-  ``reached=False, outcome="timeout"`` (or the cheapest shot in hand).
+* **Padding.** The body is grown by ``footprint_padding`` (5 cm) for the
+  search, room for the tracker's error; only where that finds no path does
+  the bare body answer.  ``time_budget`` bounds the whole call (``"timeout"``).
 """
 
 from __future__ import annotations
@@ -107,11 +107,10 @@ from .result import PlanResult
 from .warmup import register_warmup, warm_up
 
 __all__ = ["hybrid_astar", "primitive_set", "holonomic_distance", "inflation_field", "body_discs", "auto_lattice",
-           "collision_memo",
-           "run_hybrid_astar", "DEFAULTS"]
+           "collision_memo", "run_hybrid_astar", "DEFAULTS"]
 
 #: Defaults of the parameters (Nav2's reverse and change penalties).
-DEFAULTS = {"heading_bins": 24, "lattice_resolution": None, "reverse_penalty": 2.0, "change_penalty": 2.0,
+DEFAULTS = {"footprint_padding": 0.05, "heading_bins": 24, "lattice_resolution": None, "reverse_penalty": 2.0, "change_penalty": 2.0,
             "non_straight_penalty": 1.0, "cost_penalty": 2.0, "inflation_radius": 1.5, "cost_scaling_factor": 2.0,
             "analytic_every": 10, "heuristic_weight": 1.5, "shot_tolerance": 1.1, "time_budget": 5.0, "step": None,
             "check_step": None}
@@ -138,7 +137,7 @@ def _heading(value, what: str) -> float:
 
 
 def hybrid_astar(grid: GridMap, start, goal, turning_radius: float, *, footprint: Footprint | None = None,
-                 reverse: bool = True, heading_bins: int = 24, lattice_resolution: float | None = None,
+                 footprint_padding: float = 0.05, reverse: bool = True, heading_bins: int = 24, lattice_resolution: float | None = None,
                  reverse_penalty: float = 2.0, change_penalty: float = 2.0, non_straight_penalty: float = 1.0,
                  cost_penalty: float = 2.0, inflation_radius: float = 1.5, cost_scaling_factor: float = 2.0,
                  analytic_every: int = 10, heuristic_weight: float = 1.5, shot_tolerance: float = 1.1,
@@ -155,6 +154,9 @@ def hybrid_astar(grid: GridMap, start, goal, turning_radius: float, *, footprint
         The vehicle's minimum turning radius, metres.
     footprint : Footprint, optional
         The car's body about its rear axle (default: a point).
+    footprint_padding : float
+        Metres the body is grown by for the search (Nav2's ``footprint_padding``): room for the tracker's error.
+        Where the padded body finds no path, the bare body's search has the time left (``info["padding"]``).
     reverse : bool
         The car may back up (Reeds-Shepp car); otherwise forward only (Dubins car).
     heading_bins : int
@@ -208,6 +210,17 @@ def hybrid_astar(grid: GridMap, start, goal, turning_radius: float, *, footprint
     True
     """
     warm_up("hybrid astar")
+    pad = number(footprint_padding, "footprint_padding", low=0, high=10, unit=" of metres")
+    if footprint is not None and pad > 0:
+        if not isinstance(footprint, Footprint):
+            raise ParameterError(f"footprint must be a Footprint, got {type(footprint).__name__}")
+        kw = dict(reverse=reverse, heading_bins=heading_bins, lattice_resolution=lattice_resolution,
+                  reverse_penalty=reverse_penalty, change_penalty=change_penalty,
+                  non_straight_penalty=non_straight_penalty, cost_penalty=cost_penalty,
+                  inflation_radius=inflation_radius, cost_scaling_factor=cost_scaling_factor,
+                  analytic_every=analytic_every, heuristic_weight=heuristic_weight, shot_tolerance=shot_tolerance,
+                  step=step, check_step=check_step, reopen=reopen, shortcuts=shortcuts, name=name)
+        return _padded_then_bare(grid, start, goal, turning_radius, footprint, pad, time_budget, kw)
     t0 = time.perf_counter()
     if not isinstance(grid, GridMap):
         raise ParameterError(f"grid must be a GridMap, got {type(grid).__name__}")
@@ -434,6 +447,30 @@ def _result(name, start, goal, g_th, status, found, nf, ni, ptype, plen, an_t, a
                           expanded=expanded, time_ms=(time.perf_counter() - t0) * 1e3, info=info, arrays=arrays)
     return PlanResult(name, True, "reached", points=out[:, :2].copy(), length=float(np.abs(l_arr).sum()),
                       expanded=expanded, time_ms=(time.perf_counter() - t0) * 1e3, info=info, arrays=arrays)
+
+
+def _padded_then_bare(grid, start, goal, R, fp: Footprint, pad: float, time_budget, kw) -> PlanResult:
+    """The search with the body grown by ``pad``; where that finds no path (or an endpoint does not fit it), the bare
+    body's with the budget left.  The result names the footprint and padding that answered."""
+    t0 = time.perf_counter()
+    budget = number(time_budget, "time_budget", low=0, low_open=True, unit=" of seconds")
+    first, why = None, None
+    try:
+        first = hybrid_astar(grid, start, goal, R, footprint=fp.grown(pad), footprint_padding=0.0,
+                             time_budget=budget, **kw)
+    except InvalidEndpointError as e:  # a start or goal closer than the padding to an obstacle
+        why = str(e)
+    left = budget - (time.perf_counter() - t0)
+    if first is not None and (first.reached or first.outcome == "timeout" or left <= 0):
+        res, used = first, pad
+    else:
+        res, used = hybrid_astar(grid, start, goal, R, footprint=fp, footprint_padding=0.0, time_budget=left,
+                                 **kw), 0.0
+        res.expanded += first.expanded if first is not None else 0
+        res.info["padded_outcome"] = first.outcome if first is not None else f"endpoint: {why}"
+    res.info.update(padding=used, footprint=fp.to_dict())
+    res.time_ms = (time.perf_counter() - t0) * 1e3
+    return res
 
 
 def run_hybrid_astar(problem, **params) -> PlanResult:
