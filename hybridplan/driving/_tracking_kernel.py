@@ -314,6 +314,7 @@ def drive(seg, first, last, pdir, pend, prm, st, ist, traj, spd, steer, curv, cm
             cusp_log[p, 0], cusp_log[p, 1], cusp_log[p, 2], cusp_log[p, 3] = x, y, t, to_end
             p += 1
             ist[I_P], ist[I_REAR], ist[I_FRONT], ist[I_MOVED] = p, first[p], first[p], 0
+            ist[I_BLOCKED] = 0   # a block was met driving the other way: the new direction's arc is checked anew
             continue
         if ist[I_BLOCKED] == 1 and v == 0.0:
             return BLOCKED
