@@ -99,3 +99,19 @@ def test_bad_arguments_and_scene_keys():
     ok = scene_from_dict(_lot(appearing_obstacles=[{"at": 4, "circle": [5, 9, 0.5]}, {"at": 1, "circle": [8, 9, 0.5]}]))
     assert [at for at, _ in ok.appearing] == [1.0, 4.0] and len(ok.shapes) == 14   # not static, sorted by time
     assert math.isclose(copy.copy(ok).appearing[0][0], 1.0)
+
+
+def test_closed_loop_runs_put_the_obstacle_on_each_planners_own_path():
+    """The parking lot with a 0.5 m disc appearing 40 % along each planner's first path: the car senses it and plans
+    again (two plans at least); Hybrid A* still parks; a planner whose first plan fails is not driven."""
+    from hybridplan import data_path, load_scene
+    from hybridplan.analysis.car_runs import closed_loop_runs
+
+    lot = load_scene(data_path("parking-lot.yaml"))
+    rows = closed_loop_runs(lot, {"Hybrid A*": "hybrid-astar", "tiny budget": ("hybrid-astar", {"time_budget": 1e-6})},
+                            block_radius=0.5)
+    ha = rows.set_index("planner").loc["Hybrid A*"]
+    assert ha["outcome"] == "reached" and ha["plans"] >= 2 and "sensed" in ha["reasons"]
+    assert 0 < ha["min_clearance"] and ha["driven_m"] > 10
+    tiny = rows.set_index("planner").loc["tiny budget"]
+    assert tiny["outcome"] == "plan_failed" and tiny["first_plan"] == "timeout" and tiny["driven_m"] == 0
