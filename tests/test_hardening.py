@@ -221,6 +221,10 @@ CASES = {
                                                             r"--max-cells: must be a whole number in "
                                                             r"\[1, 1000000000000\], got 9{20}"),
     # argparse's own errors, in the same format
+    "--track-speed 1e-300 (a short message, not a 300-digit step count)": (
+        lambda f: ["plan", UT, "--track", "pure-pursuit", "--track-speed", "1e-300"],
+        r"--track: max_time / dt must be at most \d+ steps, got 5\.2e\+303 \(the default max_time, .{0,40} "
+        r"from the speed 1e-300 m/s\)$"),
     "unknown command": (lambda f: ["frobnicate"], r"command: invalid choice: 'frobnicate'"),
     "no command": (lambda f: [], r"command: required"),
     "unknown option": (lambda f: ["plan", UT, "--bogus"], r"--bogus: not an option or argument"),

@@ -342,9 +342,11 @@ def track(path, vehicle: Vehicle, *, controller: str = "pure-pursuit", speed: fl
     slow = min(v, max(g["regulated_linear_scaling_min_speed"], 0.05 * v)) if regulated else v
     t_max = 3 * length / slow + 10 + 10 * pieces.cusps if max_time is None else number(
         max_time, "max_time", low=0, low_open=True, unit=" of seconds")
-    n_steps = int(math.ceil(t_max / dt - 1e-9))
-    if n_steps > _MAX_STEPS:
-        raise ParameterError(f"max_time / dt must be at most {_MAX_STEPS} steps, got {n_steps}")
+    n_steps = t_max / dt
+    if not n_steps <= _MAX_STEPS:   # a float: an absurdly slow speed must not build a 300-digit integer
+        why = "" if max_time is not None else f" (the default max_time, {t_max:.3g} s, comes from the speed {v:.3g} m/s)"
+        raise ParameterError(f"max_time / dt must be at most {_MAX_STEPS} steps, got {n_steps:.3g}{why}")
+    n_steps = int(math.ceil(n_steps - 1e-9))
     th0 = _start_heading(pieces, start_heading)
     obstacles = _Obstacles(vehicle, clearance_fn, collision_grid, collision)
     L, limit = model.wheelbase, model.max_steer
