@@ -250,3 +250,26 @@ def test_a_shape_past_a_free_border_still_blocks_the_body():
     assert not exact.free(pose)[0] and exact.free(clear)[0]
     assert not exact.conservative().free(pose)[0]
     assert exact.clearance(clear)[0] == pytest.approx(1.2)
+
+
+@pytest.mark.parametrize("tip", [1e-7, 1e-3, 0.3])
+def test_a_grown_sliver_holds_its_margin_and_no_more_than_8_percent_beyond(tip):
+    """Growing a polygon with needle-sharp corners: every point within the margin of it is inside the grown one,
+    and no point of the grown one is farther than the octagon's 8 % more (a mitre would reach margin / sin(angle / 2)
+    out: kilometres for a 1e-7 m tip), so a thin body on an empty map is free."""
+    from matplotlib.path import Path as MplPath
+
+    sliver = Footprint.polygon([[0, 0], [1, 0], [0.5, tip]])
+    m = 0.05
+    g = sliver.grown(m)
+    outline = np.asarray(g.corners)
+    rng = np.random.default_rng(3)
+    edge = sliver.outline((0.0, 0.0, 0.0), 400)
+    near = edge[rng.integers(len(edge), size=2000)] + m * 0.999 * np.column_stack(
+        [np.cos(a := rng.uniform(0, 2 * math.pi, 2000)), np.sin(a)]) * rng.uniform(0, 1, 2000)[:, None]
+    assert MplPath(outline).contains_points(near, radius=1e-9).all() or MplPath(outline[::-1]).contains_points(near).all()
+    seg = np.vstack([edge, edge[:1]])
+    far = max(float(np.min(np.hypot(*(seg - v).T))) for v in outline)
+    assert m <= far <= m / math.cos(math.pi / 8) + 1e-9
+    grid = GridMap(np.zeros((40, 40), dtype=bool), resolution=0.1, border="wall")
+    assert CollisionModel(grid, sliver, m).free([[2.0, 2.0, 0.0], [2.0, 2.0, 2.0]]).all()

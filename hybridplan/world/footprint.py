@@ -24,6 +24,8 @@ from ..exceptions import ParameterError
 
 __all__ = ["Footprint", "FOOTPRINT_KINDS", "sweep_margin", "curve_margin", "dense_poses"]
 
+#: Sides of the polygon a polygonal footprint is swept by to grow it (:meth:`Footprint.grown`).
+_SWEEP_SIDES = 8
 #: The footprint shapes.
 FOOTPRINT_KINDS = ("disc", "rectangle", "polygon")
 
@@ -122,8 +124,10 @@ class Footprint:
         return max(float(d.min()), 0.0)
 
     def grown(self, margin: float) -> "Footprint":
-        """A footprint holding every point within ``margin`` of this one (a disc's radius plus ``margin``; a
-        polygon's edges moved out by ``margin``, its corners mitred)."""
+        """A footprint holding every point within ``margin`` of this one: a disc's radius plus ``margin``; a
+        rectangle ``margin`` larger all round; a polygon swept by the regular octagon circumscribing a disc of
+        radius ``margin`` (its convex hull: exact along the edges, at most 8 % more than ``margin`` at the
+        corners, however sharp; mitred corners would reach ``margin / sin(angle / 2)`` out of a sliver's tip)."""
         m = number(margin, "margin", low=0, unit=" of metres")
         if m == 0:
             return self
@@ -131,17 +135,13 @@ class Footprint:
             return Footprint("disc", radius=self.radius + m)
         if self.kind == "rectangle":
             return Footprint.rectangle(self.length + 2 * m, self.width + 2 * m, self.rear_overhang + m)
-        v = self.corners
-        e = np.roll(v, -1, axis=0) - v
-        nrm = np.column_stack([e[:, 1], -e[:, 0]]) / np.hypot(e[:, 0], e[:, 1])[:, None]
-        p = v + m * nrm  # each edge's line moved out, through its moved start
-        out = []
-        for k in range(len(v)):  # vertex k joins edge k - 1 and edge k
-            a, da, b, db = p[k - 1], e[k - 1], p[k], e[k]
-            den = da[0] * db[1] - da[1] * db[0]
-            t = ((b[0] - a[0]) * db[1] - (b[1] - a[1]) * db[0]) / den
-            out.append(a + t * da)
-        return Footprint("polygon", vertices=tuple(map(tuple, np.asarray(out).tolist())))
+        from scipy.spatial import ConvexHull
+
+        a = (np.arange(_SWEEP_SIDES) + 0.5) * (2 * math.pi / _SWEEP_SIDES)
+        ring = (m / math.cos(math.pi / _SWEEP_SIDES)) * np.column_stack([np.cos(a), np.sin(a)])
+        pts = (self.corners[:, None, :] + ring[None, :, :]).reshape(-1, 2)
+        hull = pts[ConvexHull(pts).vertices]
+        return Footprint("polygon", vertices=tuple(map(tuple, hull.tolist())))
 
     def shrunk(self, margin: float) -> "Footprint | None":
         """The points at least ``margin`` inside this footprint (``None`` when none are): a disc's radius less
