@@ -66,12 +66,11 @@ def test_driven_corners_see_what_the_clipped_heading_hides():
     assert internal.max() <= theta1 + 1e-9
     corners = driven_corners_deg(res)
     assert res.info["turns_in_place"] > 0 and corners.max() > 20 + 1
-    rule = criteria.get("T000-F4")
-    as_clipped = {20: success_rate([True])}
-    as_driven = {20: success_rate([bool(corners.max() <= 20)])}
-    none = {20: success_rate([False])}
-    assert rule(clip=as_clipped, purpose=none) == "partly"
-    assert rule(clip=as_driven, purpose=none) == "not reproduced"
+    rule = criteria.get("T000-F4a")
+    normal = driven_corners_deg(res, exempt_in_place=True)
+    assert normal.max() <= 20 + 1e-6                  # the corners of normal driving keep the limit
+    assert rule(clip={20: success_rate([bool(normal.max() <= 20 + 1e-6)])}) == "reproduced"
+    assert rule(clip={20: success_rate([bool(corners.max() <= 20)])}) == "not reproduced"
 
 
 def test_driven_corners_of_a_straight_run_start_at_zero():

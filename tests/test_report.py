@@ -26,13 +26,13 @@ def test_report_target_takes_evidence_never_a_verdict_and_checks_ids():
 
 def test_report_target_prints_and_appends_results(tmp_path, capsys):
     f = tmp_path / "res.jsonl"
-    report_target("T000-F4", "claim text", {"nodes": 12, "ratio": 1.23456}, example("T000-F4", "partly"), note="n",
+    report_target("T000-F4a", "claim text", {"nodes": 12, "ratio": 1.23456}, example("T000-F4a", "partly"), note="n",
                   results_file=str(f))
     report_target("T000-F2", "other", {"x": 1}, example("T000-F2", "reproduced"), results_file=str(f))
     out = capsys.readouterr().out
-    assert "T000-F4: PARTLY" in out and "ratio = 1.235" in out
+    assert "T000-F4a: PARTLY" in out and "ratio = 1.235" in out
     recs = [json.loads(line) for line in f.read_text().splitlines()]
-    assert [r["target"] for r in recs] == ["T000-F4", "T000-F2"]
+    assert [r["target"] for r in recs] == ["T000-F4a", "T000-F2"]
     # the file keeps numbers whole (sweeps compute with them); the printout rounds
     assert recs[0]["measured"] == [["nodes", 12], ["ratio", 1.23456]]
 

@@ -162,7 +162,7 @@ def balance_point(grid, goal, points, *, k_att=1.0, k_rep=100.0, rho0=5.0, m_d=N
             "sideways": float((across / att).max())}
 
 
-def driven_corners_deg(result) -> np.ndarray:
+def driven_corners_deg(result, exempt_in_place: bool = False) -> np.ndarray:
     """The heading changes of the path an APF run drove, degrees, the first from its start heading.
 
     The positions are the run's steps (a point robot's last hop onto the goal
@@ -172,6 +172,9 @@ def driven_corners_deg(result) -> np.ndarray:
     (``result.arrays["heading"][0]``) to the first move; nothing is read from
     the clipped heading after that, so a steering limit (paper 000, eq. 7)
     that holds only on the heading the code stores does not hold here.
+    With ``exempt_in_place`` the corners that contain a turn in place are
+    left out: what remains are the corners of normal driving, the ones the
+    paper's limit speaks of (it exempts turning on the spot).
 
     Examples
     --------
@@ -183,20 +186,24 @@ def driven_corners_deg(result) -> np.ndarray:
     >>> c = driven_corners_deg(res)
     >>> res.info["turns_in_place"] > 0, bool(c.max() > 30)     # it turned on the spot: more than 30 deg at once
     (True, True)
+    >>> bool(driven_corners_deg(res, exempt_in_place=True).max() <= 30 + 1e-9)   # normal driving stays within
+    True
     """
     steps = int(result.info.get("steps", len(result.points) - 1))
     pts = np.asarray(result.points, dtype=float)[: steps + 1, :2]
     heading = result.arrays.get("heading") if result.arrays else None
-    seg, _ = moving_segments(pts)
+    seg, at = moving_segments(pts)
     if not len(seg):
         return np.zeros(0)
     inner = np.degrees(np.abs(signed_turn_angles(pts)))
+    inner_driving = np.diff(at) == 1                  # no repeated position (a turn in place) between the moves
     if heading is None or not len(heading):
-        return inner
+        return inner[inner_driving] if exempt_in_place else inner
     first = seg[0]
     a = math.atan2(first[1], first[0]) - float(heading[0])
     start = abs(math.degrees((a + math.pi) % (2 * math.pi) - math.pi))
-    return np.concatenate([[start], inner])
+    corners = np.concatenate([[start], inner])
+    return corners[np.concatenate([[at[0] == 0], inner_driving])] if exempt_in_place else corners
 
 
 def reversals_within(points, x_low: float, x_high: float, min_deg: float = 10.0) -> int:

@@ -87,51 +87,69 @@ def _t000_f3(u_scene: bool, u_perturbed: SuccessRate, gap_closed: SuccessRate, g
 
 
 @criterion(
-    "T000-F4",
-    """The heading change is measured on the path the robot drives (a turn in place and the move after it are
-    one corner, and the turn from the start heading to the first move counts), for each steering limit theta1,
-    over the scene's query, the same start facing away from the goal, and perturbed ones. Clip: a theta1
-    passes when on every run the largest driven corner is at most theta1. Purpose: the share of runs that reach
-    the goal with a path paper 000's car can drive has a 95 % interval whose lower end is at least 50 % for some
-    theta1. Reproduced: the clip passes for every theta1 and the purpose holds; partly: the clip passes for
-    some theta1, or the purpose holds; not reproduced: neither.""",
+    "T000-F4a",
+    """The mechanism. For each steering limit theta1 (5, 10, 20, 30, 45 deg), on the scene's query, the same
+    start facing away from the goal, and seeded perturbed ones, the corners of normal driving are measured on
+    the path the robot drives: the heading change between consecutive moves and from the start heading to the
+    first move, leaving out the corners that contain a turn in place (the paper exempts turning on the spot). A
+    theta1 passes when on every run the largest such corner is at most theta1. Reproduced: every theta1 passes;
+    partly: some theta1 passes; not reproduced: none does.""",
     examples={
-        "reproduced": dict(clip={10: success_rate(13, 13), 30: success_rate(13, 13)},
-                           purpose={10: success_rate(13, 13), 30: success_rate(12, 13)}),
-        "partly": dict(clip={10: success_rate(5, 13), 30: success_rate(13, 13)},
-                       purpose={10: success_rate(0, 13), 30: success_rate(1, 13)}),
-        "not reproduced": dict(clip={10: success_rate(0, 13), 30: success_rate(0, 13)},
-                               purpose={10: success_rate(0, 13), 30: success_rate(0, 13)}),
+        "reproduced": dict(clip={10: success_rate(13, 13), 30: success_rate(13, 13)}),
+        "partly": dict(clip={10: success_rate(5, 13), 30: success_rate(13, 13)}),
+        "not reproduced": dict(clip={10: success_rate(0, 13), 30: success_rate(12, 13)}),
     },
-    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
-                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
-                "in the same terms; issue 34 asks to split it into the mechanism (F4a) and drivability by the car "
-                "(F4b), not done yet"),
+    provenance=("revised after the numbers: split from T000-F4 (issue 34), whose clip counted a turn in place and "
+                "the move after it as one corner and so failed on the in-place turns the paper itself allows; this "
+                "part keeps only the corners of normal driving, and T000-F4's drivability part is T000-F4b"),
 )
-def _t000_f4(clip: dict, purpose: dict) -> str:
+def _t000_f4a(clip: dict) -> str:
     every = [r.successes == r.trials for r in clip.values()]
-    purpose_ok = any(r.low >= 0.5 for r in purpose.values())
-    if all(every) and purpose_ok:
-        return "reproduced"
-    return "partly" if any(every) or purpose_ok else "not reproduced"
+    if not every:
+        raise ValueError("T000-F4a needs at least one steering limit")
+    return "reproduced" if all(every) else "partly" if any(every) else "not reproduced"
+
+
+@criterion(
+    "T000-F4b",
+    """Drivable by paper 000's car. A steering limit can only make the path drivable when theta1 is below the
+    car's own bend per step, step / R_min (13.8 deg at the 0.5 m step and R_min = 2.078 m); at or above it the
+    limit allows bends the car cannot drive, so those theta1 test nothing here and are undefined. At the chosen
+    theta1 (10 deg) the share of runs (the scene's query, its start facing away, seeded perturbed ones) that
+    reach the goal with a path `feasible` for the car (curvature within 1/R_min, no turn in place, footprint
+    clear), with its 95 % Wilson interval, is judged against 50 %: whole interval at or above: reproduced;
+    straddling: partly; whole interval below: not reproduced.""",
+    examples={
+        "reproduced": dict(drivable=success_rate(13, 14)),
+        "partly": dict(drivable=success_rate(6, 14)),
+        "not reproduced": dict(drivable=success_rate(0, 14)),
+    },
+    provenance=("revised after the numbers: split from T000-F4 (issue 34), whose purpose part asked the same share "
+                "to hold for some theta1 of 10-45 deg although at or above step / R_min (13.8 deg) no theta1 can make "
+                "the path drivable; this part judges the limits below that value only, as a share with its interval"),
+)
+def _t000_f4b(drivable: SuccessRate) -> str:
+    return rate_verdict(drivable, at_least=0.5)
 
 
 @criterion(
     "T000-F5",
     """Scene: on the collinear scene's own query the classic APF stops short and the IAPF with the virtual
-    target alone (no steering limit, no distance factor) reaches the goal. Perturbed: the 30 queries of T000-F2
-    (start and goal moved by up to 5 m along and 2 m across the line), each with virtual distances 2, 5, 10,
-    20 m; over the (query, distance) pairs on which the classic APF does not reach the goal, the share the
-    virtual target leads to the goal must have a 95 % interval at or above 50 %. Reproduced: both hold; partly:
-    one; not reproduced: neither.""",
+    target alone (no steering limit, no distance factor) reaches the goal. Perturbed: 30 seeded queries drawn as
+    T000-F2's are (start and goal moved by up to 5 m along and 2 m across the line); over the queries on which
+    the classic APF does not reach the goal (each query one instance), the share the virtual target placed at
+    the planner's default distance (2 rho0 = 10 m) leads to the goal must have a 95 % interval at or above
+    50 %; the other distances (2, 5, 20 m) are alternatives of that setting, judged alike. Reproduced: both
+    hold; partly: one; not reproduced: neither.""",
     examples={
-        "reproduced": dict(scene=True, escapes=success_rate(70, 80)),
-        "partly": dict(scene=True, escapes=success_rate(35, 80)),
-        "not reproduced": dict(scene=False, escapes=success_rate(8, 80)),
+        "reproduced": dict(scene=True, escapes=success_rate(22, 24)),
+        "partly": dict(scene=True, escapes=success_rate(9, 24)),
+        "not reproduced": dict(scene=False, escapes=success_rate(2, 24)),
     },
-    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
-                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
-                "in the same terms; its (query, distance) pairs are not independent instances (issue 34, point 3)"),
+    provenance=("revised after the numbers: it counted (query, distance) pairs, 93 of 100, which are not "
+                "independent instances (issue 34, point 3); it now counts trapped queries, at the planner's default "
+                "virtual distance, with the other distances as a declared setting; its queries are drawn from the "
+                "notebook's seed, no longer T000-F2's own"),
 )
 def _t000_f5(scene: bool, escapes: SuccessRate) -> str:
     return parts_verdict({"scene": scene, "perturbed": _holds(escapes)})
