@@ -7,7 +7,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from hybridplan.analysis import success_rate
+from hybridplan.analysis import grid_count, success_rate
 from hybridplan.analysis.comparison import effort_columns, time_text
 from hybridplan.exceptions import ParameterError
 from hybridplan.repro.criteria import decide
@@ -51,7 +51,10 @@ def test_time_text_is_masked_to_one_text_whatever_the_time():
 
 def test_f8_is_judged_on_the_static_map_and_f8b_needs_optimal_repairs():
     assert decide("T000-F8", sharper=success_rate(0, 26)) == "not reproduced"
-    assert decide("T000-F8b", repairs_optimal=False, sharper=success_rate(48, 48)) == "not reproduced"
+    assert decide("T000-F8b", repairs_optimal=False, sharper=grid_count(48, 48, what="cases")) == "not reproduced"
+    # a designed grid of cases, counted with no interval: more than half, more than a quarter
+    assert [decide("T000-F8b", repairs_optimal=True, sharper=grid_count(k, 48, what="cases")) for k in (25, 13, 12)] == [
+        "reproduced", "partly", "not reproduced"]
 
 
 def test_f9_fails_on_one_grid_run_inside_the_radius():
@@ -65,5 +68,7 @@ def test_t1_hybrid_part_needs_both_smoothness_and_time():
 
 
 def test_f7_time_alone_cannot_reproduce():
-    assert decide("T000-F7", longer=success_rate(0, 20), time_ratio=50.0) == "partly"
-    assert decide("T000-F7", longer=success_rate(10, 20), time_ratio=50.0) == "partly"
+    assert decide("T000-F7", longer=success_rate(0, 20), time_ratio=50.0, simplified_longer=None) == "partly"
+    assert decide("T000-F7", longer=success_rate(10, 20), time_ratio=50.0, simplified_longer=None) == "partly"
+    # the earlier rule: the simplified path must be longer too, and the weaker share decides the length part
+    assert decide("T000-F7", longer=success_rate(20, 20), time_ratio=50.0, simplified_longer=success_rate(8, 20)) == "partly"

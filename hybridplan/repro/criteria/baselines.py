@@ -9,32 +9,37 @@ appears ahead of the robot, measured for the same turning defect.
 
 from __future__ import annotations
 
-from ...analysis.statistics import SuccessRate, success_rate
-from . import criterion, rate_verdict, share_examples
+from ...analysis.statistics import GridCount, SuccessRate, grid_count, success_rate
+from . import VERDICTS, criterion, rate_verdict, share_examples
 
 
 @criterion(
     "T000-F7",
     """RRT (OMPL, 20 seeds) and eight-direction A* plan the scene's own query on the dilated map. Length: the
     share of seeds whose raw RRT path is longer than A*'s, with its 95 % Wilson interval, judged against 50 %
-    (whole interval at or above: holds). Time: RRT's fastest run (of its 20 seeds) takes more than 3 times A*'s
-    fastest (of its repeats): the fastest run is the one least disturbed by other work on the machine, and taking
-    RRT's fastest seed is against the claim; 3 times is a wide margin, because times move from run to run. OMPL calls back into Python for every validity check, so
-    the time measures those calls as much as the algorithm, and the validity checks are reported beside A*'s
-    neighbour tests. Reproduced: both hold; partly: one holds, or the length interval straddles 50 %; not
-    reproduced: neither.""",
+    (whole interval at or above: holds). The length rule is a declared setting: under the notebook's earlier
+    rule OMPL's simplified path must be longer too (`simplified_longer`; None under the chosen rule), and the length part is then the weaker
+    of the two shares' verdicts. Time: RRT's fastest run (of its 20 seeds) takes more than 3 times A*'s fastest
+    (of its repeats): the fastest run is the one least disturbed by other work on the machine, and taking RRT's
+    fastest seed is against the claim; 3 times is a wide margin, because times move from run to run. RRT's
+    motion checks run in compiled code (one call from OMPL per motion), its state checks are Python calls; the
+    validity checks are reported beside A*'s neighbour tests. Reproduced: both hold; partly: one holds, or the
+    length interval straddles 50 %; not reproduced: neither.""",
     examples={
-        "reproduced": dict(longer=success_rate(20, 20), time_ratio=9.0),
-        "partly": dict(longer=success_rate(20, 20), time_ratio=1.2),
-        "not reproduced": dict(longer=success_rate(2, 20), time_ratio=0.5),
+        "reproduced": dict(longer=success_rate(20, 20), time_ratio=9.0, simplified_longer=None),
+        "partly": dict(longer=success_rate(20, 20), time_ratio=9.0, simplified_longer=success_rate(9, 20)),
+        "not reproduced": dict(longer=success_rate(2, 20), time_ratio=0.5, simplified_longer=None),
     },
     provenance=("revised after the numbers: the notebook's earlier rule also required RRT's simplified "
                 "path to be longer than A*'s, which held on 8 of 20 seeds (partly); the registry dropped that part "
                 "and the verdict became reproduced, a change that went the project's way (issue 34, point 2); the "
-                "dropped part is to be restored or shown beside the verdict"),
+                "earlier rule is now a declared setting whose verdict is shown beside the chosen one, and the text's "
+                "claim that every validity check is a call into Python (stale: motion checks are compiled) is gone"),
 )
-def _t000_f7(longer: SuccessRate, time_ratio: float) -> str:
+def _t000_f7(longer: SuccessRate, time_ratio: float, simplified_longer: SuccessRate | None) -> str:
     length = rate_verdict(longer, at_least=0.5)
+    if simplified_longer is not None:  # the earlier rule: the weaker of the two
+        length = max(length, rate_verdict(simplified_longer, at_least=0.5), key=VERDICTS.index)
     slower = time_ratio > 3
     if length == "reproduced" and slower:
         return "reproduced"
@@ -65,22 +70,26 @@ def _t000_f8(sharper: SuccessRate) -> str:
     appears a few cells ahead of it, and D* Lite repairs its plan (driven share, distance ahead and query
     varied). On each case the path actually driven (the part already driven plus the repair) is compared with
     IA* replanned from the same cell with the robot's heading. D*'s repair must equal a fresh A* on the edited
-    map in every case (else not reproduced: the replanner is wrong). Then the share of cases where D*'s driven
-    path turns more sharply than IA*'s, with its 95 % Wilson interval, is judged against 50 %: whole interval
-    at or above: reproduced; straddling: partly; whole interval below: not reproduced.""",
+    map in every case (else not reproduced: the replanner is wrong). The cases are a designed grid (3 queries x
+    4 driven shares x 4 distances ahead), not independent draws, so they are counted with no interval: D*'s
+    driven path turns more sharply than IA*'s in more than half of the cases: reproduced; in more than a quarter
+    but not more than half: partly; in a quarter or fewer: not reproduced.""",
     examples={
-        "reproduced": dict(repairs_optimal=True, sharper=success_rate(30, 36)),
-        "partly": dict(repairs_optimal=True, sharper=success_rate(17, 36)),
-        "not reproduced": dict(repairs_optimal=True, sharper=success_rate(4, 36)),
+        "reproduced": dict(repairs_optimal=True, sharper=grid_count(30, 48, what="cases")),
+        "partly": dict(repairs_optimal=True, sharper=grid_count(17, 48, what="cases")),
+        "not reproduced": dict(repairs_optimal=True, sharper=grid_count(4, 48, what="cases")),
     },
-    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
-                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
-                "in the same terms; an addition, not a claim of the paper"),
+    provenance=("revised after the numbers: it judged a Wilson interval over its 48 cases, which come from 3 "
+                "queries and are no sample (issue 34, point 3); they are now counted as a designed grid, with "
+                "the thresholds half and a quarter set after the count (9 of 48) was known; under the old "
+                "interval rule the verdict was the same; an addition, not a claim of the paper"),
 )
-def _t000_f8b(repairs_optimal: bool, sharper: SuccessRate) -> str:
+def _t000_f8b(repairs_optimal: bool, sharper: GridCount) -> str:
     if not repairs_optimal:
         return "not reproduced"
-    return rate_verdict(sharper, at_least=0.5)
+    if sharper.count * 2 > sharper.total:
+        return "reproduced"
+    return "partly" if sharper.count * 4 > sharper.total else "not reproduced"
 
 
 @criterion(
