@@ -111,3 +111,19 @@ def test_distance_factor_ahead_is_a_rescaled_classic_repulsion():
     with_factor = force_field(grid, goal, pts, k_rep=400.0, rho0=8.0, m_d=0.6, theta=math.pi / 2)
     rescaled = force_field(grid, goal, pts, k_rep=400.0 / kd ** 2, rho0=8.0 / kd)
     np.testing.assert_allclose(with_factor, rescaled, rtol=1e-9, atol=1e-9)
+
+
+def test_footprint_collision_holds_both_field_planners_to_the_one_model():
+    # T000-F9: with collision="footprint" the IAPF and IAPF-IA*'s IAPF part check their steps with the robot's disc
+    # against the real obstacles (the problem's collision model), so no pose of either comes closer than the radius
+    from hybridplan import data_path, load_scene, plan
+    from hybridplan.world.collision import CollisionModel
+
+    scene = load_scene(data_path("patrol-100x50.yaml"))
+    model = CollisionModel.of_scene(scene)
+    own = plan(scene, "iapf")
+    assert not model.free(own.points[:, :2]).all()          # its own check: the centre against the real cells
+    for name in ("iapf", "iapf-ia*"):
+        res = plan(scene, name, collision="footprint")
+        steps = res.points[: res.info.get("apf_steps", res.info.get("steps", len(res.points) - 1)) + 1, :2]
+        assert model.free(steps).all(), name

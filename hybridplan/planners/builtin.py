@@ -11,6 +11,9 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
+from ..exceptions import ParameterError
 from .dstar import dstar
 from .grid_potential import apf_grid
 from .grid_search import HEURISTICS, METHODS, OPEN_LISTS, SIX_MODES, astar, exact_endpoints, jps
@@ -80,6 +83,10 @@ IAPF_EXTRA = (
     Param("motion", "vehicle", "choice", choices=("vehicle", "turn-in-place"),
           doc="move as the scene's vehicle (an Ackermann car drives arcs within its turning radius) or as a "
               "robot that turns in place, eq. 7 alone, whatever the vehicle"),
+    Param("collision", "own", "choice", choices=("own", "footprint"),
+          doc="what a step must keep clear of: the planner's own cells (the IAPF: its centre against the real "
+              "obstacles' cells; IAPF-IA*: against the dilated planning grid) or the robot's footprint against the "
+              "real obstacles (the problem's collision model, as cells a step's centre may enter)"),
 )
 IAPF_PARAMS = APF_PARAMS + IAPF_EXTRA
 
@@ -158,14 +165,34 @@ def _car(pb, motion) -> dict:
     return {"max_curvature": v.max_curvature} if v.model == "ackermann" and motion == "vehicle" else {}
 
 
-def _run_iapf(pb, motion="vehicle", **p):
-    return _timed(pb, iapf(pb.grid, pb.start.as_tuple(), pb.goal.xy, collision_grid=pb.collision_grid,
+def footprint_cells(pb):
+    """The planning grid's cells a step's centre may enter with the robot's footprint clear of the real obstacles.
+
+    Judged by the problem's collision model (:meth:`Problem.collision`, the footprint against the real
+    obstacles): a cell is free when the disc footprint at its centre keeps at least half the cell's diagonal
+    from every obstacle, so a centre anywhere in the cell keeps the footprint clear (conservative cells of the
+    one model). Only for a disc footprint (a heading-free check).
+    """
+    model = pb.collision()
+    if model.footprint.kind != "disc":
+        raise ParameterError("collision='footprint' needs a disc footprint (a potential field has no body heading)")
+    g = pb.grid
+    rows, cols = np.indices(g.shape)
+    centres = g.cell_to_world(np.column_stack([rows.ravel(), cols.ravel()]))
+    keep = model.clearance(centres) >= g.resolution * math.sqrt(0.5)
+    return g.replace(occupancy=~keep.reshape(g.shape), name=f"{g.name or 'map'} (footprint cells)")
+
+
+def _run_iapf(pb, motion="vehicle", collision="own", **p):
+    cells = pb.collision_grid if collision == "own" else footprint_cells(pb)
+    return _timed(pb, iapf(pb.grid, pb.start.as_tuple(), pb.goal.xy, collision_grid=cells,
                            moving=_footprint(pb), **_car(pb, motion), **p))
 
 
-def _run_iapf_ia_star(pb, motion="vehicle", **p):
-    # both parts keep out of the dilated layer: the IAPF part is held to the planning grid
-    return iapf_ia_star(pb.grid, pb.start.as_tuple(), pb.goal.xy, **_car(pb, motion), **p)
+def _run_iapf_ia_star(pb, motion="vehicle", collision="own", **p):
+    # own: both parts keep out of the dilated layer (the IAPF part is held to the planning grid)
+    cells = {} if collision == "own" else {"collision_grid": footprint_cells(pb)}
+    return iapf_ia_star(pb.grid, pb.start.as_tuple(), pb.goal.xy, **cells, **_car(pb, motion), **p)
 
 
 def _run_astar_apf(pb, **p):

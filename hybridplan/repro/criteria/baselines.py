@@ -94,9 +94,12 @@ def _t000_f8b(repairs_optimal: bool, sharper: GridCount) -> str:
 
 @criterion(
     "T000-F9",
-    """Each planner runs on the six queries (RRT with five seeds) on the map dilated by the scene's 2 m, and
-    the smallest distance from its path to the real obstacles is measured on EVERY run, including runs that
-    stalled, oscillated or collided (the path as far as it went). A run keeps its distance when that clearance
+    """Each planner runs on the six queries (RRT with five seeds) on the map dilated by the scene's 2 m, the
+    IAPF and IAPF-IA* with one collision model for their steps: the robot's disc footprint against the real
+    obstacles (`collision="footprint"`; their own checks, the IAPF's centre against the real cells and
+    IAPF-IA*'s against the dilated grid, are a declared setting), and the smallest distance from its path to the
+    real obstacles is measured on EVERY run, including runs that stalled, oscillated or collided (the path as
+    far as it went). A run keeps its distance when that clearance
     is at least the robot's radius. Reproduced: every run of every planner keeps it; partly: every run of the
     planners that search the dilated grid (A*, D*, RRT) keeps it but some potential-field run does not; not
     reproduced: some run of a grid planner comes closer. The same runs on the real map are the control (they
@@ -106,9 +109,10 @@ def _t000_f8b(repairs_optimal: bool, sharper: GridCount) -> str:
         "partly": dict(grid_keep=success_rate(42, 42), field_keep=success_rate(15, 18)),
         "not reproduced": dict(grid_keep=success_rate(40, 42), field_keep=success_rate(18, 18)),
     },
-    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
-                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
-                "in the same terms"),
+    provenance=("revised after the numbers: the IAPF alone checked its steps with a point centre against the "
+                "real cells while IAPF-IA* held the same IAPF to the dilated grid (issue 34); both now check them "
+                "with the one collision model (the robot's disc against the real obstacles), and their own checks "
+                "are a declared setting; the rule on the clearances is unchanged"),
 )
 def _t000_f9(grid_keep: SuccessRate, field_keep: SuccessRate) -> str:
     if grid_keep.successes < grid_keep.trials:
