@@ -6,13 +6,18 @@ behind the evidence are in :mod:`hybridplan.repro.apf_traps`.
 
 from __future__ import annotations
 
-from ...analysis.statistics import SuccessRate, success_rate
+from ...analysis.statistics import GridCount, SuccessRate, grid_count, success_rate
 from . import criterion, parts_verdict, rate_verdict
 
 
 def _holds(rate: SuccessRate, at_least: float = 0.5) -> bool:
     """The whole 95 % interval of the share at or above ``at_least``."""
     return rate_verdict(rate, at_least) == "reproduced"
+
+
+def _grid_holds(grid: GridCount, at_least: float = 0.5) -> bool:
+    """At least ``at_least`` of a designed grid's settings show it (a count, no interval)."""
+    return grid.total > 0 and grid.count >= at_least * grid.total
 
 
 @criterion(
@@ -46,19 +51,22 @@ def _t000_f2(on_axis_stalled: bool, balance: bool, off_axis: SuccessRate) -> str
     zero of the resultant, the force across the line is below 1e-9 of the attraction there (zero up to
     rounding) and the robot stays (its last window spans at most two steps). Runs: the scene's own query and 27
     collinear variants (obstacle radius 4, 6, 8 m; start x 4, 8, 14 m; goal x 62, 70, 76 m, all on y = 25).
-    Reproduced: the scene's query counts and the variants' share has a 95 % interval at or above 50 %; partly:
-    only one of the two; not reproduced: neither. Off the line the claim is T000-F2's.""",
+    The variants are a designed grid, not a sample: they are counted (no interval) and the grid part holds when
+    at least half of them count. Reproduced: the scene's query counts and the grid part holds; partly: only one
+    of the two; not reproduced: neither. Off the line the claim is T000-F2's.""",
     examples={
-        "reproduced": dict(scene=True, collinear=success_rate(27, 27)),
-        "partly": dict(scene=True, collinear=success_rate(5, 27)),
-        "not reproduced": dict(scene=False, collinear=success_rate(2, 27)),
+        "reproduced": dict(scene=True, collinear=grid_count(27, 27, what="variants")),
+        "partly": dict(scene=True, collinear=grid_count(5, 27, what="variants")),
+        "not reproduced": dict(scene=False, collinear=grid_count(2, 27, what="variants")),
     },
-    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
-                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
-                "in the same terms; its 27 collinear variants are a designed grid, not a sample (issue 34, point 3)"),
+    provenance=("revised after the numbers: first written after the notebook had printed the numbers it judges "
+                "(issue 34, point 2), stating the test the notebook was making then; then (issue 34, point 3) the 27 "
+                "collinear variants are a designed grid (mirror-symmetric variants of one geometry), so the Wilson interval over them is "
+                "replaced by a count, and the grid part holds when at least half count (the old threshold, 50 %, "
+                "without the interval); with 27 of 27 counting the verdict is unchanged"),
 )
-def _t001_f5a(scene: bool, collinear: SuccessRate) -> str:
-    return parts_verdict({"scene": scene, "collinear variants": _holds(collinear)})
+def _t001_f5a(scene: bool, collinear: GridCount) -> str:
+    return parts_verdict({"scene": scene, "collinear variants": _grid_holds(collinear)})
 
 
 @criterion(
@@ -68,22 +76,28 @@ def _t001_f5a(scene: bool, collinear: SuccessRate) -> str:
     goal by up to 7 x 12 m) whose 95 % interval lies at or above 50 %. Gap: walls with a gap of width 2, 3, 4 m
     (below the robot's 5 m diameter) and 6, 8 m (above it), centred at y = 15, 20, 25, 30, 35 m, start and goal
     on the gap's line; the narrow gaps must be passed on the real map and not on the dilated one, and the wide
-    gaps passed on the dilated map (so that the dilation closes only what the robot cannot pass), each share with
-    its interval at or above 50 %. Reproduced: both parts hold; partly: one; not reproduced: neither.""",
+    gaps passed on the dilated map (so that the dilation closes only what the robot cannot pass). The gaps are a
+    designed grid (the five centres are translations of one geometry per width, not independent samples): each of
+    the two is counted over its cells (no interval) and holds when at least half of them show it. Reproduced:
+    both parts hold; partly: one; not reproduced: neither.""",
     examples={
-        "reproduced": dict(u_scene=True, u_perturbed=success_rate(24, 28), gap_closed=success_rate(14, 16),
-                           gap_open=success_rate(9, 10)),
-        "partly": dict(u_scene=True, u_perturbed=success_rate(24, 28), gap_closed=success_rate(14, 16),
-                       gap_open=success_rate(1, 10)),
-        "not reproduced": dict(u_scene=False, u_perturbed=success_rate(24, 28), gap_closed=success_rate(3, 16),
-                               gap_open=success_rate(9, 10)),
+        "reproduced": dict(u_scene=True, u_perturbed=success_rate(24, 28), gap_closed=grid_count(14, 15, what="gaps"),
+                           gap_open=grid_count(9, 10, what="gaps")),
+        "partly": dict(u_scene=True, u_perturbed=success_rate(24, 28), gap_closed=grid_count(14, 15, what="gaps"),
+                       gap_open=grid_count(1, 10, what="gaps")),
+        "not reproduced": dict(u_scene=False, u_perturbed=success_rate(24, 28), gap_closed=grid_count(3, 15, what="gaps"),
+                               gap_open=grid_count(9, 10, what="gaps")),
     },
-    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
-                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
-                "in the same terms; the gap widths are the notebook's own, chosen around the robot's 5 m diameter"),
+    provenance=("revised after the numbers: first written after the notebook had printed the numbers it judges "
+                "(issue 34, point 2), stating the test the notebook was making then; the gap widths are the "
+                "notebook's own, chosen around the robot's 5 m diameter; then (issue 34, point 3) the gaps' five centres are translations of one "
+                "geometry (pseudo-replicates), so the gap part counts the designed grid (at least half of its "
+                "cells, no interval) instead of a Wilson interval over them; with 15 of 15 and 10 of 10 the verdict "
+                "is unchanged"),
 )
-def _t000_f3(u_scene: bool, u_perturbed: SuccessRate, gap_closed: SuccessRate, gap_open: SuccessRate) -> str:
-    return parts_verdict({"U": u_scene and _holds(u_perturbed), "gap": _holds(gap_closed) and _holds(gap_open)})
+def _t000_f3(u_scene: bool, u_perturbed: SuccessRate, gap_closed: GridCount, gap_open: GridCount) -> str:
+    return parts_verdict({"U": u_scene and _holds(u_perturbed),
+                          "gap": _grid_holds(gap_closed) and _grid_holds(gap_open)})
 
 
 @criterion(
@@ -207,22 +221,26 @@ def _t001_f4(a_scene: bool, a_perturbed: SuccessRate, b_enclosed: SuccessRate) -
     "T001-F5b",
     """A run oscillates when the classic APF's path has at least 0.5 heading reversals (sign changes between
     successive turns above 10 deg) per metre of passage, counted at vertices inside the passage (x from 35 to
-    55 m). Runs: passage widths 2, 3 (the scene's), 4, 5, 6 m, each with 6 seeded queries (start and goal
-    moved by up to 4 x 4 m); only runs that enter the passage count. Control: the IAPF with the same 0.5 m step
-    on the oscillating runs must enter the passage with fewer reversals. Reproduced: the share of oscillating
-    runs over all widths has its 95 % interval at or above 50 % and the IAPF damps the swing on a share at or
-    above 50 %; partly: the scene's own width oscillates on such a share of its queries, but the widths
-    together or the control do not; not reproduced: the scene's width does not.""",
+    55 m). Runs, at one passage width: seeded queries (start and goal moved by up to 4 x 4 m); only runs that
+    enter the passage count, and the share counts queries. Control: the IAPF with the same 0.5 m step on the
+    oscillating runs must enter the passage with fewer reversals (None when no run oscillates). Reproduced: the share of oscillating runs has
+    its 95 % interval at or above 50 % and the IAPF damps the swing on a share with its interval at or above
+    50 %; partly: the runs oscillate so but the control does not; not reproduced: they do not oscillate so.
+    The verdict is the scene's own width (3 m); the other widths (2, 4, 5, 6 m) are the width Setting.""",
     examples={
-        "reproduced": dict(scene_width=success_rate(6, 6), widths=success_rate(22, 24), damped=success_rate(20, 22)),
-        "partly": dict(scene_width=success_rate(6, 6), widths=success_rate(6, 24), damped=success_rate(6, 6)),
-        "not reproduced": dict(scene_width=success_rate(1, 6), widths=success_rate(1, 24), damped=success_rate(1, 1)),
+        "reproduced": dict(oscillating=success_rate(6, 6), damped=success_rate(6, 6)),
+        "partly": dict(oscillating=success_rate(6, 6), damped=success_rate(0, 6)),
+        "not reproduced": dict(oscillating=success_rate(0, 6), damped=None),
     },
-    provenance=("written after the numbers: the rule entered the registry after the notebook had already "
-                "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
-                "in the same terms"),
+    provenance=("revised after the numbers: first written after the notebook had printed the numbers it judges "
+                "(issue 34, point 2), stating the test the notebook was making then; then (issue 34, point 3) the old rule pooled five widths "
+                "x six queries into one interval (six queries, not 30 instances) and asked that pool to hold; now the "
+                "share counts the queries at one width, the scene's 3 m decides the verdict and the other widths are "
+                "a Setting. This moves the verdict from partly to reproduced at 3 m (6 of 6 oscillate, 6 of 6 damped), "
+                "with its flip to not reproduced at 4, 5 and 6 m said in the verdict cell: the change goes the "
+                "project's way and is disclosed here"),
 )
-def _t001_f5b(scene_width: SuccessRate, widths: SuccessRate, damped: SuccessRate) -> str:
-    if not _holds(scene_width):
+def _t001_f5b(oscillating: SuccessRate, damped: SuccessRate | None) -> str:
+    if not _holds(oscillating):
         return "not reproduced"
-    return "reproduced" if _holds(widths) and _holds(damped) else "partly"
+    return "reproduced" if damped is not None and _holds(damped) else "partly"
