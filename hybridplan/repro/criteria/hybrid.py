@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ...analysis.statistics import SuccessRate, success_rate
+from ...analysis.statistics import PairedTest, SuccessRate, mcnemar, sign_test, success_rate
 from . import criterion, parts_verdict, rate_verdict
 
 
@@ -28,32 +28,54 @@ def _t000_f12(passes: dict) -> str:
     return parts_verdict({m: r.low >= 0.5 for m, r in passes.items()})
 
 
+# revised after the numbers (issue 34): parts (a) and (b) each got a paired control on the same queries: (b)
+# against plain eight-direction A*, which clears the 45-degree bar too, (a) against eight-direction A* with IA*'s
+# own Manhattan heuristic, which expands fewer nodes than octile A* on most queries.
 @criterion(
     "T000-T1",
     """Table 1's six planners on the six queries and random perturbed ones (three runs each, RRT with 20
-    seeds). Three parts, each a share of queries with its 95 % Wilson interval, holding when the whole interval
-    is at or above 50 %. (a) IA* faster than A*: A* and IA* run in one compiled search kernel, so their work is
-    comparable and deterministic: IA* expands fewer (cell, heading) states than A* expands cells (measured
-    times are shown beside, masked, and do not decide). (b) IA*'s path is relatively smooth: its largest turn
-    is at most 45 degrees. (c) The paper's own method, IAPF-IA*, has a path as smooth (largest turn at most 45
-    degrees) and is fast: the median over the queries of its fastest of three runs is at most A*'s (the fastest run
-    is the least disturbed by other work on the machine; the part holds only when both hold). Reproduced: all three parts hold; partly: some; not reproduced: none.""",
+    seeds). Three parts; a share of queries holds when its whole 95 % Wilson interval is at or above 50 %; a paired
+    control holds when an exact paired test on the same queries (sign test for node counts, McNemar for a pass per
+    query) has two-sided p below 0.05 with IA* ahead. (a) IA* faster than A*: A* and IA* run in one compiled search
+    kernel, so their work is comparable and deterministic: IA* expands fewer (cell, heading) states than A*
+    (octile) expands cells on a share that holds, and, as a control that the six directions and not the heuristic
+    alone make the difference, IA* expands fewer nodes than eight-direction A* with the same Manhattan heuristic
+    (sign test). Measured times are shown beside, masked, and do not decide. (b) IA*'s path is relatively smooth:
+    its largest turn is at most 45 degrees on a share that holds, and IA* clears that bar on more queries than
+    plain eight-direction A* (octile) by McNemar's test (a bar the control clears as well shows nothing about
+    IA*). (c) The paper's own method, IAPF-IA*, has a path as smooth (largest turn at most 45 degrees, a share
+    that holds) and is fast: the median over the queries of its fastest of three runs is at most A*'s (the
+    fastest run is the least disturbed by other work on the machine; the part holds only when both hold).
+    Reproduced: all three parts hold; partly: some; not reproduced: none.""",
     examples={
-        "reproduced": dict(ia_fewer=success_rate(18, 20), ia_smooth=success_rate(20, 20),
+        "reproduced": dict(ia_fewer=success_rate(18, 20), ia_vs_manhattan=sign_test([9] * 18 + [1] * 2, [1] * 20),
+                           ia_smooth=success_rate(20, 20),
+                           smooth_vs_astar=mcnemar([True] * 20, [True] * 8 + [False] * 12),
                            hybrid_smooth=success_rate(19, 20), hybrid_time_ratio=0.8),
-        "partly": dict(ia_fewer=success_rate(9, 20), ia_smooth=success_rate(20, 20),
+        "partly": dict(ia_fewer=success_rate(18, 20), ia_vs_manhattan=sign_test([9] * 16 + [1] * 4, [5] * 20),
+                       ia_smooth=success_rate(18, 20),
+                       smooth_vs_astar=mcnemar([True] * 18 + [False] * 2, [True] * 17 + [False] * 3),
                        hybrid_smooth=success_rate(1, 20), hybrid_time_ratio=3.0),
-        "not reproduced": dict(ia_fewer=success_rate(3, 20), ia_smooth=success_rate(4, 20),
+        "not reproduced": dict(ia_fewer=success_rate(3, 20), ia_vs_manhattan=sign_test([1] * 20, [5] * 20),
+                               ia_smooth=success_rate(4, 20), smooth_vs_astar=mcnemar([False] * 20, [True] * 20),
                                hybrid_smooth=success_rate(1, 20), hybrid_time_ratio=3.0),
     },
     provenance=("written after the numbers: the rule entered the registry after the notebook had already "
                 "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
-                "in the same terms"),
+                "in the same terms. Then revised after the numbers (issue 34, the row's own point): plain "
+                "eight-direction A* clears part (b)'s 45-degree bar too (on 17 of 20 queries against IA*'s 15 of 20), "
+                "so (b) now also needs IA* to clear it more often than A* on the same queries (McNemar, p < 0.05); "
+                "eight-direction A* with the Manhattan heuristic expands fewer nodes than octile A* on most queries, "
+                "so (a) now also needs IA* to expand fewer nodes than that A* (sign test, p < 0.05); the shares, "
+                "their thresholds and part (c) are unchanged; under the old rule the verdict was partly"),
 )
-def _t000_t1(ia_fewer: SuccessRate, ia_smooth: SuccessRate, hybrid_smooth: SuccessRate,
-             hybrid_time_ratio: float) -> str:
+def _t000_t1(ia_fewer: SuccessRate, ia_vs_manhattan: PairedTest, ia_smooth: SuccessRate,
+             smooth_vs_astar: PairedTest, hybrid_smooth: SuccessRate, hybrid_time_ratio: float) -> str:
     held = lambda r: rate_verdict(r, at_least=0.5) == "reproduced"  # noqa: E731
-    return parts_verdict({"IA* faster": held(ia_fewer), "IA* smooth": held(ia_smooth),
+    # IA* ahead: the paired test's first variant (IA*'s side) wins more of the untied or discordant queries, p < 0.05
+    ahead = lambda t: t.pvalue < 0.05 and 2 * t.statistic > t.n  # noqa: E731
+    return parts_verdict({"IA* faster": held(ia_fewer) and ahead(ia_vs_manhattan),
+                          "IA* smooth": held(ia_smooth) and ahead(smooth_vs_astar),
                           "IAPF-IA* smooth and fast": held(hybrid_smooth) and hybrid_time_ratio <= 1})
 
 
