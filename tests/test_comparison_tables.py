@@ -62,9 +62,27 @@ def test_f9_fails_on_one_grid_run_inside_the_radius():
 
 
 def test_t1_hybrid_part_needs_both_smoothness_and_time():
-    base = dict(ia_fewer=success_rate(18, 20), ia_smooth=success_rate(20, 20), hybrid_smooth=success_rate(20, 20))
+    from hybridplan.analysis.statistics import mcnemar, sign_test
+
+    # IA* ahead of both controls (the Manhattan-heuristic A* on nodes, 8-direction A* on the 45-degree test)
+    base = dict(ia_fewer=success_rate(18, 20), ia_smooth=success_rate(20, 20), hybrid_smooth=success_rate(20, 20),
+                ia_vs_manhattan=sign_test([9] * 18 + [1] * 2, [1] * 20),
+                smooth_vs_astar=mcnemar([True] * 20, [True] * 8 + [False] * 12))
     assert decide("T000-T1", **base, hybrid_time_ratio=0.5) == "reproduced"
     assert decide("T000-T1", **base, hybrid_time_ratio=18.0) == "partly"
+
+
+def test_t1_a_share_that_holds_is_not_enough_when_the_control_does_as_well():
+    """The 45-degree part: IA* clears it on 17 of 20, and so does 8-direction A* on the same queries: the part fails
+    (the measured case: 0 discordant queries for IA*, 2 for A*)."""
+    from hybridplan.analysis.statistics import mcnemar, sign_test
+
+    ev = dict(ia_fewer=success_rate(18, 20), ia_vs_manhattan=sign_test([9] * 18 + [1] * 2, [1] * 20),
+              ia_smooth=success_rate(17, 20), hybrid_smooth=success_rate(20, 20), hybrid_time_ratio=0.5)
+    same = mcnemar([True] * 17 + [False] * 3, [True] * 17 + [False] * 3)
+    ahead = mcnemar([True] * 17 + [False] * 3, [True] * 5 + [False] * 15)
+    assert decide("T000-T1", **ev, smooth_vs_astar=ahead) == "reproduced"
+    assert decide("T000-T1", **ev, smooth_vs_astar=same) == "partly"
 
 
 def test_f7_time_alone_cannot_reproduce():
