@@ -1,4 +1,4 @@
-"""Peak memory and time at each input limit (the README's limits table), every case in a fresh process.
+"""Peak memory and time at each input limit (the guide's limits table (docs/guide.md)), every case in a fresh process.
 
 Each case builds the largest input a limit allows (a 5000 x 5000 map, 10,000 obstacles, a 1 MB scene file, the
 longest walk of a potential field, ...) and times what reading it and, where there is one, planning on it cost;

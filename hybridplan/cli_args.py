@@ -83,7 +83,7 @@ def checked(check, **limits):
     return parse
 
 
-#: Upper bounds of the command line's own numbers (documented in the README).
+#: Upper bounds of the command line's own numbers (documented in docs/guide.md).
 MAX_WORKERS = 256
 MAX_TRACK_SPEED = 100.0
 

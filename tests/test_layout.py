@@ -1,4 +1,4 @@
-"""The layout shows the design: the README's tree is the package's, modules stay small, none reads another's privates."""
+"""The layout shows the design: the guide's tree (docs/guide.md) is the package's, modules stay small, none reads another's privates."""
 
 from __future__ import annotations
 
@@ -14,9 +14,9 @@ MODULES = sorted(p for p in PKG.rglob("*.py") if "__pycache__" not in p.parts)
 
 
 def _readme_tree() -> str:
-    text = (ROOT / "README.md").read_text()
+    text = (ROOT / "docs" / "guide.md").read_text()
     blocks = re.findall(r"```\n(hybridplan/\n.*?)```", text, flags=re.S)
-    assert len(blocks) == 1, "the README has one package tree, starting with 'hybridplan/'"
+    assert len(blocks) == 1, "the guide (docs/guide.md) has one package tree, starting with 'hybridplan/'"
     return blocks[0]
 
 
@@ -34,7 +34,7 @@ def test_the_readme_tree_names_every_module_and_nothing_else():
             for f in re.findall(r"([\w/]+)\.py", line):  # "criteria/fusion.py": a nested subpackage
                 named.add(f"{current}/{f}.py")
     actual = {str(p.relative_to(PKG)) for p in MODULES if p.name != "__init__.py" or p.parent == PKG}
-    assert named == actual, f"README lacks {sorted(actual - named)}; names missing files {sorted(named - actual)}"
+    assert named == actual, f"the guide lacks {sorted(actual - named)}; names missing files {sorted(named - actual)}"
 
 
 @pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PKG)))
@@ -69,3 +69,11 @@ def test_no_module_reads_another_modules_private_names(path):
 def test_the_private_name_check_finds_both_kinds():
     bad = "from .grid_search import _unflatten, astar\nfrom . import grid_search\nx = grid_search._local\ny = astar.__doc__\n"
     assert private_reads(bad) == ["line 1: imports _unflatten from grid_search", "line 3: reads grid_search._local"]
+
+
+def test_the_readme_example_runs_and_says_what_its_comment_says(capsys):
+    """The README's one Python example: the car parks, on a feasible path."""
+    text = (ROOT / "README.md").read_text()
+    code = re.search(r"```python\n(.*?)```", text, re.S).group(1)
+    exec(compile(code, "README.md", "exec"), {})
+    assert capsys.readouterr().out.split()[0::2] == ["True", "True"]

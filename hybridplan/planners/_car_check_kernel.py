@@ -215,6 +215,6 @@ def word_walk(cm, fine, memo, cost, wx, wy, x, y, th, types, lens, n, R, ds, fir
 
 
 def scratch(cm) -> tuple[np.ndarray, np.ndarray]:
-    """The per-call vertex arrays :func:`segment_walk` places the footprint in."""
+    """The per-call vertex arrays :func:`segment_walk` places the footprint in (for callers outside compiled code)."""
     n = max(len(cm[10]), 1)
     return np.empty(n), np.empty(n)

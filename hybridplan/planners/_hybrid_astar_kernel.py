@@ -153,15 +153,18 @@ def try_analytic(node, nf, ni, fp, ip, cm, fine, memo, field, wx, wy, cand, wt, 
 
 
 @nb.njit(cache=True)
+def _buffers(cm):
+    """A call's scratch: the analytic shot's candidate words and segment costs, and the placed footprint's vertices."""
+    nv = max(cm[10].shape[0], 1)
+    return (np.zeros((4, MAX_SEGMENTS)), np.zeros(MAX_SEGMENTS, dtype=np.int64), np.zeros(MAX_SEGMENTS),
+            np.zeros(MAX_SEGMENTS), np.empty(nv), np.empty(nv))
+
+
+@nb.njit(cache=True)
 def search(cm, fine, memo, field, hol, fp, ip, ptype, plen, pshift, nf, ni, closed, hf, hn, slot, cnt, best, an_t,
            an_l, budget):
     """Run up to ``budget`` expansions; returns a status (``RUNNING``, ``FOUND_*``, ``EXHAUSTED``, ``FULL``)."""
-    cand = np.zeros((4, MAX_SEGMENTS))
-    wt = np.zeros(MAX_SEGMENTS, dtype=np.int64)
-    wl = np.zeros(MAX_SEGMENTS)
-    seg_cost = np.zeros(MAX_SEGMENTS)
-    nv = max(cm[10].shape[0], 1)
-    wx, wy = np.empty(nv), np.empty(nv)
+    cand, wt, wl, seg_cost, wx, wy = _buffers(cm)
     B = ip[I_B]
     LW, LH = ip[I_LW], ip[I_LH]
     res, ox, oy, R = fp[F_RES], fp[F_OX], fp[F_OY], fp[F_R]
@@ -274,12 +277,7 @@ def shortcut(cm, fine, memo, field, fp, ip, poses, g, dirs, n, tries, out_i, out
     ``MAX_SEGMENTS``) and what each saves (``out_save``) into the ``out_*``
     arrays and returns how many there are.
     """
-    cand = np.zeros((4, MAX_SEGMENTS))
-    wt = np.zeros(MAX_SEGMENTS, dtype=np.int64)
-    wl = np.zeros(MAX_SEGMENTS)
-    seg_cost = np.zeros(MAX_SEGMENTS)
-    nv = max(cm[10].shape[0], 1)
-    wx, wy = np.empty(nv), np.empty(nv)
+    cand, wt, wl, seg_cost, wx, wy = _buffers(cm)
     R = fp[F_R]
     m = 0
     i = 0

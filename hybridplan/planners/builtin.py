@@ -27,7 +27,7 @@ __all__ = ["APF_PARAMS", "IAPF_PARAMS", "GRID_SEARCH_PARAMS"]
 
 
 # Upper ends of the valid ranges: far beyond any use, and low enough that nothing overflows or allocates
-# without bound (the README lists them).
+# without bound (the guide, docs/guide.md, lists them).
 MAX_GAIN = 1e6          # k_att, k_rep, sigma, weight
 MAX_LENGTH = 1e4        # metres: rho0, step, d0, tolerances, distances
 MIN_CHECK_STEP = 1e-3   # metres: motion-checking and sampling steps (smaller makes millions of checks per motion)

@@ -220,7 +220,8 @@ def _box_point(px, py, cx, cy, h):
 
 
 @nb.njit(cache=True, inline="always")
-def _segment_point(px, py, ax, ay, bx, by):
+def segment_point(px, py, ax, ay, bx, by):
+    """The distance from point ``(px, py)`` to the segment from ``(ax, ay)`` to ``(bx, by)``."""
     dx, dy = bx - ax, by - ay
     den = dx * dx + dy * dy
     t = 0.0 if den == 0.0 else min(max(((px - ax) * dx + (py - ay) * dy) / den, 0.0), 1.0)
@@ -257,7 +258,7 @@ def polygon_square_distance(wx, wy, n, cx, cy, h):
         for sy in (-h, h):
             for k in range(n):
                 j = k + 1 if k + 1 < n else 0
-                best = min(best, _segment_point(cx + sx, cy + sy, wx[k], wy[k], wx[j], wy[j]))
+                best = min(best, segment_point(cx + sx, cy + sy, wx[k], wy[k], wx[j], wy[j]))
     return best
 
 

@@ -24,15 +24,7 @@ import math
 import numba as nb
 import numpy as np
 
-from ._collision_kernel import DISC, place
-
-
-@nb.njit(cache=True, inline="always")
-def _segment_point(px, py, ax, ay, bx, by):
-    dx, dy = bx - ax, by - ay
-    den = dx * dx + dy * dy
-    t = 0.0 if den == 0.0 else min(max(((px - ax) * dx + (py - ay) * dy) / den, 0.0), 1.0)
-    return math.hypot(px - ax - t * dx, py - ay - t * dy)
+from ._collision_kernel import DISC, place, segment_point
 
 
 @nb.njit(cache=True, inline="always")
@@ -64,8 +56,8 @@ def segments_distance(ax, ay, bx, by, cx, cy, dx, dy):
     """Distance between the closed segments ``ab`` and ``cd``."""
     if segments_meet(ax, ay, bx, by, cx, cy, dx, dy):
         return 0.0
-    return min(_segment_point(ax, ay, cx, cy, dx, dy), _segment_point(bx, by, cx, cy, dx, dy),
-               _segment_point(cx, cy, ax, ay, bx, by), _segment_point(dx, dy, ax, ay, bx, by))
+    return min(segment_point(ax, ay, cx, cy, dx, dy), segment_point(bx, by, cx, cy, dx, dy),
+               segment_point(cx, cy, ax, ay, bx, by), segment_point(dx, dy, ax, ay, bx, by))
 
 
 @nb.njit(cache=True)
@@ -77,7 +69,7 @@ def convex_point_distance(wx, wy, n, px, py):
         j = k + 1 if k + 1 < n else 0
         if (wx[j] - wx[k]) * (py - wy[k]) - (wy[j] - wy[k]) * (px - wx[k]) < 0.0:
             inside = False
-        best = min(best, _segment_point(px, py, wx[k], wy[k], wx[j], wy[j]))
+        best = min(best, segment_point(px, py, wx[k], wy[k], wx[j], wy[j]))
     return 0.0 if inside else best
 
 
@@ -88,7 +80,7 @@ def polygon_contains(pv, a, b, px, py):
     j = b - 1
     for i in range(a, b):
         xi, yi, xj, yj = pv[i, 0], pv[i, 1], pv[j, 0], pv[j, 1]
-        if _segment_point(px, py, xj, yj, xi, yi) == 0.0:
+        if segment_point(px, py, xj, yj, xi, yi) == 0.0:
             return True
         if (yi > py) != (yj > py) and px < (xj - xi) * (py - yi) / (yj - yi) + xi:
             inside = not inside
@@ -133,7 +125,7 @@ def _polygon_distance(pv, a, b, wx, wy, n, kind, radius, x, y):
         best = np.inf
         j = b - 1
         for i in range(a, b):
-            best = min(best, _segment_point(x, y, pv[j, 0], pv[j, 1], pv[i, 0], pv[i, 1]))
+            best = min(best, segment_point(x, y, pv[j, 0], pv[j, 1], pv[i, 0], pv[i, 1]))
             j = i
         return max(best - radius, 0.0)
     if polygon_contains(pv, a, b, wx[0], wy[0]) or convex_point_distance(wx, wy, n, pv[a, 0], pv[a, 1]) == 0.0:
@@ -206,7 +198,7 @@ def _disc_clear(rects, circles, pv, poff, pbox, lim, x, y):
             return False
         j = b - 1
         for i in range(a, b):
-            if _segment_point(x, y, pv[j, 0], pv[j, 1], pv[i, 0], pv[i, 1]) < lim:
+            if segment_point(x, y, pv[j, 0], pv[j, 1], pv[i, 0], pv[i, 1]) < lim:
                 return False
             j = i
     return True

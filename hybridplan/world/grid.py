@@ -51,7 +51,7 @@ MIN_RESOLUTION = 1e-6
 #: The largest map, in cells, that is read or built unless the limit is raised (5000 x 5000).  A plan holds a
 #: few arrays of the map's size (the dilation's distance transform, float64 costs): measured at this limit, 57
 #: bytes a cell for astar, jps and dstar (1.4 GB), 76 for apf-grid and 98 for astar-apf-search (2.5 GB):
-#: benchmarks/bench_limits.py and the README's limits table.
+#: benchmarks/bench_limits.py and the guide's limits table (docs/guide.md).
 DEFAULT_MAX_CELLS = 25_000_000
 MAX_CELLS_ENV = "HYBRIDPLAN_MAX_CELLS"
 #: The most the map-size limit may be raised to (a trillion cells: far past any machine's memory, but a number).

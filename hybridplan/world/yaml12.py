@@ -1,4 +1,4 @@
-"""YAML as the README promises it: YAML 1.2's core schema, safe, no repeated keys, a bounded expansion of aliases.
+"""YAML as the guide (docs/guide.md) promises it: YAML 1.2's core schema, safe, no repeated keys, a bounded expansion of aliases.
 
 PyYAML reads YAML 1.1: ``020`` is 16, ``1:05`` is 65, ``0b10100``, ``2_0`` and ``yes`` are numbers and truth
 values, ``2001-12-14`` a date, and ``1e5`` text.  :func:`load_yaml` swaps PyYAML's implicit resolvers for YAML
@@ -26,7 +26,7 @@ MAX_ALIASES = 100
 #: "billion laughs" (64 aliases in 438 bytes made 140 MB of data).
 MAX_ALIAS_EXPANSION = 100_000
 
-# YAML 1.2's core schema, which the README promises: 020 is 20, 0o17 octal, 0x1F hexadecimal; 1:05, 0b101,
+# YAML 1.2's core schema, which the guide promises: 020 is 20, 0o17 octal, 0x1F hexadecimal; 1:05, 0b101,
 # 2_0, yes and 2001-12-14 are text (PyYAML reads YAML 1.1: 16, 65, 5, 20, True and a date).
 _CORE_RESOLVERS = (
     ("tag:yaml.org,2002:null", r"~|null|Null|NULL|", ["~", "n", "N", ""]),
