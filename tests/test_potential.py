@@ -366,19 +366,30 @@ def _car_scene(data, rmin=2.0):
 
 
 @settings(max_examples=12, deadline=None)
-@given(seed=st.integers(0, 10_000), rmin=st.floats(0.8, 6.0))
-def test_the_improved_apf_drives_arcs_no_tighter_than_the_car_can(seed, rmin):
+@given(seed=st.integers(0, 10_000), rmin=st.floats(0.8, 6.0), brake=st.booleans())
+def test_the_improved_apf_drives_arcs_no_tighter_than_the_car_can(seed, rmin, brake):
     from hybridplan.world.random_scenes import random_scene_dict
 
     s = _car_scene(random_scene_dict(seed, size=(60, 30), density=0.1), rmin)
-    res = plan(s, "iapf")
+    res = plan(s, "iapf", brake=brake)
     pts, h = res.points[: res.info["steps"] + 1], res.arrays["heading"]
     chord = np.hypot(*np.diff(pts, axis=0).T)
     dh = np.abs((np.diff(h) + np.pi) % (2 * np.pi) - np.pi)
     arc = np.where(dh > 1e-12, chord * (dh / 2) / np.sin(np.maximum(dh, 1e-300) / 2), chord)
-    assert np.allclose(arc, 0.5, rtol=1e-6)               # every step an arc of one step: no turning in place
-    assert (dh / arc <= 1 / rmin * (1 + 1e-6)).all()       # ... turning no tighter than the car can
+    full = np.isclose(arc, 0.5, rtol=1e-6)
+    if brake:   # a braking car drives eighths of a step, or stands still, and never turns standing
+        eighths = arc / (0.5 / 8)
+        assert np.allclose(eighths, np.round(eighths), atol=1e-6) and (arc <= 0.5 * (1 + 1e-9)).all()
+        assert int((~full & (arc > 1e-12)).sum()) == res.info["braked_steps"]
+        assert int((arc <= 1e-12).sum()) == res.info["stopped_steps"]
+        assert (dh[arc <= 1e-12] == 0).all()
+    else:       # every step an arc of one step: no turning in place
+        assert full.all() and res.info["braked_steps"] == res.info["stopped_steps"] == 0
+    moving = arc > 1e-12
+    assert (dh[moving] / arc[moving] <= 1 / rmin * (1 + 1e-6)).all()       # ... turning no tighter than the car can
     assert res.info["turns_in_place"] == 0 and res.info["car"]
+    assert res.outcome != "collided" or not brake                          # a car that can brake stops instead
+    assert not enters_obstacle(s.grid, pts) or res.outcome == "collided"
     # the whole path is driven arcs: a car stops within the tolerance, it does not hop onto the goal
     from hybridplan.driving import feasibility
 
@@ -387,6 +398,55 @@ def test_the_improved_apf_drives_arcs_no_tighter_than_the_car_can(seed, rmin):
     assert f["violations"] == 0 and f["turns_in_place"] == 0 and f["cusps"] == 0
     if res.reached:
         assert math.dist(res.points[-1], s.goal[:2]) <= res.info["step"] * (1 + 1e-9)
+
+
+def _wall_ahead():
+    # a wall across the way at x = 20 m with the goal straight behind it: the force drives the car into the wall
+    occ = np.zeros((40, 60), dtype=bool)
+    occ[:, 40:42] = True
+    return GridMap(occ, resolution=0.5)
+
+
+@pytest.mark.parametrize("step", [0.5, 0.3])
+def test_a_car_that_can_brake_stops_before_the_wall_and_one_that_cannot_hits_it(step):
+    g = _wall_ahead()
+    kw = dict(max_curvature=1 / 2.0, virtual_target=False, k_rep=0.0, step=step, window=20)
+    hit = iapf(g, (5.0, 10.0, 0.0), (25.0, 10.0), brake=False, **kw)
+    stop = iapf(g, (5.0, 10.0, 0.0), (25.0, 10.0), **kw)
+    assert hit.outcome == "collided" and hit.info["collided_with"] == "static obstacle"
+    assert stop.outcome == "stalled" and stop.info["stopped_steps"] >= 20 - 1 and stop.info["braked_steps"] >= 1
+    assert not enters_obstacle(g, stop.points)
+    # it drove up to the wall: within one eighth of a step of the last free cell's edge (x = 20 m)
+    assert 20.0 - step / 8 - 1e-9 <= stop.points[:, 0].max() < 20.0
+    # ... and goes on when the goal moves out of the wall's shadow: the same car, the goal beside the wall
+    free = iapf(g, (5.0, 10.0, 0.0), (18.0, 2.0), **kw)
+    assert free.reached and free.info["stopped_steps"] == 0
+
+
+def test_a_car_that_may_reverse_backs_up_towards_a_goal_behind_it():
+    g = GridMap(np.zeros((40, 60), dtype=bool), resolution=0.5)
+    kw = dict(max_curvature=1 / 2.0, virtual_target=False, k_rep=0.0)
+    back = iapf(g, (20.0, 10.0, 0.0), (5.0, 10.0), reverse=True, **kw)
+    on = iapf(g, (20.0, 10.0, 0.0), (5.0, 10.0), **kw)
+    assert back.reached and back.info["reversing_steps"] == back.info["steps"]   # straight back, never turned round
+    assert np.allclose(back.arrays["heading"], 0.0) and back.length == pytest.approx(15.0, abs=0.5)
+    assert on.reached and on.info["reversing_steps"] == 0 and on.length > back.length + 2 * math.pi   # a U-turn
+    from hybridplan.driving import feasibility
+    from hybridplan.world.vehicle import Vehicle
+
+    car = Vehicle.from_dict({"model": "ackermann", "min_turning_radius": 2.0, "reverse": True}, radius=0.5)
+    f = feasibility(back.points, car, kind="samples", headings=back.arrays["heading"])
+    assert f["violations"] == 0 and f["turns_in_place"] == 0
+
+
+def test_a_stopped_car_is_hit_by_a_disc_that_runs_onto_it():
+    from hybridplan.world.shapes import MovingDisc
+
+    g = _wall_ahead()
+    disc = MovingDisc(radius=1.0, centre=(19.2, 25.0), velocity=(0.0, -1.0))     # comes down the wall's face
+    res = iapf(g, (5.0, 10.0, 0.0), (25.0, 10.0), max_curvature=0.5, virtual_target=False, k_rep=0.0,
+               window=400, moving=(disc,))
+    assert res.outcome == "collided" and res.info["collided_with"] == "moving obstacle 0"
 
 
 def test_a_point_robot_turns_in_place_and_says_how_often():

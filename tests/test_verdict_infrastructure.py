@@ -55,6 +55,17 @@ def test_a_setting_takes_evidence_never_a_verdict():
         report_target("T003-F3", "c", {}, f3(12), sensitivity=[Setting("d0", "0.5 m", {"0.4 m": {"scene": True}})])
 
 
+def test_a_record_may_say_what_is_not_varied_and_why_but_not_with_nothing(tmp_path, capsys):
+    rec = report_target("T003-F3", "c", {}, f3(22), sensitivity="the gains are fixed by the paper")
+    assert "sensitivity" not in rec and rec["sensitivity_fixed"] == "the gains are fixed by the paper"
+    assert "  sensitivity: not varied: the gains are fixed by the paper" in capsys.readouterr().out
+    row = next(line for line in write_report([dict(rec, notebook="n.ipynb")], tmp_path / "R.md").read_text().splitlines()
+               if line.startswith("| T003-F3 |"))
+    assert "| not varied: the gains are fixed by the paper |" in row and "none declared" not in row
+    with pytest.raises(ValueError, match="not varied"):
+        report_target("T003-F3", "c", {}, f3(22), sensitivity="  ")
+
+
 def test_records_without_sensitivity_or_provenance_still_render(tmp_path):
     old = dict(target="T000-F2", claim="c", verdict="partly", note="", measured=[["m", "1"]], notebook="n.ipynb")
     text = write_report([old], tmp_path / "R.md").read_text()

@@ -173,11 +173,62 @@ def _sinc(x):
     return 1.0 - x * x / 6.0 if abs(x) < 1e-4 else math.sin(x) / x
 
 
+@nb.njit(cache=True, inline="always")
+def arc_end(px, py, hd, turn, length, back):
+    """The end of an arc of ``length`` metres over which the heading turns by ``turn``, driven forwards or ``back``.
+
+    Its chord is ``length * sin(turn / 2) / (turn / 2)`` long along the mean direction of travel (stable as
+    ``turn -> 0``); backing up, the direction of travel is the heading turned round.
+    """
+    chord = length * _sinc(0.5 * turn)
+    a = hd + 0.5 * turn + (math.pi if back else 0.0)
+    return px + chord * math.cos(a), py + chord * math.sin(a)
+
+
+#: A braking car drives its arc in this many pieces, stopping before the first one that is not clear.
+BRAKE_PIECES = 8
+
+
+@nb.njit(cache=True)
+def clear_fraction(px, py, hd, turn, step, back, it, occ, ox, oy, res, mpos, mrad):
+    """The share of this tick's arc (in ``1 / BRAKE_PIECES`` steps) a car can drive before the first blocked piece.
+
+    A piece is blocked when its chord enters an obstacle cell or leaves the map, or when its end lies on a
+    moving disc where that disc is at the piece's time within the tick.
+    """
+    x0, y0 = px, py
+    for i in range(1, BRAKE_PIECES + 1):
+        f = i / BRAKE_PIECES
+        x1, y1 = arc_end(px, py, hd, turn * f, step * f, back)
+        if segment_hits(occ, ox, oy, res, x0, y0, x1, y1):
+            return (i - 1) / BRAKE_PIECES
+        for j in range(mrad.shape[0]):
+            cx = mpos[it - 1, j, 0] + f * (mpos[it, j, 0] - mpos[it - 1, j, 0])
+            cy = mpos[it - 1, j, 1] + f * (mpos[it, j, 1] - mpos[it - 1, j, 1])
+            if math.hypot(x1 - cx, y1 - cy) <= mrad[j]:
+                return (i - 1) / BRAKE_PIECES
+        x0, y0 = x1, y1
+    return 1.0
+
+
+@nb.njit(cache=True)
+def disc_hits_still(px, py, it, mpos, mrad):
+    """``j + 1`` when moving disc ``j`` runs onto a robot standing at ``(px, py)`` during tick ``it``, else 0."""
+    for j in range(mrad.shape[0]):
+        for f in (0.5, 1.0):
+            cx = mpos[it - 1, j, 0] + f * (mpos[it, j, 0] - mpos[it - 1, j, 0])
+            cy = mpos[it - 1, j, 1] + f * (mpos[it, j, 1] - mpos[it - 1, j, 1])
+            if math.hypot(px - cx, py - cy) <= mrad[j]:
+                return j + 1
+    return 0
+
+
 @nb.njit(cache=True, error_model="numpy")
 def run_field(sx, sy, gx, gy, heading0, k_att, k_rep, rho0, step, max_steps, tol, window, nearest,
          theta1, m_d, theta, n_virtual, virtual_distance,
          pts, bstart, box, boy, bsize, nbx, nby, half, weight,
-         occ, ox, oy, res, traj, virt, mpos, mvel, mrad, sigma, speed, kappa_max, stats, law, eta):
+         occ, ox, oy, res, traj, virt, mpos, mvel, mrad, sigma, speed, kappa_max, stats, law, eta,
+         brake, reverse):
     """Step the robot; returns (outcome, steps, virtual targets used, what was hit).
 
     ``mpos``/``mvel`` hold the moving discs' positions and velocities at
@@ -193,8 +244,15 @@ def run_field(sx, sy, gx, gy, heading0, k_att, k_rep, rho0, step, max_steps, tol
     ``kappa_max > 0`` makes the robot an Ackermann car: every step is an arc
     of length ``step`` and curvature at most ``kappa_max``, and it never turns
     in place; when the force points behind it, it drives on at full lock
-    towards the force's side.  ``stats`` receives the counts of turns in
-    place, of steps at the steering limit and of steps with the force behind.
+    towards the force's side, or backs up towards the force when ``reverse``.
+    A car that can ``brake`` drives, each tick, only the part of its arc that
+    is clear (in eighths of ``step``), and stops when none is; it goes on when
+    the way clears or the force turns it (a stopped car makes no progress, so
+    it ends stalled after ``window`` ticks, or takes a virtual target).  A car
+    that cannot brake collides where its full step would.
+    ``stats`` receives the counts of turns in place, of steps at the steering
+    limit, of steps with the force behind, of braked ticks, stopped ticks and
+    reversing ticks.
     ``traj`` receives the positions and headings (row 0 is the start),
     ``virt`` the virtual target points.
     """
@@ -271,23 +329,34 @@ def run_field(sx, sy, gx, gy, heading0, k_att, k_rep, rho0, step, max_steps, tol
         if abs(turn) > 0.5 * math.pi:
             stats[2] += 1  # the force points behind the robot
         arc = False  # a car's step is an arc: its chord is checked in two halves, through the arc's midpoint
+        checked = False  # a braking car's move was checked piece by piece
         mx = 0.0
         my = 0.0
         if kappa_max > 0.0:  # an Ackermann car: an arc no tighter than the turning radius
+            back = reverse and abs(turn) > 0.5 * math.pi
+            if back:  # back up: the direction of travel is the heading turned round
+                turn = (want - hd) % (2.0 * math.pi) - math.pi
+                stats[5] += 1
             lim = step * kappa_max
             if 0.0 < theta1 < lim:
                 lim = theta1
             if abs(turn) > lim:
                 stats[1] += 1
                 turn = lim if turn > 0 else -lim
-            # the arc's chord: length step * sin(turn / 2) / (turn / 2), along the mean heading (stable as turn -> 0)
-            chord = step * _sinc(0.5 * turn)
-            nx = px + chord * math.cos(hd + 0.5 * turn)
-            ny = py + chord * math.sin(hd + 0.5 * turn)
-            if turn != 0.0:
-                half = 0.5 * step * _sinc(0.25 * turn)
-                mx = px + half * math.cos(hd + 0.25 * turn)
-                my = py + half * math.sin(hd + 0.25 * turn)
+            if brake:
+                frac = clear_fraction(px, py, hd, turn, step, back, it, occ, ox, oy, res, mpos, mrad)
+                if frac < 1.0:
+                    stats[3 if frac > 0.0 else 4] += 1
+                turn *= frac
+                nx, ny = arc_end(px, py, hd, turn, step * frac, back)
+                checked = True
+                hit = disc_hits_still(nx, ny, it, mpos, mrad) if frac < 1.0 else 0
+                if hit > 0:  # stopped short, and a moving disc runs onto the car
+                    return COLLIDED, it - 1, used, hit
+            else:
+                nx, ny = arc_end(px, py, hd, turn, step, back)
+            if turn != 0.0 and not checked:
+                mx, my = arc_end(px, py, hd, 0.5 * turn, 0.5 * step, back)
                 arc = True
             hd = hd + turn
         else:
@@ -304,12 +373,14 @@ def run_field(sx, sy, gx, gy, heading0, k_att, k_rep, rho0, step, max_steps, tol
                 hd = want
             nx = px + move * math.cos(hd)
             ny = py + move * math.sin(hd)
-        if arc:
+        if checked:
+            pass
+        elif arc:
             if segment_hits(occ, ox, oy, res, px, py, mx, my) or segment_hits(occ, ox, oy, res, mx, my, nx, ny):
                 return COLLIDED, it - 1, used, 0
         elif segment_hits(occ, ox, oy, res, px, py, nx, ny):
             return COLLIDED, it - 1, used, 0
-        for j in range(n_moving):
+        for j in range(n_moving if not checked else 0):
             for f in (0.5, 1.0):  # midpoint and end of the step, the disc moving meanwhile
                 cx = mpos[it - 1, j, 0] + f * (mpos[it, j, 0] - mpos[it - 1, j, 0])
                 cy = mpos[it - 1, j, 1] + f * (mpos[it, j, 1] - mpos[it - 1, j, 1])

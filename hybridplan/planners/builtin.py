@@ -83,6 +83,9 @@ IAPF_EXTRA = (
     Param("motion", "vehicle", "choice", choices=("vehicle", "turn-in-place"),
           doc="move as the scene's vehicle (an Ackermann car drives arcs within its turning radius) or as a "
               "robot that turns in place, eq. 7 alone, whatever the vehicle"),
+    Param("brake", True, "bool",
+          doc="a car drives only the clear part of each step and stops before an obstacle (false: a car that "
+              "cannot brake drives every step in full); the car backs up when the vehicle may reverse"),
     Param("collision", "own", "choice", choices=("own", "footprint"),
           doc="what a step must keep clear of: the planner's own cells (the IAPF: its centre against the real "
               "obstacles' cells; IAPF-IA*: against the dilated planning grid) or the robot's footprint against the "
@@ -162,7 +165,9 @@ def _run_apf_goal(pb, **p):
 def _car(pb, motion) -> dict:
     """An Ackermann vehicle's curvature limit for the improved APF; other robots turn in place."""
     v = pb.vehicle
-    return {"max_curvature": v.max_curvature} if v.model == "ackermann" and motion == "vehicle" else {}
+    if v.model == "ackermann" and motion == "vehicle":
+        return {"max_curvature": v.max_curvature, "reverse": v.reverse}
+    return {}
 
 
 def footprint_cells(pb):

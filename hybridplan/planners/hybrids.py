@@ -71,7 +71,8 @@ def iapf_ia_star(grid: GridMap, start, goal, *, collision_grid=None, moves=6, he
     Returns
     -------
     PlanResult
-        ``info["switched"]`` tells whether IA* took over; then
+        ``info["switched"]`` tells whether IA* took over (``info["apf_stopped_steps"]``: the steps a braking
+        car's IAPF part stood still before); then
         ``info["switch_point"]`` (world), ``info["switch_step"]``,
         ``info["switch_reason"]`` (the IAPF outcome that caused it),
         ``info["astar_expanded"]``, and at the joint ``info["switch_heading"]``
@@ -89,7 +90,8 @@ def iapf_ia_star(grid: GridMap, start, goal, *, collision_grid=None, moves=6, he
     params = {"virtual_target": False, **iapf_params}
     collision_grid = grid if collision_grid is None else collision_grid
     part1 = iapf(grid, start, goal, collision_grid=collision_grid, **params)
-    info = {"apf_outcome": part1.outcome, "apf_steps": part1.info["steps"], "switched": False}
+    info = {"apf_outcome": part1.outcome, "apf_steps": part1.info["steps"], "switched": False,
+            "apf_stopped_steps": part1.info.get("stopped_steps", 0)}
     if part1.reached:
         return PlanResult("iapf-ia*", True, "reached", points=part1.points, length=part1.length,
                           expanded=part1.expanded, time_ms=(time.perf_counter() - t0) * 1e3,

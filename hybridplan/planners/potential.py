@@ -106,13 +106,14 @@ MAX_APF_STEPS = 200_000
 
 _WARM_ARGS = dict(k_att=1.0, k_rep=1.0, rho0=1.0, step=0.5, max_steps=4, goal_tolerance=None, repulsion="boundary",
                   collision_grid=None, window=2, start_heading=None, theta1=0.0, m_d=-1.0, theta=1.0,
-                  n_virtual=0, virtual_distance=1.0, moving=(), max_curvature=None, law=0, eta=2.0)
+                  n_virtual=0, virtual_distance=1.0, moving=(), max_curvature=None, law=0, eta=2.0,
+                  brake=True, reverse=False)
 
 
 def _potential_run(name, grid, start, goal, *, k_att, k_rep, rho0, step, max_steps, goal_tolerance,
                    repulsion, collision_grid, window, start_heading, theta1, m_d, theta, n_virtual,
                    virtual_distance, moving=(), sigma=0.0, speed=1.0, time_offset=0.0, max_curvature=None, law=0,
-                   eta=2.0):
+                   eta=2.0, brake=True, reverse=False):
     if name != "warm-up":
         warm_up("potential field")
     t0 = time.perf_counter()
@@ -147,13 +148,14 @@ def _potential_run(name, grid, start, goal, *, k_att, k_rep, rho0, step, max_ste
         if math.hypot(sx - mpos[0, j, 0], sy - mpos[0, j, 1]) <= m.radius:
             raise InvalidEndpointError(f"start ({sx:g}, {sy:g}) is inside moving obstacle {j} at time {times[0]:g} s")
     kappa = 0.0 if max_curvature is None else number(max_curvature, "max_curvature", low=0, low_open=True)
-    stats = np.zeros(3, dtype=np.int64)
+    stats = np.zeros(6, dtype=np.int64)
     code, n, used, hit = run_field(
         sx, sy, gx, gy, heading0, float(k_att), float(k_rep), float(rho0), float(step), int(max_steps), tol,
         int(window), repulsion == "nearest", float(theta1), float(m_d), float(theta), int(n_virtual),
         float(virtual_distance), b.points, b.start, b.origin[0], b.origin[1], b.bucket, b.nx, b.ny,
         grid.resolution / 2.0, grid.resolution, coll.occupancy, coll.origin[0], coll.origin[1],
-        coll.resolution, traj, virt, mpos, mvel, mrad, float(sigma), float(speed), kappa, stats, int(law), float(eta))
+        coll.resolution, traj, virt, mpos, mvel, mrad, float(sigma), float(speed), kappa, stats, int(law), float(eta),
+        bool(brake), bool(reverse))
     pts = traj[: n + 1, :2]
     outcome = OUTCOMES[code]
     if outcome == "reached" and kappa == 0:
@@ -168,7 +170,8 @@ def _potential_run(name, grid, start, goal, *, k_att, k_rep, rho0, step, max_ste
     if law:
         info.update(force_law=FORCE_LAWS[int(law)], eta=eta)
     if kappa > 0:
-        info.update(car=True, max_curvature=kappa)
+        info.update(car=True, max_curvature=kappa, brake=bool(brake), reverse=bool(reverse),
+                    braked_steps=int(stats[3]), stopped_steps=int(stats[4]), reversing_steps=int(stats[5]))
     if hit >= 0:
         info["collided_with"] = "static obstacle" if hit == 0 else f"moving obstacle {hit - 1}"
     if len(moving):
@@ -242,7 +245,7 @@ def iapf(grid, start, goal, *, k_att=1.0, k_rep=100.0, rho0=5.0, step=0.5, max_s
          goal_tolerance=None, repulsion="boundary", collision_grid=None, window=40,
          theta1=math.radians(30), m_d=0.6, theta=math.pi / 2, virtual_target=True, max_virtual=5,
          virtual_distance=None, start_heading=None, moving=(), sigma=0.0, speed=1.0,
-         time_offset=0.0, max_curvature=None) -> PlanResult:
+         time_offset=0.0, max_curvature=None, brake=True, reverse=False) -> PlanResult:
     """Improved APF (paper 000, section 3.1): steering limit, distance factor, virtual target.
 
     Parameters are those of :func:`apf`, plus
@@ -277,6 +280,19 @@ def iapf(grid, start, goal, *, k_att=1.0, k_rep=100.0, rho0=5.0, step=0.5, max_s
         whole path is drivable; a point robot's path ends on the goal.
         ``None`` (default): a point robot, which turns in place when the force
         points backwards (``info["turns_in_place"]`` counts them).
+    brake : bool
+        A car (``max_curvature`` given) drives, each step, only the part of
+        its arc that keeps clear of ``collision_grid`` and the moving discs
+        (in eighths of ``step``), and stops where none is: it makes no
+        progress then, so the run ends ``"stalled"`` after ``window`` steps
+        unless the way clears or a virtual target turns it (the paper's robot
+        stops where its forces balance; a car that cannot brake, ``False``,
+        drives every step in full and ends ``"collided"`` there instead).
+        ``info`` counts ``braked_steps`` and ``stopped_steps``.
+    reverse : bool
+        A car that may back up (a Reeds-Shepp car): when the force points
+        behind it, it reverses along an arc towards the force instead of
+        driving on at full lock (``info["reversing_steps"]``).
 
     Examples
     --------
@@ -301,7 +317,7 @@ def iapf(grid, start, goal, *, k_att=1.0, k_rep=100.0, rho0=5.0, step=0.5, max_s
                           theta1=theta1, m_d=-1.0 if m_d is None else float(m_d), theta=float(theta),
                           n_virtual=int(max_virtual) if virtual_target else 0, virtual_distance=vd,
                           moving=moving, sigma=sigma, speed=speed, time_offset=time_offset,
-                          max_curvature=max_curvature)
+                          max_curvature=max_curvature, brake=brake, reverse=reverse)
 
 
 

@@ -70,7 +70,7 @@ def _raw(v):
 
 def report_target(target: str, claim: str, measured: dict, evidence: dict, note: str = "",
                   figure: str | None = None, results_file: str | None = None, *,
-                  robustness: str | None = None, sensitivity: list | None = None) -> dict:
+                  robustness: str | None = None, sensitivity: list | str | None = None) -> dict:
     """State the verdict on one reproduction target.
 
     Parameters
@@ -96,6 +96,9 @@ def report_target(target: str, claim: str, measured: dict, evidence: dict, note:
         criterion decides every alternative; the record gets, per setting,
         the verdict at each alternative and a summary ("holds", "flips to X
         at V", "undefined at V"), and a flip is named beside the verdict.
+        A string instead says what is chosen and why it is not varied
+        ("the scene is the paper's one fixed world"); the report shows it as
+        ``not varied: ...``.
     note : str
         What differs, or why not.
     figure : str, optional
@@ -118,7 +121,10 @@ def report_target(target: str, claim: str, measured: dict, evidence: dict, note:
                         " (a verdict is computed, never given)")
     rule = get(target)
     verdict = rule(**evidence)
-    entries = [judge_setting(rule, verdict, s) for s in (sensitivity or [])]
+    fixed = sensitivity if isinstance(sensitivity, str) else None
+    if fixed is not None and not fixed.strip():
+        raise ValueError(f"{target}: a sensitivity given as text must say what is not varied, and why")
+    entries = [] if fixed is not None else [judge_setting(rule, verdict, s) for s in (sensitivity or [])]
     # measured as [name, value] pairs: notebook JSON sorts mapping keys, and the order is the author's
     record = {"target": target, "claim": claim, "verdict": verdict, "note": note,
               "figure": figure, "measured": [[k, _fmt(v)] for k, v in measured.items()],
@@ -127,6 +133,8 @@ def report_target(target: str, claim: str, measured: dict, evidence: dict, note:
         record["robustness"] = robustness
     if entries:
         record["sensitivity"] = entries
+    if fixed is not None:
+        record["sensitivity_fixed"] = fixed
     text = "\n".join(
         [f"{target}: {verdict.upper()}" + (f" ({flips_phrase(entries)})" if flips_phrase(entries) else ""),
          f"  claim:    {claim}"]
@@ -134,6 +142,7 @@ def report_target(target: str, claim: str, measured: dict, evidence: dict, note:
         + [f"  measured: {k} = {v}" for k, v in record["measured"]]
         + ([f"  robust:   {robustness}"] if robustness else [])
         + sensitivity_lines(entries)
+        + ([f"  sensitivity: not varied: {fixed}"] if fixed is not None else [])
         + ([f"  note:     {note}"] if note else [])
         + ([f"  figure:   figures/{figure}"] if figure else [])
     )
@@ -331,7 +340,7 @@ def write_report(records: list[dict], out_path, targets=None, confirmations: dic
             measured = "; ".join(f"{k} = {v}" for k, v in r["measured"])
             lines.append("| " + " | ".join(cell(x) for x in (
                 label, claims.get(tid) or claims.get(base) or r["claim"], r.get("criterion"), measured,
-                r.get("robustness"), sensitivity_cell(r.get("sensitivity")), verdict_cell(r),
+                r.get("robustness"), sensitivity_cell(r.get("sensitivity"), r.get("sensitivity_fixed")), verdict_cell(r),
                 confirmed_cell(r, confirmations), _provenance_cell(r), r.get("note", ""),
                 r.get("notebook", ""))) + " |")
     if claims:

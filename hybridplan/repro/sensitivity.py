@@ -118,8 +118,10 @@ def sensitivity_lines(entries) -> list[str]:
             + f"): {e['summary']}" + (f" [{e['note']}]" if e.get("note") else "") for e in entries or ()]
 
 
-def sensitivity_cell(entries) -> str:
-    """The ``sensitivity`` column of REPRODUCTION.md; a record without any says so."""
+def sensitivity_cell(entries, fixed: str | None = None) -> str:
+    """The ``sensitivity`` column of REPRODUCTION.md; a record without any says so, or why nothing is varied."""
+    if fixed:
+        return f"not varied: {fixed}"
     if not entries:
         return "none declared"
     return "; ".join(f"{e['setting']} (chosen {e['chosen']}; tried {', '.join(l for l, _ in e['alternatives'])}): "

@@ -49,7 +49,7 @@ def _t001_e12(further_f: SuccessRate, further_cost: SuccessRate) -> str:
     (eqs. 7-10: the repulsion scaled by the distance to the current goal, with eq. 7's power eta = 2) on the U-trap
     treated as a room, that APF alone and the fusion (the global A* path's inflection points as the APF's goals in
     turn, each reached within the influence distance) run the scene's own query (on the trap's symmetry axis) and
-    30 seeded off-axis queries, each a start in front of the U's opening and a goal behind it. A trapped query is
+    150 seeded off-axis queries, each a start in front of the U's opening and a goal behind it. A trapped query is
     one where the APF alone does not reach the goal. Reproduced: on the own query the APF alone is trapped and the
     fusion reaches the goal, and among the trapped perturbed queries the share the fusion reaches has a 95 % Wilson
     interval whose lower end is at least 50 %; partly: only one of the two holds; not reproduced: neither.""",
@@ -63,7 +63,14 @@ def _t001_e12(further_f: SuccessRate, further_cost: SuccessRate) -> str:
                 "in the same terms. Then revised after the numbers (issue 34, point 4): the runs became paper 001's "
                 "own law (eqs. 7-10, eta = 2 as eq. 7 prints it) instead of paper 000's, which is kept as an "
                 "alternative; the rule is unchanged; eta = 2 was fixed from the equation after both eta = 2 and "
-                "Tables 2-3's 0.5 had been run (the notebook prints both)"),
+                "Tables 2-3's 0.5 had been run (the notebook prints both). Revised after the freeze (2026-12-22): "
+                "the off-axis queries went from 30 to 150 after the confirmatory pass (seed 20261222) gave partly "
+                "where the notebook's seed and four others gave reproduced (21-22 of 30); "
+                "at the old number the interval's half width (up to 18 points at 30) could not tell a share "
+                "near the line from 50 %, so the confirmatory pass's seed and the notebook's gave different "
+                "verdicts; 150 (each query runs two potential fields of up to 5000 steps) is the number at "
+                "which the 95 % interval's half width is at most 8 points; the rule and its threshold are "
+                "unchanged"),
 )
 def _t001_f7(own_alone: str, own_fusion: str, trapped_reached: SuccessRate) -> str:
     own = own_alone != "reached" and own_fusion == "reached"

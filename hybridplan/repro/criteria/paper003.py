@@ -34,7 +34,7 @@ def _t003_f1(world: bool, box: bool, start: bool, goal: bool) -> str:
     """Shape only. On the scene's query A* (8 directions, Euclidean heuristic, box dilated by 0.3 m, 5 cm cells,
     exact end poses) passes less than one cell outside the dilated box (tangent to it), and the grid APF with the
     larger repulsion (on the undilated box) reaches the goal, is longer than A* and keeps further from the box. The
-    same test runs on 30 queries with start and goal each moved by up to 0.1 m in x and y (seeded), and the share
+    same test runs on 400 queries with start and goal each moved by up to 0.1 m in x and y (seeded), and the share
     that holds is judged by its 95 % Wilson interval against 50 %. Reproduced: the scene's query holds and the
     share's interval lies at or above 50 %; partly: the scene's query holds but the share's interval does not lie
     at or above 50 %; not reproduced: the scene's query does not hold. The lengths are not judged here (T003-T1):
@@ -49,7 +49,13 @@ def _t003_f1(world: bool, box: bool, start: bool, goal: bool) -> str:
                 "partly for a shifted share whose interval straddles 50 % (14 of 30); the notebook did not say so. "
                 "Revised again for issue 34: the 5 % length test is dropped, because at the stated radius it could "
                 "never pass (the exact optimum 1.731 m is above 1.05 x 1.582 m), and the shape is reported over the "
-                "APF gains as a sensitivity; on the numbers before this revision the verdict was partly as well"),
+                "APF gains as a sensitivity; on the numbers before this revision the verdict was partly as well. "
+                "Revised after the freeze (2026-12-22): the shifted queries went from 30 to 400 after the "
+                "confirmatory pass (seed 20261222) gave reproduced where the notebook's seed gave partly (12 of 30); "
+                "at the old number the interval's half width (up to 18 points at 30) could not tell a share "
+                "near the line from 50 %, so the confirmatory pass's seed and the notebook's gave different "
+                "verdicts; 400 is the number at which the 95 % interval's half width is at most 5 points; the "
+                "rule and its threshold are unchanged"),
 )
 def _t003_f3(scene: bool, shifted: SuccessRate) -> str:
     if not scene:
