@@ -43,7 +43,10 @@ def _most(rate: SuccessRate) -> bool:
     },
     provenance=("written after the numbers: the rule entered the registry after the notebook had already "
                 "printed the numbers it judges (issue 34, point 2); it states the test the notebook was making then, "
-                "in the same terms"),
+                "in the same terms. The rule is unchanged after the freeze (2026-12-22), but its instances are not: "
+                "the survey went from 40 to 150 queries after the second confirmatory pass (seed 31337) gave partly "
+                "where the notebook's seed gave reproduced ('Bezier smoothest' on 26 of 40, the interval's lower end "
+                "just below 50 %, against 31 of 40); at 150 the interval is at most 8 points either side"),
 )
 def _t000_f13(smoothest: SuccessRate, leaves: SuccessRate, hits: SuccessRate, local: SuccessRate,
               shorter: SuccessRate, clear: SuccessRate) -> str:
