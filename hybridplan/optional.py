@@ -28,7 +28,8 @@ __all__ = ["require", "EXTRAS"]
 #: extra -> the top-level modules it provides (as pyproject.toml declares them)
 EXTRAS = {
     "ompl": ("ompl",),
-    "sweep": ("papermill", "nbformat", "jupyter_client", "ipykernel", "dask", "distributed", "pyarrow"),
+    "sweep": ("papermill", "nbformat", "jupyter_client", "ipykernel", "dask", "distributed"),
+    "parquet": ("pyarrow",),
     "notebooks": ("papermill", "nbformat", "nbclient", "jupyter_client", "ipykernel", "IPython", "jupyterlab",
                   "ipywidgets", "ipympl"),
 }

@@ -121,35 +121,69 @@ def test_a_shipped_scene_is_named_without_a_path_and_listed(tmp_path):
     assert r.returncode == 2 and "no shipped scene of that name" in r.stderr
 
 
-@pytest.mark.skipif(os.environ.get("HYBRIDPLAN_SKIP_WHEEL") == "1", reason="HYBRIDPLAN_SKIP_WHEEL=1")
-def test_the_wheel_installs_from_the_pins_and_runs_outside_the_checkout(tmp_path):
-    # build the wheel, install it with the OMPL extra into a fresh venv (pins as constraints) and use it
-    # from a folder that is not the checkout, so nothing can come from data/ or the source tree
-    run = dict(capture_output=True, text=True, timeout=1200)
-    # from a copy of what the wheel is built from: setuptools writes its build/ and hybridplan.egg-info into the
-    # tree it builds, and an egg-info in the checkout, read by the other tests' processes there, is stale metadata
-    source = tmp_path / "source"
+RUN = dict(capture_output=True, text=True, timeout=1200)
+needs_wheel = pytest.mark.skipif(os.environ.get("HYBRIDPLAN_SKIP_WHEEL") == "1", reason="HYBRIDPLAN_SKIP_WHEEL=1")
+
+
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory):
+    """The package's wheel, built from a copy of what it is built from.
+
+    setuptools writes its build/ and hybridplan.egg-info into the tree it builds, and an egg-info in the
+    checkout, read by the other tests' processes there, is stale metadata.
+    """
+    tmp = tmp_path_factory.mktemp("wheel")
+    source = tmp / "source"
     source.mkdir()
     for name in ("pyproject.toml", "README.md"):
         shutil.copy2(ROOT / name, source / name)
     for name in ("hybridplan", "data"):
         shutil.copytree(ROOT / name, source / name, ignore=shutil.ignore_patterns("__pycache__"))
     r = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation", "-w",
-                        tmp_path / "dist", source], **run)
+                        tmp / "dist", source], **RUN)
     assert r.returncode == 0, r.stderr
-    wheel = next((tmp_path / "dist").glob("hybridplan-*.whl"))
-    venv = tmp_path / "venv"
+    return next((tmp / "dist").glob("hybridplan-*.whl"))
+
+
+def _venv_with(wheel, extras: str, venv: Path, compile_bytecode=False) -> Path:
+    """A fresh venv with the wheel and ``extras`` installed from the pins; returns its python."""
     # uv (environment.txt pins it; dev.py installs with it, so its cache holds every pinned wheel) where it is
     # there, else pip: either resolves the wheel's declared requirements and extras against the pins
     uv = importlib.util.find_spec("uv") is not None
     # with uv the venv needs no pip of its own (ensurepip takes 8 s)
     assert subprocess.run([sys.executable, "-m", "venv", *(["--without-pip"] if uv else []), venv],
-                          **run).returncode == 0
-    py, exe = venv / "bin" / "python", venv / "bin" / "hybridplan"
-    installer = ([sys.executable, "-m", "uv", "pip", "install", "--python", py, "-q"]  # uv compiles nothing
-                 if uv else [py, "-m", "pip", "install", "-q", "--disable-pip-version-check", "--no-compile"])
-    r = subprocess.run([*installer, f"{wheel}[ompl]", "-c", ROOT / "environment.txt"], **run)
+                          **RUN).returncode == 0
+    py = venv / "bin" / "python"
+    if uv:
+        installer = [sys.executable, "-m", "uv", "pip", "install", "--python", py, "-q"]
+        installer += ["--compile-bytecode"] if compile_bytecode else []   # uv compiles nothing unless asked
+    else:
+        installer = [py, "-m", "pip", "install", "-q", "--disable-pip-version-check"]
+        installer += [] if compile_bytecode else ["--no-compile"]
+    r = subprocess.run([*installer, f"{wheel}[{extras}]", "-c", ROOT / "environment.txt"], **RUN)
     assert r.returncode == 0, r.stderr
+    return py
+
+
+@needs_wheel
+def test_the_all_environment_is_under_a_gigabyte(wheel, tmp_path):
+    # what a user gets from pip install 'hybridplan[all]' (pip compiles the bytecode, so this does too)
+    py = _venv_with(wheel, "all", tmp_path / "venv", compile_bytecode=True)
+    size = sum(f.stat().st_size for f in (tmp_path / "venv").rglob("*") if f.is_file() and not f.is_symlink())
+    assert size < 1e9, f"the [all] environment takes {size / 1e6:.0f} MB"
+    r = subprocess.run([py, "-c", "import hybridplan, ompl, dask, papermill, jupyterlab, ipywidgets"], **RUN)
+    assert r.returncode == 0, r.stderr
+    r = subprocess.run([py, "-c", "import pyarrow"], **RUN)
+    assert r.returncode != 0, "pyarrow (the parquet extra) came with [all]"
+
+
+@needs_wheel
+def test_the_wheel_installs_from_the_pins_and_runs_outside_the_checkout(wheel, tmp_path):
+    # install the wheel with the OMPL extra into a fresh venv (pins as constraints) and use it
+    # from a folder that is not the checkout, so nothing can come from data/ or the source tree
+    run = RUN
+    venv = tmp_path / "venv"
+    py, exe = _venv_with(wheel, "ompl", venv), venv / "bin" / "hybridplan"
     work = tmp_path / "elsewhere"
     work.mkdir()
     # without PYTHONDONTWRITEBYTECODE (this image sets it) the first call leaves the bytecode the next ones load

@@ -214,7 +214,7 @@ class ResultStore:
         if self.format == "csv":
             replace_file(self.table, lambda fh: df.to_csv(fh, index=False, encoding="utf-8"))
         else:
-            require("pyarrow", "sweep", "a parquet table")
+            require("pyarrow", "parquet", "a parquet table")
             typed = parquet_ready(df)
             replace_file(self.table, lambda fh: typed.to_parquet(fh, index=False))
 
