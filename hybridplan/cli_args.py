@@ -63,7 +63,8 @@ def _track_gain(text: str):
     """``NAME=V`` of ``--track-gain``: the name and the value read as a YAML scalar (the controller checks both)."""
     name, eq, value = text.partition("=")
     if not eq or not name.strip():
-        raise argparse.ArgumentTypeError(f"expected NAME=V (a gain of the controller and its value), got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected NAME=V (a gain of the controller and its value), "
+                                         f"got {excerpt(text)}")
     try:
         return name.strip(), scalar(value, "value")
     except HybridPlanError as e:

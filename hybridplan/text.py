@@ -16,6 +16,8 @@ Examples
 "'xxxxxxx...xxxxxxxx'"
 >>> excerpt([1, 2, 3])
 '[1, 2, 3]'
+>>> excerpt(16 ** 5000)
+'<a whole number of about 6021 digits>'
 """
 
 from __future__ import annotations
@@ -57,10 +59,23 @@ def shown(text, limit: int | None = None) -> str:
     return s
 
 
+class _Repr(reprlib.Repr):
+    """:class:`reprlib.Repr` that can quote any int: one past Python's limit for writing ints in decimal
+    (4300 digits, ``sys.get_int_max_str_digits``) raised a ``ValueError`` from inside the quoting."""
+
+    def repr_int(self, x, level):
+        try:
+            return super().repr_int(x, level)
+        except ValueError:  # too many digits to write: say how many
+            digits = int(x.bit_length() * 0.30102999566398120) + 1
+            return f"{'-' if x < 0 else ''}<a whole number of about {digits} digits>"
+
+
 def excerpt(value, limit: int = 60) -> str:
     """A bounded, escaped ``repr`` of ``value`` for a message: a long string, a deep or long list is cut
-    (:mod:`reprlib`), so quoting a value never costs more than its first few items."""
-    r = reprlib.Repr()
+    (:mod:`reprlib`), so quoting a value never costs more than its first few items; an int of thousands of
+    digits is its size in words."""
+    r = _Repr()
     r.maxstring = r.maxother = r.maxlong = max(12, limit)
     r.maxlist = r.maxtuple = r.maxdict = r.maxset = r.maxfrozenset = r.maxdeque = r.maxarray = 8
     r.maxlevel = 3

@@ -29,11 +29,13 @@ import numpy as np
 import pandas as pd
 
 from ..checks import number
+from ..exceptions import ParameterError
 from ..driving.closed_loop import drive
 from ..driving.tracking import CONTROLLERS, track
 from ..planners.problem import Problem
 from ..planners.registry import plan
 from ..world.shapes import Circle
+from ..text import excerpt
 
 __all__ = ["tracked_plans", "closed_loop_runs", "planner_entries", "on_path_point"]
 
@@ -77,7 +79,7 @@ def tracked_plans(instances, planners, *, controllers=CONTROLLERS, speed: float 
     ctrl = [c for c in controllers]
     for c in ctrl:
         if c not in CONTROLLERS:
-            raise ValueError(f"controller must be one of {', '.join(CONTROLLERS)}, got {c!r}")
+            raise ParameterError(f"controller must be one of {', '.join(CONTROLLERS)}, got {excerpt(c)}")
     rows = []
     for label, scene, start, goal in instances:
         problem = Problem.from_scene(scene, start=start, goal=goal)

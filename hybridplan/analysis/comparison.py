@@ -22,6 +22,7 @@ import pandas as pd
 
 from ..exceptions import ParameterError
 from .runner import run_experiment
+from ..text import excerpt
 
 __all__ = ["compare", "summarise", "effort_columns", "time_text"]
 
@@ -184,5 +185,5 @@ def time_text(ms) -> str:
     try:
         value = float(ms)
     except (TypeError, ValueError):
-        raise ParameterError(f"time_text: a time in ms must be a number, got {ms!r}") from None
+        raise ParameterError(f"time_text: a time in ms must be a number, got {excerpt(ms)}") from None
     return "n/a" if math.isnan(value) else f"{value:.3g} ms"

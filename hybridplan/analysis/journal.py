@@ -30,6 +30,7 @@ from ..checks import as_path
 from ..optional import require
 from ..safefiles import open_file, refuse_link, replace_file
 from ..text import shown, strict_json
+from ..text import excerpt
 
 __all__ = ["canonical", "run_key", "files_digest", "ResultStore", "MemoryStore", "frame", "parquet_ready"]
 
@@ -94,7 +95,7 @@ class ResultStore:
 
     def __init__(self, out, table: str = "csv"):
         if table not in ("csv", "parquet"):
-            raise ParameterError(f"table format must be 'csv' or 'parquet', got {table!r}")
+            raise ParameterError(f"table format must be 'csv' or 'parquet', got {excerpt(table)}")
         self.dir = Path(as_path(out, "out (the sweep's folder)"))
         self.journal = self.dir / "runs.jsonl"
         self.table = self.dir / f"results.{table}"

@@ -42,6 +42,7 @@ from ..world.scene import Scene, load_scene, scene_from_dict, scene_inputs
 from .backends import run_tasks
 from .journal import canonical, files_digest, run_key
 from .records import check_plan_row
+from ..text import excerpt
 
 __all__ = ["run_experiment", "experiment_tasks", "parameter_grid", "scene_specs", "planner_entries",
            "ROW_COLUMNS", "IDENTITY_COLUMNS", "MAX_RUNS"]
@@ -75,9 +76,9 @@ def parameter_grid(params) -> list[dict]:
     size = 1
     for name, values in params.items():
         if not isinstance(name, str) or not name.isidentifier():
-            raise ParameterError(f"parameter names must be Python identifiers, got {name!r}")
+            raise ParameterError(f"parameter names must be Python identifiers, got {excerpt(name)}")
         if isinstance(values, (str, bytes, Mapping)) or not hasattr(values, "__iter__"):
-            raise ParameterError(f"parameter {name!r} needs a list of values, got {values!r}")
+            raise ParameterError(f"parameter {name!r} needs a list of values, got {excerpt(values)}")
         if len(list(values)) == 0:
             raise ParameterError(f"parameter {name!r} has no values")
         size *= len(list(values))
@@ -101,7 +102,7 @@ def planner_entries(planners) -> list[tuple[str, str, dict]]:
                 and isinstance(entry[1], Mapping):
             name, params = entry[0], dict(entry[1])
         else:
-            raise ParameterError(f"planner {label!r}: give a planner name or (name, {{params}}), got {entry!r}")
+            raise ParameterError(f"planner {label!r}: give a planner name or (name, {{params}}), got {excerpt(entry)}")
         spec = get_spec(name)
         if spec.seeded and "seed" in params:
             raise ParameterError(f"planner {label!r}: pass seeds through seeds=, not in its parameters")

@@ -38,6 +38,7 @@ import numpy as np
 
 from ..checks import number, whole
 from ..exceptions import ParameterError
+from ..text import excerpt
 
 __all__ = ["SuccessRate", "success_rate", "GridCount", "grid_count", "PairedTest", "mcnemar", "cochran_q",
            "sign_test"]
@@ -151,7 +152,7 @@ def grid_count(count, total: int | None = None, what: str = "settings") -> GridC
     if count > total:
         raise ParameterError(f"count ({count}) cannot exceed total ({total})")
     if not isinstance(what, str) or not what:
-        raise ParameterError(f"what must be a non-empty string, got {what!r}")
+        raise ParameterError(f"what must be a non-empty string, got {excerpt(what)}")
     return GridCount(count, total, what)
 
 

@@ -88,7 +88,7 @@ def sweep(planner: str, scenes=None, params=None, *, random: int | None = None, 
     [[1.0, True, 'reached'], [2.0, True, 'reached']]
     """
     if not isinstance(planner, str):
-        raise HybridPlanError(f"sweep takes one planner name, got {planner!r}; use run_experiment for several")
+        raise HybridPlanError(f"sweep takes one planner name, got {excerpt(planner)}; use run_experiment for several")
     return run_experiment(planner, scenes, params=params, random=random, seed=seed, scene_options=scene_options,
                           out=out, workers=workers, scheduler=scheduler, table=table, progress=progress,
                           desc=f"{planner} runs")

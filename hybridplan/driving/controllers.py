@@ -102,6 +102,7 @@ from __future__ import annotations
 
 from ..checks import choice, number
 from ..exceptions import ParameterError
+from ..text import excerpt
 
 __all__ = ["CONTROLLERS", "GAINS", "GAIN_NOTES", "CONSTANT_SPEED", "controller_gains", "gains_text"]
 
@@ -160,7 +161,7 @@ def controller_gains(controller: str, gains: dict) -> dict:
            for k, (default, unit, rng) in table.items()}
     for lo, hi in (("lookahead_min", "lookahead_max"), ("min_lookahead_dist", "max_lookahead_dist")):
         if lo in out and out[hi] < out[lo]:
-            raise ParameterError(f"{hi} must be >= {lo} ({out[lo]:g} m), got {out[hi]!r}")
+            raise ParameterError(f"{hi} must be >= {lo} ({out[lo]:g} m), got {excerpt(out[hi])}")
     return out
 
 

@@ -84,6 +84,7 @@ from ._tracking_kernel import (BLOCKED, NEED_WORLD, TIMEOUT, answered, bicycle_s
                                outcome_state, pack_params, polyline_distances, question_rows)
 from .controllers import CONSTANT_SPEED, CONTROLLERS, GAINS, controller_gains
 from .path_pieces import piece_table, read_path
+from ..text import excerpt
 
 __all__ = ["track", "bicycle_model", "bicycle_step", "BicycleModel", "CONTROLLERS", "GAINS",
            "DEFAULT_GOAL_TOLERANCE", "DEFAULT_CUSP_TOLERANCE", "MAX_SPEED", "MAX_ACCEL", "lateral_errors"]
@@ -191,7 +192,7 @@ class _Obstacles:
                 raise ParameterError(f"collision must be a CollisionModel, got {type(collision).__name__}")
             self.model = collision
         if clearance_fn is not None and not callable(clearance_fn):
-            raise ParameterError(f"clearance_fn must be callable (points -> distances), got {clearance_fn!r}")
+            raise ParameterError(f"clearance_fn must be callable (points -> distances), got {excerpt(clearance_fn)}")
         if collision_grid is not None and not hasattr(collision_grid, "blocked"):
             raise ParameterError(f"collision_grid must be a GridMap, got {type(collision_grid).__name__}")
         if self.model is None and collision_grid is not None:  # the footprint against the real obstacle squares

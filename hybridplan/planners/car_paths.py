@@ -33,6 +33,7 @@ from ..checks import choice, number, point
 from ..exceptions import ParameterError
 from ._reeds_shepp import (EMPTY_SEGMENT, LEFT, MAX_SEGMENTS, RIGHT, STRAIGHT, advance, path_length,
     relative_goal, sample_word, shortest_word)
+from ..text import excerpt
 
 __all__ = ["CarPath", "reeds_shepp_path", "dubins_path", "car_path", "reeds_shepp_length", "dubins_length",
            "KINDS"]
@@ -122,7 +123,7 @@ class CarPath:
 def _pose(value, what):
     p = point(value, what)
     if len(p) < 3:
-        raise ParameterError(f"{what} needs a heading: (x, y, heading in radians), got {value!r}")
+        raise ParameterError(f"{what} needs a heading: (x, y, heading in radians), got {excerpt(value)}")
     return p
 
 

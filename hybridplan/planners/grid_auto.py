@@ -41,6 +41,7 @@ import numpy as np
 
 from ..exceptions import MapError, ParameterError
 from ..world.grid import GridMap, random_free_pairs
+from ..text import excerpt
 
 __all__ = ["auto_method", "auto_choice", "jps_costs", "calibrate", "fit_costs", "time_both", "AUTO_SAMPLE_QUERIES", "COSTS_ENV"]
 
@@ -104,7 +105,7 @@ def jps_costs() -> tuple[float, float]:
             costs = ()
         if len(costs) != 2 or not all(math.isfinite(c) and c > 0 for c in costs):
             raise ParameterError(f"{COSTS_ENV}: two numbers > 0 are needed, a jump point's cost and a scanned "
-                                 f"cell's in A* expansions (like 4.8,0.21), got {given!r}")
+                                 f"cell's in A* expansions (like 4.8,0.21), got {excerpt(given)}")
         return costs
     return _calibration()
 

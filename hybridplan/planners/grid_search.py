@@ -56,6 +56,7 @@ from ..checks import choice
 from ._search_kernel import (DIRECTIONS, EXPANDED, HEURISTICS, SIX_MODES, EMPTY, HEURISTIC_ALIASES, TIE,
                              astar_kernel, bucket_astar_kernel, trace, trace_jumps, trace_tags)
 from ._search_workspace import Workspace, workspace
+from ..text import excerpt
 
 #: What ``astar(method=...)`` runs, and which open list A* uses (``open_list=...``).
 METHODS = ("astar", "jps", "auto")
@@ -84,7 +85,7 @@ def _turn_mask(allowed_turns) -> int:
     for deg in allowed_turns:
         q = float(deg) / 45.0
         if abs(q - round(q)) > 1e-9:
-            raise ParameterError(f"allowed turns must be multiples of 45 degrees, got {deg!r}")
+            raise ParameterError(f"allowed turns must be multiples of 45 degrees, got {excerpt(deg)}")
         m |= 1 << (int(round(q)) % 8)
     if not m & 1:
         raise ParameterError("allowed_turns must include 0 (going straight on)")
@@ -115,7 +116,7 @@ def checked_weight(weight) -> float:
     """The heuristic weight gamma as a float, or :class:`ParameterError` unless finite and ``>= 0``."""
     weight = float(weight)
     if not math.isfinite(weight) or weight < 0:
-        raise ParameterError(f"heuristic weight must be a finite number >= 0, got {weight!r}")
+        raise ParameterError(f"heuristic weight must be a finite number >= 0, got {excerpt(weight)}")
     return weight
 
 
@@ -139,8 +140,8 @@ def neighbourhood(moves, six="steer", allowed_turns=None) -> tuple[int, int, int
             return 0xFF, _turn_mask((0, 45, -45, 90, -90, 180)), 9
         if six == "hex":
             return _mask((0, 2, 3, 4, 6, 7)), 0xFF, 1
-        raise ParameterError(f"six must be one of {SIX_MODES}, got {six!r}")
-    raise ParameterError(f"moves must be 4, 6 or 8, got {moves!r}")
+        raise ParameterError(f"six must be one of {SIX_MODES}, got {excerpt(six)}")
+    raise ParameterError(f"moves must be 4, 6 or 8, got {excerpt(moves)}")
 
 
 def uses_buckets(open_list, hname, weight, dir_mask, n_head, extra_costs=False) -> bool:

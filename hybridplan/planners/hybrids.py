@@ -25,6 +25,7 @@ from ..paths import max_turn_deg, polyline_length, turning_point_indices
 from .result import PlanResult
 from .warmup import warm_up
 from ..planners.grid_search import astar
+from ..text import excerpt
 
 __all__ = ["iapf_ia_star", "nearest_free_cell", "astar_apf", "astar_apf_search", "apf_potential_cost"]
 
@@ -232,7 +233,7 @@ def astar_apf(grid: GridMap, start, goal, *, collision_grid=None, k_att=15.0, k_
     from ..planners.potential import FORCE_LAWS, apf, apf_goal
 
     if force_law not in FORCE_LAWS:
-        raise ParameterError(f"force_law must be one of {', '.join(FORCE_LAWS)}, got {force_law!r}")
+        raise ParameterError(f"force_law must be one of {', '.join(FORCE_LAWS)}, got {excerpt(force_law)}")
     s_cell = grid.world_to_cell(start[:2])
     g_cell = grid.world_to_cell(goal[:2])
     glob = astar(grid, s_cell, g_cell, moves=moves)

@@ -33,6 +33,7 @@ from ..exceptions import ParameterError
 from ..world.scene import Scene, load_scene
 from .problem import Problem
 from .result import PlanResult, measure_path
+from ..text import excerpt
 
 __all__ = ["Param", "PlannerSpec", "PLANNERS", "register", "unregister", "get_spec", "planner_names", "plan",
            "as_problem", "check_footprint_endpoints"]
@@ -87,7 +88,7 @@ class Param:
 
     def __post_init__(self):
         if self.kind not in _KINDS:
-            raise ParameterError(f"parameter {self.name!r}: kind must be one of {_KINDS}, got {self.kind!r}")
+            raise ParameterError(f"parameter {self.name!r}: kind must be one of {_KINDS}, got {excerpt(self.kind)}")
         if self.kind == "choice" and not self.choices:
             raise ParameterError(f"parameter {self.name!r}: a choice needs its choices")
         if self.default is not None or not self.nullable:
@@ -105,12 +106,12 @@ class Param:
             return whole(value, self.name, low=self.low, high=self.high)
         if k == "bool":
             if not isinstance(value, bool):
-                raise ParameterError(f"{self.name} must be true or false, got {value!r}")
+                raise ParameterError(f"{self.name} must be true or false, got {excerpt(value)}")
             return value
         if k == "choice":
             return choice(value, self.choices, self.name)
         if not isinstance(value, str):
-            raise ParameterError(f"{self.name} must be text, got {value!r}")
+            raise ParameterError(f"{self.name} must be text, got {excerpt(value)}")
         return value
 
     def describe(self) -> str:

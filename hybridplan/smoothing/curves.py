@@ -44,6 +44,7 @@ from ..checks import whole
 from ..exceptions import ParameterError
 from ..paths import menger_curvature, polyline_length, signed_turn_angles
 from .bezier import Bezier, elevate
+from ..text import excerpt
 
 __all__ = ["Curve", "polyline", "bezier_curve", "bspline_curve", "polynomial_curve", "fit_curve", "normal_equations",
            "least_squares_fit", "chord_parameter", "curvature", "waypoint_influence", "waypoints", "SMOOTHERS"]
@@ -200,7 +201,7 @@ def _bezier(points, segment: int | None = None) -> Curve:
     if segment is None or segment >= len(p) - 1:
         return Curve(Bezier(p))
     if int(segment) != segment or segment < 1:
-        raise ParameterError(f"Bezier segment degree must be a whole number >= 1, got {segment!r}")
+        raise ParameterError(f"Bezier segment degree must be a whole number >= 1, got {excerpt(segment)}")
     m = int(segment)
     starts = list(range(0, len(p) - 1, m))
     pieces = [elevate(p[i:min(i + m, len(p) - 1) + 1], m) for i in starts]
@@ -234,7 +235,7 @@ def bezier_curve(points, samples: int = 400, segment: int | None = None) -> np.n
 def _bspline(points, order: int = 4, fit: str = "control", n_control: int | None = None) -> Curve:
     p = waypoints(points)
     if int(order) != order or order < 2:
-        raise ParameterError(f"B-spline order must be a whole number >= 2 (degree order - 1), got {order!r}")
+        raise ParameterError(f"B-spline order must be a whole number >= 2 (degree order - 1), got {excerpt(order)}")
     k = int(order) - 1
     if fit == "control":
         n = len(p)
@@ -252,7 +253,7 @@ def _bspline(points, order: int = 4, fit: str = "control", n_control: int | None
         knots = np.r_[[0.0] * (k + 1), inner, [1.0] * (k + 1)]
         spline = make_lsq_spline(u, p, knots, k)
     else:
-        raise ParameterError(f"fit must be 'control' or 'lsq', got {fit!r}")
+        raise ParameterError(f"fit must be 'control' or 'lsq', got {excerpt(fit)}")
     if k == 1:  # order 2: the curve is the polygon of its control points, corners and all
         return Curve.polyline(spline.c)
     return Curve(spline)
@@ -298,7 +299,7 @@ def least_squares_fit(t, y, degree: int, solver: str = "numpy") -> Polynomial:
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
     if solver not in ("numpy", "normal"):
-        raise ParameterError(f"solver must be 'numpy' or 'normal', got {solver!r}")
+        raise ParameterError(f"solver must be 'numpy' or 'normal', got {excerpt(solver)}")
     if solver == "numpy":
         with warnings.catch_warnings():  # a rank-deficient fit is an error below, not a warning
             warnings.simplefilter("ignore", np.exceptions.RankWarning)
@@ -319,13 +320,13 @@ def _poly(points, degree: int = 5, refits: int = 0, solver: str = "numpy", param
           reparametrise: bool = True) -> Curve:
     p = waypoints(points)
     if not isinstance(reparametrise, (bool, np.bool_)):
-        raise ParameterError(f"reparametrise must be True or False, got {reparametrise!r}")
+        raise ParameterError(f"reparametrise must be True or False, got {excerpt(reparametrise)}")
     if int(degree) != degree or degree < 1:
-        raise ParameterError(f"polynomial degree must be a whole number >= 1, got {degree!r}")
+        raise ParameterError(f"polynomial degree must be a whole number >= 1, got {excerpt(degree)}")
     if degree >= len(p):
         raise ParameterError(f"degree {degree} needs more than {degree} waypoints, got {len(p)}")
     if int(refits) != refits or refits < 0:
-        raise ParameterError(f"refits must be a whole number >= 0, got {refits!r}")
+        raise ParameterError(f"refits must be a whole number >= 0, got {excerpt(refits)}")
     degree = int(degree)
     if parameter == "x":  # eq. 2 as written: y = f(x), sampled from the first waypoint's x to the last's
         x = p[:, 0]
@@ -339,7 +340,7 @@ def _poly(points, degree: int = 5, refits: int = 0, solver: str = "numpy", param
         xu = Polynomial([x[0], x[-1] - x[0]])
         return Curve(_PolyPair(xu, f(xu)))
     if parameter != "chord":
-        raise ParameterError(f"parameter must be 'chord' or 'x', got {parameter!r}")
+        raise ParameterError(f"parameter must be 'chord' or 'x', got {excerpt(parameter)}")
     u = chord_parameter(p)
     polys = [least_squares_fit(u, p[:, j], degree, solver) for j in range(2)]
     for _ in range(int(refits)):  # fit again to the fitted curve, on its own chord-length parameter

@@ -8,6 +8,7 @@ from ..exceptions import ParameterError
 from ..paths import polyline_length
 from .curves import polyline, waypoints
 from .report import SmoothResult, smooth
+from ..text import excerpt
 
 __all__ = ["smooth_variants", "smoothing_survey", "report_table", "summarise_survey", "REPORT_COLUMNS"]
 
@@ -31,7 +32,7 @@ def smooth_variants(points, variants: dict, **report_kw) -> dict[str, SmoothResu
         method = spec.pop("method")
         control = spec.pop("control", "waypoints")
         if control not in ("waypoints", "turning"):
-            raise ParameterError(f"variant {name!r}: control must be 'waypoints' or 'turning', got {control!r}")
+            raise ParameterError(f"variant {name!r}: control must be 'waypoints' or 'turning', got {excerpt(control)}")
         r = smooth(corners if control == "turning" else path, method, **report_kw, **spec)
         r.params = {"control": control, **spec}
         out[name] = r

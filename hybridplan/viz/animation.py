@@ -23,6 +23,7 @@ from ..checks import whole
 from ..exceptions import ParameterError
 from ..world.collision import Footprint
 from .plotting import plot_path, plot_scene
+from ..text import excerpt
 
 __all__ = ["animate_tracking", "animate_drive", "footprint_outline", "write_gif"]
 
@@ -127,7 +128,7 @@ def animate_tracking(scene, path, tracked: dict, filename: str, figures_dir="../
         The GIF written.
     """
     if not isinstance(filename, str) or not filename.lower().endswith(".gif"):
-        raise ParameterError(f"filename must be a file name ending in .gif, got {filename!r}")
+        raise ParameterError(f"filename must be a file name ending in .gif, got {excerpt(filename)}")
     if not isinstance(tracked, dict) or "trajectory" not in tracked:
         raise ParameterError("tracked must be the dict hybridplan.driving.tracking.track returned")
     fps = whole(fps, "fps", low=1, high=50)
@@ -175,7 +176,7 @@ def animate_drive(scene, run: dict, out, *, fps: int = 10, max_frames: int = 60,
     """
     out = Path(out)
     if out.suffix.lower() != ".gif":
-        raise ParameterError(f"the animation is a .gif file, got {str(out)!r}")
+        raise ParameterError(f"the animation is a .gif file, got {excerpt(str(out))}")
     if not isinstance(run, dict) or "trajectory" not in run:
         raise ParameterError("run must be the dict hybridplan.driving.closed_loop.drive returned")
     fps = whole(fps, "fps", low=1, high=50)

@@ -32,6 +32,7 @@ from ..exceptions import SceneError
 from ..world.grid import GridMap
 from ..world.scene import Scene
 from ..world.shapes import Rect
+from ..text import excerpt
 
 __all__ = ["paint", "edit_scene", "scene_to_dict", "save_scene", "cell_rects"]
 
@@ -189,7 +190,7 @@ def save_scene(scene: Scene, path) -> Path:
 
     path = Path(path)
     if path.suffix not in (".yaml", ".yml"):
-        raise SceneError(f"a scene file ends in .yaml or .yml, got {path.name!r}")
+        raise SceneError(f"a scene file ends in .yaml or .yml, got {excerpt(path.name)}")
     path.parent.mkdir(parents=True, exist_ok=True)
     map_file = None
     if scene.base is not None:

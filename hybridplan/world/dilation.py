@@ -15,6 +15,7 @@ from ..checks import number
 from ..exceptions import ParameterError
 from ._clearance_kernel import Buckets, nearest_square_distance
 from .grid import GridMap
+from ..text import excerpt
 
 __all__ = ["clearance_field", "dilate", "dilate_square", "point_clearance", "inflation_cost",
            "LETHAL_OBSTACLE", "INSCRIBED_INFLATED_OBSTACLE"]
@@ -126,7 +127,7 @@ def dilate(grid: GridMap, radius: float) -> GridMap:
     """
     r = float(radius)
     if not np.isfinite(r) or r < 0:
-        raise ParameterError(f"dilation radius must be a finite number >= 0 metres, got {radius!r}")
+        raise ParameterError(f"dilation radius must be a finite number >= 0 metres, got {excerpt(radius)}")
     occ = grid.occupancy | (grid.clearance < r)
     return grid.replace(occupancy=occ, name=f"{grid.name}+dilated({r:g})")
 
@@ -222,7 +223,7 @@ def inflation_cost(
     for name, v in (("inscribed_radius", inscribed_radius), ("inflation_radius", inflation_radius),
                     ("cost_scaling_factor", cost_scaling_factor)):
         if not np.isfinite(v) or v < 0:
-            raise ParameterError(f"{name} must be a finite number >= 0, got {v!r}")
+            raise ParameterError(f"{name} must be a finite number >= 0, got {excerpt(v)}")
     if inflation_radius < inscribed_radius:
         raise ParameterError("inflation_radius must be at least inscribed_radius")
     d = grid.clearance

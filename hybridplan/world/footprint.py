@@ -21,6 +21,7 @@ import numpy as np
 
 from ..checks import number
 from ..exceptions import ParameterError
+from ..text import excerpt
 
 __all__ = ["Footprint", "FOOTPRINT_KINDS", "sweep_margin", "curve_margin", "dense_poses"]
 
@@ -28,12 +29,17 @@ __all__ = ["Footprint", "FOOTPRINT_KINDS", "sweep_margin", "curve_margin", "dens
 _SWEEP_SIDES = 8
 #: The footprint shapes.
 FOOTPRINT_KINDS = ("disc", "rectangle", "polygon")
+#: The largest coordinate of a polygon footprint's vertex, metres (as a scene shape's: products stay finite).
+MAX_VERTEX = 1e12
 
 
 def _convex_ccw(vertices) -> np.ndarray:
     v = np.asarray(vertices, dtype=float)
     if v.ndim != 2 or v.shape[1] != 2 or len(v) < 3 or not np.isfinite(v).all():
         raise ParameterError(f"a polygon footprint needs 3 or more finite (x, y) vertices, got shape {v.shape}")
+    if not np.abs(v).max() <= MAX_VERTEX:  # its area and turns multiply two coordinates (1e300 overflowed them)
+        raise ParameterError(f"a polygon footprint's vertices must be at most {MAX_VERTEX:g} m from the reference "
+                             f"point, got one at {float(np.abs(v).max()):g} m")
     area = 0.5 * float(np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1]))
     if area < 0:
         v = v[::-1]
@@ -186,7 +192,7 @@ class Footprint:
     def from_dict(cls, data: dict) -> "Footprint":
         """The footprint :meth:`to_dict` wrote (``kind`` and its dimensions)."""
         if not isinstance(data, dict) or data.get("kind") not in FOOTPRINT_KINDS:
-            raise ParameterError(f"a footprint is a mapping with kind one of {FOOTPRINT_KINDS}, got {data!r}")
+            raise ParameterError(f"a footprint is a mapping with kind one of {FOOTPRINT_KINDS}, got {excerpt(data)}")
         if data["kind"] == "disc":
             return cls.disc(data.get("radius", 0.0))
         if data["kind"] == "rectangle":

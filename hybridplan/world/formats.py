@@ -42,7 +42,9 @@ MAX_YAML_BYTES = 1 << 20
 
 _MOVINGAI_PASSABLE = ".GS"
 _MOVINGAI_KNOWN = ".GS@OTW"
-_WHOLE = re.compile(r"[0-9]+")
+#: A whole-number field of a MovingAI file: up to 30 digits after any leading zeros (a field of 5000 digits made
+#: an int Python cannot write in a message).
+_WHOLE = re.compile(r"0*[0-9]{1,30}")
 _DECIMAL = re.compile(r"[0-9]+(\.[0-9]*)?([eE][-+]?[0-9]+)?")
 
 
@@ -125,7 +127,8 @@ def read_movingai_map(path, resolution: float = 1.0) -> GridMap:
         raise MapError(f"{path}:1: map type must be 'octile', got {excerpt(lines[0].split()[1], 40)}")
     hw = [lines[k].split()[1] for k in (1, 2)]
     if not all(_WHOLE.fullmatch(v) and int(v) > 0 for v in hw):
-        raise MapError(f"{path}: height and width must be positive whole numbers, got {excerpt(hw[0], 40)} x "
+        raise MapError(f"{path}: height and width must be positive whole numbers (of at most 30 digits), got "
+                       f"{excerpt(hw[0], 40)} x "
                        f"{excerpt(hw[1], 40)}")
     h, w = int(hw[0]), int(hw[1])
     if len(lines) < 4 or lines[3].strip().lower() != "map":
@@ -221,8 +224,8 @@ def read_movingai_scen(path) -> list[Scenario]:
                            f"goal y, optimal length), got {len(parts)}")
         ints = [parts[k] for k in (0, 2, 3, 4, 5, 6, 7)]
         if not all(_WHOLE.fullmatch(v) for v in ints) or not _DECIMAL.fullmatch(parts[8]):
-            raise MapError(f"{path}:{n}: fields 1 and 3-8 must be whole numbers >= 0 and field 9 a decimal "
-                           f"number, got {excerpt(line, 80)}")
+            raise MapError(f"{path}:{n}: fields 1 and 3-8 must be whole numbers >= 0 (of at most 30 digits) and "
+                           f"field 9 a decimal number, got {excerpt(line, 80)}")
         b, w, h, sx, sy, gx, gy = (int(v) for v in ints)
         opt = float(parts[8])
         if w < 1 or h < 1:

@@ -41,12 +41,17 @@ from ..checks import is_finite, number, numbers, whole
 from ..exceptions import InvalidEndpointError, MapError, ParameterError
 from ..text import excerpt
 
-__all__ = ["GridMap", "BORDERS", "MIN_RESOLUTION", "cell_floor", "random_free_pairs", "DEFAULT_MAX_CELLS", "MAX_CELLS_ENV",
-           "MAX_CELLS_LIMIT", "max_cells", "check_cells"]
+__all__ = ["GridMap", "BORDERS", "MIN_RESOLUTION", "MAX_EXTENT_CELLS", "cell_floor", "random_free_pairs",
+           "DEFAULT_MAX_CELLS", "MAX_CELLS_ENV", "MAX_CELLS_LIMIT", "max_cells", "check_cells"]
 
 #: The finest resolution, in metres per cell (a micrometre).  The shapes are rasterised with tolerances of 1e-9 m;
 #: at 1e-9 m per cell and below an obstacle of a few cells vanished and A* went straight through it.
 MIN_RESOLUTION = 1e-6
+#: How far from (0, 0) a map may lie, in cells of its own: 2**32 (4.3e9 m at 1 m a cell, 2e8 m at 5 cm), where a
+#: coordinate still holds a millionth of a cell.  Beyond it floating point cannot keep a cell's points apart: at
+#: 1e16 m A*'s path points fell a metre off its cells, the APF could not take a step, and OMPL's RRTConnect looped
+#: for ever inside its solve at 1e17 m.
+MAX_EXTENT_CELLS = 2**32
 
 #: The largest map, in cells, that is read or built unless the limit is raised (5000 x 5000).  A plan holds a
 #: few arrays of the map's size (the dilation's distance transform, float64 costs): measured at this limit, 57
@@ -164,6 +169,11 @@ class GridMap:
         if not all(np.isfinite([ox, oy, ox + occ.shape[1] * res, oy + occ.shape[0] * res])):
             raise MapError(f"origin {excerpt(self.origin)} and resolution {excerpt(res)} put the map's extent beyond "
                            f"floating point")
+        far = max(abs(ox), abs(oy), abs(ox + occ.shape[1] * res), abs(oy + occ.shape[0] * res))
+        if far > res * MAX_EXTENT_CELLS:
+            raise MapError(f"origin {excerpt(self.origin)} and resolution {excerpt(res)} put the map {far:.4g} m from "
+                           f"(0, 0), more than {MAX_EXTENT_CELLS} of its cells: floating point cannot keep a cell's "
+                           f"points apart there (move the origin nearer to (0, 0))")
         object.__setattr__(self, "origin", (ox, oy))
         if not isinstance(self.border, str) or self.border not in BORDERS:
             raise MapError(f"border must be one of {', '.join(BORDERS)}, got {excerpt(self.border)}")

@@ -12,6 +12,7 @@ from .dilation import dilate
 from .grid import GridMap, check_cells
 from .scene import Scene, scene_from_dict
 from .shapes import Circle, Rect
+from ..text import excerpt
 
 __all__ = ["random_scene_dict", "random_scene", "random_queries"]
 
@@ -78,7 +79,7 @@ def random_scene_dict(seed, *, size=(100, 50), resolution: float = 1.0, density:
 
     w, h = numbers(size, 2, "size")
     if not (w >= 2 and h >= 2 and float(w).is_integer() and float(h).is_integer()):
-        raise ParameterError(f"size must be two whole numbers of cells >= 2, got {size!r}")
+        raise ParameterError(f"size must be two whole numbers of cells >= 2, got {excerpt(size)}")
     w, h = check_cells(w, h, "size")
     resolution = number(resolution, "resolution", low=0, low_open=True, unit=" of metres per cell")
     density = number(density, "density", low=0, high=0.7)
@@ -88,7 +89,7 @@ def random_scene_dict(seed, *, size=(100, 50), resolution: float = 1.0, density:
     dilation = robot_radius if dilation is None else number(dilation, "dilation", low=0, unit=" of metres")
     lo, hi = numbers(obstacle_size, 2, "obstacle_size")
     if not 0 < lo <= hi <= 1:
-        raise ParameterError(f"obstacle_size must be 0 < low <= high <= 1, got {obstacle_size!r}")
+        raise ParameterError(f"obstacle_size must be 0 < low <= high <= 1, got {excerpt(obstacle_size)}")
     attempts = whole(attempts, "attempts", low=1)
     rng = np.random.default_rng(seed_value(seed))
     grid = GridMap(np.zeros((h, w), dtype=bool), float(resolution))

@@ -59,7 +59,7 @@ from .formats import MAX_YAML_BYTES, load_yaml, read_map, read_text
 from .grid import BORDERS, MIN_RESOLUTION, GridMap, check_cells, max_cells
 from .raster import raster_work
 from .shapes import MAX_MOVING, Polygon, appearing_from_list, moving_from_dict, shape_from_dict, shapes_distance
-from .vehicle import Vehicle
+from .vehicle import MAX_LENGTH, Vehicle
 
 __all__ = ["Scene", "load_scene", "scene_from_dict", "endpoint_cell", "scene_inputs", "MAX_OBSTACLES",
            "MAX_TOTAL_VERTICES", "RASTER_WORK_PER_CELL", "raster_limit"]
@@ -296,8 +296,9 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
         mp = Path(data["map"])
         if not mp.is_absolute() and base_dir is not None:
             mp = base_dir / mp
-        base = read_map(mp, resolution=res if mp.suffix == ".map" else None)
-        if mp.suffix == ".map":
+        movingai = mp.suffix.lower() == ".map"  # as read_map tells the formats apart: m.MAP is a MovingAI map
+        base = read_map(mp, resolution=res if movingai else None)
+        if movingai:
             base = GridMap(base.occupancy, res, origin, base.name)
         elif "origin" in data or "resolution" in data:
             raise SceneError("a map_server map brings its own resolution and origin; drop them from the scene")
@@ -334,7 +335,8 @@ def scene_from_dict(data: dict, base_dir: Path | None = None) -> Scene:
     border = data.get("border", "free")
     if not isinstance(border, str) or border not in BORDERS:
         raise SceneError(f"border must be one of {', '.join(BORDERS)}, got {excerpt(border)}")
-    radius = number(data.get("robot_radius", 0.0), "robot_radius", low=0, unit=" of metres", error=SceneError)
+    radius = number(data.get("robot_radius", 0.0), "robot_radius", low=0, high=MAX_LENGTH, unit=" of metres",
+                    error=SceneError)
     dilation = number(data.get("dilation", radius), "dilation", low=0, unit=" of metres", error=SceneError)
     extra = {k: data[k] for k in ("description", "paper", "planner") if k in data}
     if "planner" in data:

@@ -41,6 +41,7 @@ from dataclasses import dataclass
 from ..checks import choice, number
 from ..exceptions import ParameterError, SceneError
 from .collision import Footprint
+from ..text import excerpt
 
 __all__ = ["Vehicle", "MODELS"]
 
@@ -91,7 +92,7 @@ class Vehicle:
         choice(self.model, MODELS, "model")
         number(self.radius, "radius", low=0, high=MAX_LENGTH, unit=" of metres")
         if not isinstance(self.reverse, bool):
-            raise ParameterError(f"reverse must be true or false, got {self.reverse!r}")
+            raise ParameterError(f"reverse must be true or false, got {excerpt(self.reverse)}")
         length = {"low": MIN_LENGTH, "high": MAX_LENGTH, "unit": " of metres"}
         if self.model == "ackermann":
             number(self.min_turning_radius, "min_turning_radius", **length)
@@ -128,7 +129,7 @@ class Vehicle:
     def from_dict(cls, data, *, radius: float = 0.0, where: str = "vehicle") -> "Vehicle":
         """A vehicle from a scene file's ``vehicle:`` mapping; every value checked (a :class:`SceneError` says which)."""
         if not isinstance(data, dict):
-            raise SceneError(f"{where} must be a mapping (model, wheelbase, max_steer_deg, ...), got {data!r}")
+            raise SceneError(f"{where} must be a mapping (model, wheelbase, max_steer_deg, ...), got {excerpt(data)}")
         unknown = set(data) - _KEYS
         if unknown:
             raise SceneError(f"{where}: unknown key(s) {sorted(unknown)}; known keys: {sorted(_KEYS)}")
@@ -147,9 +148,10 @@ class Vehicle:
                 steer = number(data["max_steer_deg"], f"{where}.max_steer_deg", low=0, high=90, low_open=True,
                                high_open=True, unit=" of degrees", error=SceneError)
                 radius_min = L / math.tan(math.radians(steer))
-                if not radius_min >= MIN_LENGTH:
+                if not MIN_LENGTH <= radius_min <= MAX_LENGTH:
                     raise SceneError(f"{where}: wheelbase {L:g} m at max_steer_deg {steer:g} turns on a radius of "
-                                     f"{radius_min:.3g} m, below the {MIN_LENGTH:g} m a car can have")
+                                     f"{radius_min:.3g} m, outside the {MIN_LENGTH:g} to {MAX_LENGTH:g} m a car can "
+                                     f"have")
                 kw.update(wheelbase=L, max_steer_deg=steer, min_turning_radius=radius_min)
             elif "min_turning_radius" in data:
                 kw["min_turning_radius"] = number(data["min_turning_radius"], f"{where}.min_turning_radius",
@@ -159,7 +161,7 @@ class Vehicle:
                                  f"or min_turning_radius")
             rev = data.get("reverse", False)
             if not isinstance(rev, bool):
-                raise SceneError(f"{where}.reverse must be true or false, got {rev!r}")
+                raise SceneError(f"{where}.reverse must be true or false, got {excerpt(rev)}")
             kw["reverse"] = rev
         else:
             extra = {"wheelbase", "max_steer_deg", "min_turning_radius", "reverse"} & set(data)
@@ -174,7 +176,8 @@ class Vehicle:
                 kw["polygon"] = Footprint.polygon(data["footprint"]).vertices
             except (ParameterError, TypeError, ValueError) as e:
                 raise SceneError(f"{where}.footprint: {e}" if isinstance(e, ParameterError) else
-                                 f"{where}.footprint must be a list of [x, y] vertices, got {data['footprint']!r}") from None
+                                 f"{where}.footprint must be a list of [x, y] vertices, "
+                                 f"got {excerpt(data['footprint'])}") from None
             if max(math.hypot(*v) for v in kw["polygon"]) > MAX_LENGTH:
                 raise SceneError(f"{where}.footprint reaches more than {MAX_LENGTH:g} m from the reference point")
         if "length" in data:

@@ -17,7 +17,7 @@ import re
 from ..exceptions import MapError
 from ..text import excerpt
 
-__all__ = ["load_yaml", "MAX_ALIASES", "MAX_ALIAS_EXPANSION"]
+__all__ = ["load_yaml", "MAX_ALIASES", "MAX_ALIAS_EXPANSION", "MAX_INT_DIGITS"]
 
 #: Aliases (``*name``) a YAML file may use: enough to share a few lists, too few for a "billion laughs".
 MAX_ALIASES = 100
@@ -38,10 +38,19 @@ _CORE_RESOLVERS = (
 _YAML11_TAGS = {"tag:yaml.org,2002:" + t for t in ("null", "bool", "int", "float", "timestamp", "value", "merge")}
 
 
+#: The most digits an integer in a YAML file (or a command-line value) may have: Python cannot write an int of
+#: more than 4300 decimal digits, so a hexadecimal one of 5000 (read without that limit) broke every message
+#: that quoted it.
+MAX_INT_DIGITS = 1000
+
+
 def _core_int(loader, node):
     text = loader.construct_scalar(node)
     if not re.fullmatch(_CORE_RESOLVERS[2][1], text):
         raise ValueError(f"{excerpt(text)} is not a YAML 1.2 integer")
+    digits = len(text.lstrip("+-").removeprefix("0o").removeprefix("0x"))
+    if digits > MAX_INT_DIGITS:
+        raise ValueError(f"an integer of {digits} digits is more than the {MAX_INT_DIGITS} a number may have")
     if text.startswith(("0o", "0x")):
         return int(text[2:], 8 if text[1] == "o" else 16)
     return int(text)  # decimal, leading zeros and all: 020 is 20
