@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from .checks import number
-from .cli_args import (build_parser, cell_limit, flag_name, os_message, parse_param_items, scalar, show_warning,
-                       spec_flags)
+from .cli_args import (build_parser, cell_limit, flag_name, gain_items, os_message, parse_param_items, scalar,
+                       show_warning, spec_flags)
 from .cli_drive import drive_command
 from .exceptions import HybridPlanError, InvalidEndpointError, MapError, ParameterError
 from .text import MAX_MESSAGE, shown, strict_json
@@ -106,9 +106,9 @@ def _planner_params(args) -> dict:
     spec = get_spec(args.planner)
     given, where = {}, {}
     for name in spec_flags():
-        value = getattr(args, "param_" + name, None)
-        if value is None:
+        if not hasattr(args, "param_" + name):  # not given (a given null is None, and is the planner's to check)
             continue
+        value = getattr(args, "param_" + name)
         if name not in spec.param_names:
             raise HybridPlanError(f"{flag_name(name)}: does not apply to planner {spec.name!r} "
                                   f"(its parameters: {', '.join(spec.param_names) or 'none'})")
@@ -132,9 +132,16 @@ def _plan(args) -> int:
 
     from .planners import get_spec
 
-    plot = plot_target(args.plot, args.overwrite) if args.plot else None
+    plot = plot_target(args.plot, args.overwrite) if args.plot is not None else None  # --plot '' is no name
     if args.degree is not None and args.smooth not in ("poly", "bspline"):
         raise HybridPlanError("--degree: applies to --smooth poly (the degree) and bspline (the order) only")
+    for flag, given in (("--track-gain", args.track_gain), ("--track-speed", args.track_speed)):
+        if given is not None and not args.track:
+            raise HybridPlanError(f"{flag}: applies to --track only (no path is followed without it)")
+    if args.overwrite and args.plot is None:
+        raise HybridPlanError("--overwrite: applies to --plot only")
+    gains = gain_items(args.track_gain)
+    track_speed = 1.0 if args.track_speed is None else args.track_speed
     scene = load_scene(resolve_scene(args.scene))
     if plot is not None:  # the scene file, its map file, a map_server image
         refuse_inputs(plot, scene_inputs(scene.source))
@@ -147,6 +154,12 @@ def _plan(args) -> int:
         res = plan(scene, args.planner, dilation=args.dilation, **params)
     except InvalidEndpointError as e:
         raise InvalidEndpointError(f"{args.scene}: {e}") from None
+    except ParameterError as e:  # a value the planner refuses on this map: under its flag
+        text = str(e)
+        name = next((n for n in params if text.startswith((n + " ", repr(n)))), None)
+        if name is None:
+            raise
+        raise ParameterError(f"{flag_name(name)}: {text}") from None
     smoothed = None
     if args.smooth:
         from .smoothing import smooth
@@ -168,17 +181,16 @@ def _plan(args) -> int:
 
         if not res.reached:
             raise HybridPlanError(f"--track: nothing to follow: the planner's outcome is {res.outcome!r}")
-        gains = dict(args.track_gain or ())
         try:  # a planner's result brings its directions (reverse pieces) and headings
             tracked = track(smoothed if smoothed is not None else res, scene.vehicle,
-                            controller=args.track, speed=args.track_speed, clearance_fn=scene.clearance,
+                            controller=args.track, speed=track_speed, clearance_fn=scene.clearance,
                             collision=CollisionModel.of_scene(scene), start_heading=scene.start_heading, **gains)
         except ParameterError as e:  # name the flag the bad value came from
             text = str(e)
             where = "--track-speed" if text.startswith("speed") else "--track-gain" if any(
                 text.startswith((k, repr(k))) for k in gains) else "--track"
             raise HybridPlanError(f"{where}: {e}") from None
-    if args.plot:
+    if plot is not None:
         import matplotlib
 
         matplotlib.use("Agg")
@@ -240,7 +252,7 @@ def _plan(args) -> int:
         print(f"  {args.track}: {tracked['outcome']} in {tracked['time_s']:.2f} s, off the path by "
               f"{tracked['max_lateral_error']:.3f} m at most ({tracked['mean_lateral_error']:.3f} m on average); "
               f"{tracked['cusps_passed']} of {tracked['cusps']} cusps, {tracked['reverse_m']:.2f} m in reverse, "
-              f"speed {tracked['min_speed']:.2f}-{args.track_speed:g} m/s"
+              f"speed {tracked['min_speed']:.2f}-{track_speed:g} m/s"
               + (f", footprint clearance {clear:.3f} m at least" if clear is not None else ""))
     if smoothed is not None and smoothed.report["collides"]:
         return 1
@@ -340,6 +352,16 @@ def _check_swept(planner: str, params: dict) -> None:
 def _reproduce(args) -> int:
     from .repro.reproduce import reproduce
 
+    for nb in args.notebooks:  # before any notebook runs (a missing one ended the pass after the others had run)
+        p = Path(nb)
+        if not p.is_file() or p.suffix != ".ipynb":
+            raise HybridPlanError(f"{shown(nb)}: " + ("not a notebook file (.ipynb)" if p.exists() else
+                                                     "no such notebook"))
+        _check_notebook(p)
+    for flag, folder in (("--figures", args.figures), ("--output-dir", args.output_dir)):
+        if folder is not None and Path(folder).exists() and not Path(folder).is_dir():
+            raise HybridPlanError(f"{flag}: {shown(folder)} exists and is not a folder")
+
     if args.confirm is not None:
         from .repro.confirm import confirm
 
@@ -355,6 +377,19 @@ def _reproduce(args) -> int:
                     output_dir=args.output_dir, jobs=args.jobs)
     print(f"wrote {shown(out)}")
     return 0
+
+
+def _check_notebook(path: Path) -> None:
+    """A :class:`HybridPlanError` unless ``path`` holds a valid notebook (nbformat 4), said before any runs."""
+    try:
+        import nbformat
+    except ImportError:  # reproduce names the extra that brings it
+        return
+    try:
+        nbformat.validate(nbformat.read(path, as_version=4))
+    except Exception as e:  # nbformat's errors for text that is not JSON or not a notebook
+        first = (str(e).strip().splitlines() or [type(e).__name__])[0]
+        raise HybridPlanError(f"{shown(path)}: not a valid notebook ({shown(first, 120)})") from None
 
 
 def _explore(args) -> int:

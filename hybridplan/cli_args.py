@@ -20,7 +20,7 @@ from .exceptions import HybridPlanError, HybridPlanWarning
 from .text import MAX_MESSAGE, encodable, excerpt, shown
 
 __all__ = ["build_parser", "Parser", "checked", "scalar", "flag_name", "spec_flags", "cell_limit", "os_message",
-           "parse_param_items",
+           "parse_param_items", "gain_items",
            "show_warning", "MAX_WORKERS", "MAX_TRACK_SPEED"]
 
 def flag_name(name: str) -> str:
@@ -104,6 +104,16 @@ class Parser(argparse.ArgumentParser):
         raise HybridPlanError(" ".join(f"{message} (see {self.prog} --help)".split()))
 
 
+def gain_items(pairs, flag: str = "--track-gain") -> dict:
+    """The ``NAME=V`` pairs of ``--track-gain`` as a mapping; a gain given twice is an error (as ``--param``'s)."""
+    out = {}
+    for name, value in pairs or ():
+        if name in out:
+            raise HybridPlanError(f"{flag} {shown(name)}: given twice")
+        out[name] = value
+    return out
+
+
 def parse_param_items(items) -> dict:
     """``NAME=VALUE`` pairs; values are read as YAML scalars (numbers, true/false, null, text)."""
     out = {}
@@ -151,7 +161,8 @@ def build_parser() -> argparse.ArgumentParser:
                                                     "refuses it")
     for name, (prm, users) in spec_flags().items():
         kw = {"nargs": "?", "const": True} if prm.kind == "bool" else {}
-        g.add_argument(flag_name(name), dest="param_" + name, type=_yaml_value, metavar="V", default=None,
+        # no default: a flag left out is absent, so "--m-d null" (the classic repulsion) is not taken for it
+        g.add_argument(flag_name(name), dest="param_" + name, type=_yaml_value, metavar="V", default=argparse.SUPPRESS,
                        help=f"{prm.describe()} ({', '.join(users)})", **kw)
     s.add_argument("--dilation", type=checked(number, low=0), metavar="R",
                    help="dilation radius in metres, >= 0 (default: the scene's)")
@@ -165,7 +176,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "reverse, and report the run")
     s.add_argument("--track-gain", type=_track_gain, action="append", metavar="NAME=V",
                    help=f"a gain of the --track controller, repeatable; {gains_text()}")
-    s.add_argument("--track-speed", type=checked(number, low=0, low_open=True, high=MAX_TRACK_SPEED), default=1.0,
+    s.add_argument("--track-speed", type=checked(number, low=0, low_open=True, high=MAX_TRACK_SPEED),
                    metavar="V", help=f"tracking speed, m/s, in (0, {MAX_TRACK_SPEED:g}] (default 1)")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.add_argument("--plot", metavar="FILE.png", help="save a figure of the scene and path (in the format of the "

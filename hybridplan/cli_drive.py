@@ -14,14 +14,17 @@ __all__ = ["drive_command"]
 
 
 def drive_command(args) -> int:
-    from .cli_args import parse_param_items
+    from .cli_args import gain_items, parse_param_items
     from .cli_plot import plot_target, refuse_inputs
     from .driving.closed_loop import drive
     from .planners import get_spec
     from .world.catalog import resolve_scene
     from .world.scene import load_scene, scene_inputs
 
-    gif = plot_target(args.gif, args.overwrite, flag="--gif", suffixes=(".gif",)) if args.gif else None
+    gif = plot_target(args.gif, args.overwrite, flag="--gif", suffixes=(".gif",)) if args.gif is not None else None
+    if args.overwrite and args.gif is None:
+        raise HybridPlanError("--overwrite: applies to --gif only")
+    gains = gain_items(args.track_gain)
     scene = load_scene(resolve_scene(args.scene))
     if gif is not None:
         refuse_inputs(gif, scene_inputs(scene.source), flag="--gif")
@@ -30,7 +33,6 @@ def drive_command(args) -> int:
         get_spec(args.planner).bind({**scene.suggested_params(args.planner), **params})
     except ParameterError as e:
         raise HybridPlanError(f"--param: {e}") from None
-    gains = dict(args.track_gain or [])
     try:
         run = drive(scene, planner=args.planner, controller=args.controller, speed=args.speed,
                     sensor_range=args.sensor_range, max_deviation=args.max_deviation, max_replans=args.max_replans,

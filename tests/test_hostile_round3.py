@@ -151,3 +151,68 @@ def test_a_movingai_map_named_in_capitals_takes_the_scenes_resolution(tmp_path, 
     scene.write_text("map: m.MAP\nresolution: 0.5\nstart: [0.25, 0.25]\ngoal: [1.75, 1.25]\n")
     assert main(["plan", str(scene), "--json"]) == 0  # was: "a map_server map brings its own resolution"
     assert '"length": ' in capsys.readouterr().out
+
+
+# ------------------------------------------------------------------------- the command line
+
+
+def test_a_planner_flag_given_null_is_null_not_left_out(capsys):
+    """``--m-d null`` (the classic repulsion) ran with m_d 0.6, as if the flag were not there."""
+    import json
+
+    lengths = {}
+    for name, argv in [("flag", ["--m-d", "null"]), ("param", ["--param", "m_d=null"]), ("default", [])]:
+        assert main(["plan", "collinear", "--planner", "iapf", "--json", *argv]) == 0
+        lengths[name] = json.loads(capsys.readouterr().out)["length"]
+    assert lengths["flag"] == lengths["param"] != lengths["default"]
+    assert main(["plan", UT, "--heuristic", "null"]) == 2  # not a heuristic, and not taken for "octile" either
+    assert one_error_line(capsys).startswith("--heuristic: heuristic must be one of")
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--track", "stanley", "--track-gain", "gain=1", "--track-gain", "gain=2"], "--track-gain gain: given twice"),
+    (["--track-gain", "gain=1"], "--track-gain: applies to --track only"),
+    (["--track-speed", "2"], "--track-speed: applies to --track only"),
+    (["--plot", ""], "--plot: : give a file name ending in one of"),
+    (["--overwrite"], "--overwrite: applies to --plot only"),
+    (["--track", "regulated-pure-pursuit", "--track-gain", "max_lookahead_dist=1e308"],
+     "--track-gain: max_lookahead_dist must be a finite number of m in (0, 10000], got 1e+308"),
+])
+def test_plan_flags_that_would_be_dropped_or_break_the_tracker_are_one_line(capsys, argv, message):
+    """Each was dropped without a word (the last gain won, no file was written), or printed numpy's warning."""
+    assert main(["plan", UT, *argv]) == 2
+    assert one_error_line(capsys).startswith(message)
+
+
+def test_drive_refuses_a_gain_given_twice_and_an_empty_gif_name(capsys):
+    assert main(["drive", "parking-lot", "--track-gain", "lookahead_time=1", "--track-gain", "lookahead_time=2"]) == 2
+    assert one_error_line(capsys) == "--track-gain lookahead_time: given twice"
+    assert main(["drive", "parking-lot", "--gif", ""]) == 2
+    assert one_error_line(capsys).startswith("--gif: : give a file name ending in one of .gif")
+
+
+def test_ompl_steps_the_planner_would_replace_or_cannot_take_are_refused(capsys):
+    from hybridplan import load_scene, plan
+
+    assert main(["plan", UT, "--planner", "rrt", "--check-step", "10000"]) == 2  # was OMPL's RuntimeError
+    assert one_error_line(capsys) == ("--check-step: check_step must be shorter than the state space's largest extent "
+                                      "(111.8 m, the map's diagonal), got 10000 m")
+    with pytest.raises(ParameterError, match="check_step must be shorter"):
+        plan(load_scene(data_path("parking-lot.yaml")), "dubins-rrtstar", check_step=1e4, iterations=10)
+    assert main(["plan", UT, "--planner", "rrt", "--range", "1e-300"]) == 2  # OMPL ran with its default range
+    assert one_error_line(capsys).startswith("--range: range_ must be a finite number in [0.001, 10000]")
+
+
+@pytest.mark.parametrize("name, content, message", [
+    ("nosuch.ipynb", None, "nosuch.ipynb: no such notebook"),
+    ("scene.yaml", "a: 1\n", "scene.yaml: not a notebook file (.ipynb)"),
+    ("bad.ipynb", "garbage\n", "bad.ipynb: not a valid notebook (Notebook does not appear to be JSON"),
+    ("cells.ipynb", '{"cells": 5}', "cells.ipynb: not a valid notebook ("),
+])
+def test_reproduce_refuses_what_is_not_a_notebook_before_anything_runs(tmp_path, capsys, name, content, message):
+    """A missing notebook ended the pass after the others had run; a broken one was a traceback."""
+    path = tmp_path / name
+    if content is not None:
+        path.write_text(content)
+    assert main(["reproduce", str(path)]) == 2
+    assert one_error_line(capsys).startswith(f"{tmp_path}/{message}")

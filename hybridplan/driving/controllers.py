@@ -104,15 +104,19 @@ from ..checks import choice, number
 from ..exceptions import ParameterError
 from ..text import excerpt
 
-__all__ = ["CONTROLLERS", "GAINS", "GAIN_NOTES", "CONSTANT_SPEED", "controller_gains", "gains_text"]
+__all__ = ["CONTROLLERS", "GAINS", "GAIN_NOTES", "CONSTANT_SPEED", "controller_gains", "gains_text",
+           "MAX_CONTROLLER_GAIN"]
 
 #: The controllers :func:`~hybridplan.driving.tracking.track` knows.
 CONTROLLERS = ("pure-pursuit", "stanley", "regulated-pure-pursuit")
 #: The controllers that cruise at a constant speed (stopping only at cusps).
 CONSTANT_SPEED = ("pure-pursuit", "stanley")
 
-_POS = {"low": 0, "low_open": True}
-_NONNEG = {"low": 0}
+#: The largest gain of any controller (metres, seconds, m/s or none): a look-ahead of 1e308 m made the tracker's
+#: piece table infinite (NaN poses, with numpy's warning before the error).
+MAX_CONTROLLER_GAIN = 1e4
+_POS = {"low": 0, "low_open": True, "high": MAX_CONTROLLER_GAIN}
+_NONNEG = {"low": 0, "high": MAX_CONTROLLER_GAIN}
 #: Each controller's gains: name -> (default, unit ("" for a pure number), allowed range as ``number()``
 #: keywords).  Regulated Pure Pursuit's carry Nav2's names; where the default is not Nav2's (sized for its indoor
 #: robots at 0.5 m/s), :data:`GAIN_NOTES` says why.

@@ -282,7 +282,8 @@ _OMPL_PARAMS = (
     Param("iterations", 20000, "int", low=1, high=MAX_ITERATIONS,
           doc="termination checks (RRT*, BIT*: the budget; others: a cap)"),
     _pos("time_limit", 1.0, "seconds, for PRM only", "s", high=MAX_TIME),
-    _pos("range_", None, "the planner's step (OMPL's range)", "m", nullable=True),
+    # OMPL takes a range below 2.2e-16 for "unset" and plans with its default instead: a step, at least 1 mm
+    _step("range_", None, "the planner's step (OMPL's range)", nullable=True),
     Param("simplify", True, "bool", doc="also report OMPL's simplified path"),
     _step("check_step", None, "motion-checking step (null: a quarter cell)", nullable=True),
     _pos("time_budget", 60.0, "seconds RRT, RRTConnect, RRT* and BIT* may take, whatever the iterations; "

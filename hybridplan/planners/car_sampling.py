@@ -51,7 +51,7 @@ from ..optional import require
 from ..world.collision import CollisionModel, Footprint, curve_margin, dense_poses
 from ..world.grid import GridMap
 from .result import PlanResult
-from .sampling import Budget, extent_bounds
+from .sampling import Budget, extent_bounds, set_check_step
 
 __all__ = ["car_plan", "car_plan_problem", "CAR_PLANNERS", "CAR_SPACES", "ANY_HEADINGS", "motion_directions"]
 
@@ -299,7 +299,7 @@ def car_plan(grid: GridMap, start, goal, planner: str = "rrtstar", *, turning_ra
         goals.addState(g)
     ss.setGoal(goals)
     # the step is in metres along the curve: OMPL's resolution is a fraction of the maximum extent
-    si.setStateValidityCheckingResolution(step / sp.getMaximumExtent())
+    set_check_step(si, sp, step)
     ss.setPlanner(getattr(og, CAR_PLANNERS[name])(si))
     budget = Budget(iterations, time_budget)
     quiet = kind == "dubins" and name == "rrtstar"  # OMPL's known symmetric-distance warning (see Notes)

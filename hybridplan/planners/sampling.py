@@ -40,7 +40,8 @@ from ._motion_kernel import segment_checks, square_free as _square_free
 #: A start this close to the goal (m) is the goal: the path is the point, of length 0.
 START_IS_GOAL = 1e-9
 
-__all__ = ["ompl_plan", "OMPL_PLANNERS", "square_free", "square_checker", "extent_bounds", "Budget"]
+__all__ = ["ompl_plan", "OMPL_PLANNERS", "square_free", "square_checker", "extent_bounds", "Budget",
+           "set_check_step"]
 
 OMPL_PLANNERS = {"rrt": "RRT", "rrtconnect": "RRTConnect", "rrtstar": "RRTstar", "prm": "PRM", "bitstar": "BITstar"}
 _OPTIMIZING = {"rrtstar", "bitstar"}
@@ -57,6 +58,16 @@ def extent_bounds(grid: GridMap):
     bounds.setLow(1, y0)
     bounds.setHigh(1, y1)
     return bounds
+
+
+def set_check_step(si, space, step: float) -> None:
+    """OMPL's state-validity checking resolution for a motion-checking ``step`` in metres: a fraction of the
+    space's largest extent, which OMPL takes only below 1 (a step as long as the map was a ``RuntimeError``)."""
+    extent = float(space.getMaximumExtent())
+    if not step < extent:
+        raise ParameterError(f"check_step must be shorter than the state space's largest extent ({extent:.4g} m, "
+                             f"the map's diagonal), got {step:g} m")
+    si.setStateValidityCheckingResolution(step / extent)
 
 
 def square_free(occ: np.ndarray, grid: GridMap, x: float, y: float, half: float) -> bool:
@@ -223,7 +234,7 @@ def ompl_plan(grid: GridMap, start, goal, planner: str = "rrt", *, seed: int = 1
     b[0], b[1] = float(goal[0]), float(goal[1])
     ss.setStartAndGoalStates(a, b)
     si = ss.getSpaceInformation()
-    si.setStateValidityCheckingResolution(step / space.getMaximumExtent())
+    set_check_step(si, space, step)
     validator = segment_validator(ob, si, space, grid, half, checks)
     si.setMotionValidator(validator)
     p = getattr(og, OMPL_PLANNERS[name])(si)
