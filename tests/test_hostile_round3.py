@@ -216,3 +216,27 @@ def test_reproduce_refuses_what_is_not_a_notebook_before_anything_runs(tmp_path,
         path.write_text(content)
     assert main(["reproduce", str(path)]) == 2
     assert one_error_line(capsys).startswith(f"{tmp_path}/{message}")
+
+
+# ------------------------------------------------------------------------- answers that are not true
+
+
+@pytest.mark.parametrize("planner", ["apf", "iapf", "apf-goal", "iapf-ia*"])
+@pytest.mark.parametrize("params", [{"goal_tolerance": 40.0}, {"goal_tolerance": 1e4}, {"step": 1e4}],
+                         ids=["tolerance-40", "tolerance-1e4", "step-1e4"])
+def test_a_potential_field_never_hops_onto_the_goal_through_a_wall(planner, params):
+    """Within a long goal tolerance the last step onto the goal went unchecked: "reached", straight through the
+    U's back wall (min clearance 0, exit 0)."""
+    from hybridplan import load_scene, plan
+    from hybridplan.paths import sample_polyline
+
+    if planner == "iapf-ia*" and "step" in params:
+        pytest.skip("the hybrid's IAPF step is its own parameter")
+    scene = load_scene(UT)
+    res = plan(scene, planner, **params)
+    if res.reached:
+        assert np.allclose(res.points[-1], scene.goal_xy)
+        assert not scene.grid.blocked(sample_polyline(res.points, 0.01)).any()
+    else:
+        assert res.outcome == "collided" and res.info.get("collided_with") == "static obstacle"
+    assert planner != "iapf-ia*" or res.reached  # the hybrid's IA* plans the rest

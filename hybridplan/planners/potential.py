@@ -66,7 +66,7 @@ from ..world.grid import GridMap
 from ..paths import polyline_length
 from .result import PlanResult
 from .warmup import register_warmup, warm_up
-from ._potential_kernel import OUTCOMES, boundary_points, repulsion_force, run_field
+from ._potential_kernel import OUTCOMES, boundary_points, repulsion_force, run_field, segment_hits
 
 __all__ = ["apf", "iapf", "apf_goal", "force_field", "OUTCOMES", "MAX_APF_STEPS", "FORCE_LAWS"]
 
@@ -158,8 +158,13 @@ def _potential_run(name, grid, start, goal, *, k_att, k_rep, rho0, step, max_ste
     outcome = OUTCOMES[code]
     if outcome == "reached" and kappa == 0:
         # a point robot steps onto the goal; a car stops where it is, within the tolerance (a last
-        # straight hop to the goal could be a corner or a reversal that it cannot drive)
-        pts = np.vstack([pts, [[gx, gy]]])
+        # straight hop to the goal could be a corner or a reversal that it cannot drive).  The hop is a step like
+        # any other, checked against the real obstacles: a goal tolerance of 40 m hopped through a wall
+        if segment_hits(coll.occupancy, coll.origin[0], coll.origin[1], coll.resolution, traj[n, 0], traj[n, 1],
+                        gx, gy):
+            outcome, hit = "collided", 0
+        else:
+            pts = np.vstack([pts, [[gx, gy]]])
     info = {"k_att": k_att, "k_rep": k_rep, "rho0": rho0, "step": step, "repulsion": repulsion,
             "steps": int(n), "end": [float(pts[-1, 0]), float(pts[-1, 1])],
             "goal_distance": float(math.hypot(gx - traj[n, 0], gy - traj[n, 1])),
