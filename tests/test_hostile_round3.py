@@ -240,3 +240,21 @@ def test_a_potential_field_never_hops_onto_the_goal_through_a_wall(planner, para
     else:
         assert res.outcome == "collided" and res.info.get("collided_with") == "static obstacle"
     assert planner != "iapf-ia*" or res.reached  # the hybrid's IA* plans the rest
+
+
+# ------------------------------------------------------------------------- the library
+
+
+def test_library_calls_of_the_wrong_kind_are_parameter_errors(tmp_path):
+    """Each was a bare AttributeError or TypeError from inside."""
+    from hybridplan import sweep
+    from hybridplan.planners.problem import Problem
+    from hybridplan.world.grid import GridMap
+
+    with pytest.raises(ParameterError, match="grid must be a GridMap .*got list"):
+        Problem.from_grid([[0]], (0.5, 0.5), (0.5, 0.5))
+    with pytest.raises(ParameterError, match="collision_grid must be a GridMap .*got ndarray"):
+        Problem(grid=GridMap(np.zeros((2, 2), dtype=bool)), collision_grid=np.zeros((2, 2)), start=(0.5, 0.5),
+                goal=(1.5, 1.5))
+    with pytest.raises(ParameterError, match=r"params must map parameter names to lists of values, got \[1, 2\]"):
+        sweep("astar", [UT], params=[1, 2], progress=False)

@@ -72,6 +72,8 @@ def parameter_grid(params) -> list[dict]:
     >>> parameter_grid({})
     [{}]
     """
+    if params is not None and not isinstance(params, Mapping):  # a list was a TypeError from dict()
+        raise ParameterError(f"params must map parameter names to lists of values, got {excerpt(params)}")
     params = dict(params or {})
     size = 1
     for name, values in params.items():

@@ -105,6 +105,9 @@ class Problem:
         self.robot_radius = number(self.robot_radius, "robot_radius", low=0, unit=" of metres")
         self.dilation = number(self.dilation, "dilation", low=0, unit=" of metres")
         g, c = self.grid, self.collision_grid
+        for what, m in (("grid", g), ("collision_grid", c)):
+            if not isinstance(m, GridMap):  # a bare array or list was an AttributeError further in
+                raise ParameterError(f"{what} must be a GridMap (hybridplan.world.grid), got {type(m).__name__}")
         if c.shape != g.shape or c.resolution != g.resolution or c.origin != g.origin:
             raise ParameterError("the collision grid must have the planning grid's shape, resolution and origin")
         self.moving = tuple(self.moving)
@@ -127,6 +130,8 @@ class Problem:
     def from_grid(cls, grid: GridMap, start, goal, *, collision_grid: GridMap | None = None, cells: bool = False,
                   name: str = "") -> "Problem":
         """A problem on a bare grid; with ``cells=True`` the endpoints are ``(row, col)`` cells (their centres)."""
+        if not isinstance(grid, GridMap):
+            raise ParameterError(f"grid must be a GridMap (hybridplan.world.grid), got {type(grid).__name__}")
         if cells:
             start, goal = (grid.cell_to_world(grid.check_free(tuple(c[:2]), what)) for c, what in ((start, "start"), (goal, "goal")))
         return cls(grid=grid, collision_grid=grid if collision_grid is None else collision_grid,
