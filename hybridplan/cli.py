@@ -130,7 +130,7 @@ def _plan(args) -> int:
     from .planners import plan
     from .world.scene import load_scene, scene_inputs
 
-    from .planners import get_spec
+    from .planners import check_suggested
 
     plot = plot_target(args.plot, args.overwrite) if args.plot is not None else None  # --plot '' is no name
     if args.degree is not None and args.smooth not in ("poly", "bspline"):
@@ -147,9 +147,9 @@ def _plan(args) -> int:
         refuse_inputs(plot, scene_inputs(scene.source))
     params = _planner_params(args)
     try:  # the scene file's suggestions are checked as the file's, before anything runs
-        get_spec(args.planner).bind(scene.suggested_params(args.planner))
+        check_suggested(scene)
     except ParameterError as e:
-        raise HybridPlanError(f"{args.scene}: planner: {args.planner}: {e}") from None
+        raise HybridPlanError(f"{args.scene}: {e}") from None
     try:
         res = plan(scene, args.planner, dilation=args.dilation, **params)
     except InvalidEndpointError as e:
@@ -290,8 +290,10 @@ def _sweep(args) -> int:
             check_scheduler(args.scheduler)
         except ParameterError as e:
             raise HybridPlanError(f"--scheduler: {e}") from None
+    if args.out is not None and args.out == "":
+        raise HybridPlanError("--out: an empty name is no folder")
     if args.out and Path(args.out).exists() and not Path(args.out).is_dir():
-        raise HybridPlanError(f"--out: {args.out} exists and is not a folder")
+        raise HybridPlanError(f"--out: {shown(args.out)} exists and is not a folder")
     common = {"workers": args.workers, "scheduler": args.scheduler, "table": args.format,
               "progress": not args.no_progress}
     if args.notebook:

@@ -17,7 +17,7 @@ def drive_command(args) -> int:
     from .cli_args import gain_items, parse_param_items
     from .cli_plot import plot_target, refuse_inputs
     from .driving.closed_loop import drive
-    from .planners import get_spec
+    from .planners import check_suggested, get_spec
     from .world.catalog import resolve_scene
     from .world.scene import load_scene, scene_inputs
 
@@ -29,6 +29,10 @@ def drive_command(args) -> int:
     if gif is not None:
         refuse_inputs(gif, scene_inputs(scene.source), flag="--gif")
     params = parse_param_items(args.param)
+    try:  # the scene file's suggestions are checked as the file's, then the command line's over them
+        check_suggested(scene)
+    except ParameterError as e:
+        raise HybridPlanError(f"{args.scene}: {e}") from None
     try:
         get_spec(args.planner).bind({**scene.suggested_params(args.planner), **params})
     except ParameterError as e:

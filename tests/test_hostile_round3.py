@@ -258,3 +258,44 @@ def test_library_calls_of_the_wrong_kind_are_parameter_errors(tmp_path):
                 goal=(1.5, 1.5))
     with pytest.raises(ParameterError, match=r"params must map parameter names to lists of values, got \[1, 2\]"):
         sweep("astar", [UT], params=[1, 2], progress=False)
+
+
+# ------------------------------------------------------------------------- what the round left, closed
+
+
+def test_a_planner_table_entry_that_names_no_planner_is_an_error(tmp_path, capsys):
+    """A typo in a planner's name in the scene's ``planner:`` table used to leave its entry unused, silently."""
+    for body, message in (("planner:\n  astarr: {moves: 4}\n", "planner: astarr: no such planner"),
+                          ("planner:\n  apf: {k_rep: -1}\n", "planner: apf: k_rep")):
+        scene = tmp_path / "s.yaml"
+        scene.write_text(BASE + body)
+        for argv in (["plan", str(scene)], ["drive", str(scene)]):
+            assert main(argv) == 2
+            assert one_error_line(capsys).startswith(f"{scene}: {message}")
+
+
+def test_a_potential_field_step_below_a_millimetre_is_refused(capsys):
+    for planner in ("apf", "iapf", "apf-goal"):
+        assert main(["plan", UT, "--planner", planner, "--param", "step=1e-300"]) == 2
+        assert "step" in one_error_line(capsys)
+    from hybridplan import load_scene, plan
+
+    with pytest.raises(ParameterError, match="step"):
+        plan(load_scene(UT), "apf", step=1e-4)
+
+
+def test_a_pose_built_directly_checks_its_numbers():
+    from hybridplan.planners import Pose
+
+    assert Pose(1, 2.5).x == 1.0 and Pose(1, 2, 0.5).heading == 0.5
+    for bad in (("1", 2), (1, float("nan")), (1, 2, "north"), (1, 2, float("inf"))):
+        with pytest.raises(ParameterError, match="pose"):
+            Pose(*bad)
+
+
+def test_a_sweep_names_a_folder_given_as_a_scene_and_an_empty_out(tmp_path, capsys):
+    assert main(["sweep", "--planner", "astar", "--scenes", str(tmp_path), "--out", str(tmp_path / "o"),
+                 "--no-progress"]) == 2
+    assert "is a directory" in one_error_line(capsys)
+    assert main(["sweep", "--planner", "astar", "--scenes", UT, "--out", "", "--no-progress"]) == 2
+    assert one_error_line(capsys).startswith("--out: ")

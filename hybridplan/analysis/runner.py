@@ -141,6 +141,8 @@ def scene_specs(scenes=None, random: int | None = None, seed: int = 0, scene_opt
             specs.append((label_text(s.name or f"problem-{i}"), ["object", s.name, i], ("object", s)))
         else:
             p = Path(as_path(s, "scene"))
+            if p.is_dir():
+                raise ParameterError(f"{shown(p)}: is a directory; give the scene file")
             if not p.is_file():
                 raise ParameterError(f"scene file not found: {shown(p)}")
             # the content of everything the run reads: the scene file, its map file and a map_server image

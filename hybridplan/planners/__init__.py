@@ -30,7 +30,7 @@ from .grid_search import astar, jps
 from .hybrids import astar_apf, astar_apf_search, iapf_ia_star
 from .potential import apf, apf_goal, force_field, iapf
 from .problem import Pose, Problem, cell_queries
-from .registry import PLANNERS, Param, PlannerSpec, get_spec, plan, planner_names, register, unregister
+from .registry import PLANNERS, Param, PlannerSpec, check_suggested, get_spec, plan, planner_names, register, unregister
 from .result import PathMetrics, PlanResult
 from .sampling import ompl_plan
 from .car_paths import dubins_path, reeds_shepp_path
@@ -39,7 +39,7 @@ from .hybrid_astar import hybrid_astar
 from .warmup import warm_up
 
 __all__ = ["Problem", "Pose", "cell_queries", "PlanResult", "PathMetrics", "PLANNERS", "Param", "PlannerSpec", "plan", "register",
-           "unregister", "get_spec", "planner_names", "warm_up", "astar", "jps", "astar_many", "BatchResult", "apf", "apf_goal",
+           "unregister", "get_spec", "check_suggested", "planner_names", "warm_up", "astar", "jps", "astar_many", "BatchResult", "apf", "apf_goal",
            "iapf", "apf_grid",
            "force_field", "iapf_ia_star", "astar_apf", "astar_apf_search", "DStarLite", "dstar", "ompl_plan", "car_plan", "hybrid_astar",
            "reeds_shepp_path", "dubins_path"]

@@ -100,6 +100,9 @@ def _warm_kernels():
         _potential_run("warm-up", g, (1.5, 1.5), (3.5, 1.5), **{**_WARM_ARGS, **kw})
 
 
+#: The shortest step a continuous potential field may take (m), as for every motion-checking step.
+MIN_STEP = 1e-3
+
 #: The most steps a continuous potential-field run may take: its trajectory (and each moving obstacle's track)
 #: is allocated for ``max_steps + 1`` poses before the run, so the bound is the memory bound.
 MAX_APF_STEPS = 200_000
@@ -121,8 +124,9 @@ def _potential_run(name, grid, start, goal, *, k_att, k_rep, rho0, step, max_ste
     coll = grid if collision_grid is None else collision_grid
     if coll.shape != grid.shape or coll.resolution != grid.resolution or coll.origin != grid.origin:
         raise ParameterError("collision_grid must have the planning grid's shape, resolution and origin")
-    for what, v in (("k_att", k_att), ("rho0", rho0), ("step", step), ("speed", speed)):
+    for what, v in (("k_att", k_att), ("rho0", rho0), ("speed", speed)):
         number(v, what, low=0, low_open=True)
+    number(step, "step", low=MIN_STEP, unit=" m")   # a step of 1e-300 m would move nowhere and call it a stall
     number(k_rep, "k_rep", low=0)
     number(sigma, "sigma", low=0)
     max_steps = whole(max_steps, "max_steps", low=1, high=MAX_APF_STEPS)   # the trajectory is allocated up front

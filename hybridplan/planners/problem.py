@@ -44,6 +44,13 @@ class Pose:
     y: float
     heading: float | None = None
 
+    def __post_init__(self):
+        # built directly (not through Pose.of), the numbers are checked the same way
+        object.__setattr__(self, "x", number(self.x, "pose x"))
+        object.__setattr__(self, "y", number(self.y, "pose y"))
+        if self.heading is not None:
+            object.__setattr__(self, "heading", number(self.heading, "pose heading"))
+
     @classmethod
     def of(cls, value, what: str = "pose") -> "Pose":
         """A pose from ``(x, y)``, ``(x, y, heading)`` or another :class:`Pose`."""

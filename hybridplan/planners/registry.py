@@ -33,10 +33,10 @@ from ..exceptions import ParameterError
 from ..world.scene import Scene, load_scene
 from .problem import Problem
 from .result import PlanResult, measure_path
-from ..text import excerpt
+from ..text import excerpt, shown
 
 __all__ = ["Param", "PlannerSpec", "PLANNERS", "register", "unregister", "get_spec", "planner_names", "plan",
-           "as_problem", "check_footprint_endpoints"]
+           "as_problem", "check_footprint_endpoints", "check_suggested"]
 
 _KINDS = ("float", "int", "bool", "choice", "text")
 
@@ -235,6 +235,22 @@ def unregister(name: str) -> None:
 def planner_names() -> list[str]:
     """The registered planners' names, in registration order."""
     return list(PLANNERS)
+
+
+def check_suggested(scene: Scene) -> None:
+    """Every entry of a scene's ``planner:`` table names a registered planner and binds to its parameters.
+
+    A typo in a planner's name would otherwise leave its entry unused without a word; the values of every entry are
+    checked, not only those of the planner that runs.
+    """
+    for name, entry in (scene.extra.get("planner") or {}).items():
+        if not isinstance(name, str) or name not in PLANNERS:
+            named = shown(name) if isinstance(name, str) else excerpt(name)
+            raise ParameterError(f"planner: {named}: no such planner; choose from {', '.join(PLANNERS)}")
+        try:
+            PLANNERS[name].bind(dict(entry or {}))
+        except ParameterError as e:
+            raise ParameterError(f"planner: {name}: {e}") from None
 
 
 def get_spec(name: str) -> PlannerSpec:
