@@ -383,10 +383,9 @@ def _reproduce(args) -> int:
 
 def _check_notebook(path: Path) -> None:
     """A :class:`HybridPlanError` unless ``path`` holds a valid notebook (nbformat 4), said before any runs."""
-    try:
-        import nbformat
-    except ImportError:  # reproduce names the extra that brings it
-        return
+    from .optional import require
+
+    nbformat = require("nbformat", "notebooks", "hybridplan reproduce")
     try:
         nbformat.validate(nbformat.read(path, as_version=4))
     except Exception as e:  # nbformat's errors for text that is not JSON or not a notebook

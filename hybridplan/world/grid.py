@@ -40,6 +40,7 @@ import numpy as np
 from ..checks import is_finite, number, numbers, whole
 from ..exceptions import InvalidEndpointError, MapError, ParameterError
 from ..text import excerpt
+from .clearance import clearance_field
 
 __all__ = ["GridMap", "BORDERS", "MIN_RESOLUTION", "MAX_EXTENT_CELLS", "cell_floor", "random_free_pairs",
            "DEFAULT_MAX_CELLS", "MAX_CELLS_ENV", "MAX_CELLS_LIMIT", "max_cells", "check_cells"]
@@ -337,8 +338,6 @@ class GridMap:
     @property
     def clearance(self) -> np.ndarray:
         """Exact distance (m) from each cell centre to the nearest obstacle square; see :func:`clearance_field`."""
-        from .dilation import clearance_field  # dilation builds on this module
-
         return self.cached("clearance", lambda: clearance_field(self))
 
     def cached(self, key, compute):
