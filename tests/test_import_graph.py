@@ -9,6 +9,8 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 PKG = ROOT / "hybridplan"
 
@@ -115,3 +117,36 @@ def test_the_package_has_no_import_cycle_but_the_listed_ones():
     found = cycles(import_graph())
     assert [c for c in found if c not in KNOWN] == [], f"import cycles (function-level imports included): {found}"
     assert [c for c in KNOWN if c not in found] == [], "a listed cycle is gone: remove it from KNOWN"
+
+
+def test_no_module_but_the_vehicles_compares_a_vehicle_model_name():
+    """A vehicle knows what it can do (``can_turn_in_place``, ``max_curvature``, ``reverse``, its serialisations):
+    nothing else branches on ``model == "ackermann"``."""
+    from hybridplan.world.vehicle import MODELS
+
+    found = []
+    for name, path in MODULES.items():
+        if name == "hybridplan.world.vehicle":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Compare):
+                sides = [node.left, *node.comparators]
+                names = [s for s in sides if isinstance(s, ast.Constant) and s.value in MODELS]
+                model = [s for s in sides if isinstance(s, ast.Attribute) and s.attr == "model"]
+                if names and model:
+                    found.append(f"{path.relative_to(ROOT)}:{node.lineno}")
+    assert not found, found
+
+
+@pytest.mark.parametrize("data", [
+    {"model": "ackermann", "wheelbase": 2.5, "max_steer_deg": 35, "reverse": True, "length": 4.0, "width": 1.8,
+     "rear_overhang": 0.9},
+    {"model": "ackermann", "min_turning_radius": 3.0},
+    {"model": "diff-drive", "footprint": [[-0.3, -0.2], [0.5, -0.2], [0.5, 0.2], [-0.3, 0.2]]},
+    {},
+])
+def test_a_vehicle_written_for_a_scene_file_reads_back_the_same(data):
+    from hybridplan.world.vehicle import Vehicle
+
+    v = Vehicle.from_dict(data, radius=0.4)
+    assert Vehicle.from_dict(v.to_scene_dict() or {}, radius=0.4) == v

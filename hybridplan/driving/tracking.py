@@ -148,7 +148,7 @@ def bicycle_model(vehicle: Vehicle, *, wheelbase=None, max_turn_rate=None) -> Bi
         L = 1.2 * vehicle.radius
     else:
         L = 1.0
-    if vehicle.model == "ackermann":
+    if not vehicle.can_turn_in_place:  # an Ackermann car
         if max_turn_rate is not None:
             raise ParameterError("max_turn_rate applies to point and diff-drive robots; "
                                  "an Ackermann car is limited by its steering")

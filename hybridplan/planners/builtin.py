@@ -165,7 +165,7 @@ def _run_apf_goal(pb, **p):
 def _car(pb, motion) -> dict:
     """An Ackermann vehicle's curvature limit for the improved APF; other robots turn in place."""
     v = pb.vehicle
-    if v.model == "ackermann" and motion == "vehicle":
+    if not v.can_turn_in_place and motion == "vehicle":  # an Ackermann car
         return {"max_curvature": v.max_curvature, "reverse": v.reverse}
     return {}
 

@@ -116,24 +116,6 @@ def edit_scene(scene: Scene, occupancy, *, start=None, goal=None, dilation: floa
     return out
 
 
-def _vehicle_entry(scene: Scene) -> dict | None:
-    v = scene.vehicle
-    out = {}
-    if v.model != "point":
-        out["model"] = v.model
-    if v.model == "ackermann":
-        if v.wheelbase is not None:
-            out.update(wheelbase=v.wheelbase, max_steer_deg=v.max_steer_deg)
-        else:
-            out["min_turning_radius"] = v.min_turning_radius
-        out["reverse"] = v.reverse
-    if v.has_rectangle:
-        out.update(length=v.length, width=v.width, rear_overhang=v.rear_overhang)
-    if v.polygon is not None:
-        out["footprint"] = [list(p) for p in v.polygon]
-    return out or None
-
-
 def _num(v):
     v = float(v)
     return int(v) if v.is_integer() and abs(v) < 2 ** 53 else v
@@ -160,7 +142,7 @@ def scene_to_dict(scene: Scene, *, map_file: str | None = None) -> dict:
     out["goal"] = [_num(v) for v in scene.goal]
     if scene.moving:
         out["moving_obstacles"] = [m.to_dict() for m in scene.moving]
-    vehicle = _vehicle_entry(scene)
+    vehicle = scene.vehicle.to_scene_dict()
     if vehicle:
         out["vehicle"] = vehicle
     if "planner" in scene.extra:

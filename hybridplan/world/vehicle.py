@@ -199,6 +199,7 @@ class Vehicle:
 
     @property
     def can_turn_in_place(self) -> bool:
+        """False for an Ackermann car, which turns only by driving an arc (every other model turns on the spot)."""
         return self.model != "ackermann"
 
     @property
@@ -214,6 +215,31 @@ class Vehicle:
         if self.polygon is not None:
             return Footprint.polygon(self.polygon)
         return Footprint.disc(self.radius)
+
+    def to_scene_dict(self) -> dict | None:
+        """The scene file's ``vehicle:`` mapping, the inverse of :meth:`from_dict` (``None`` for a point robot
+        with a disc body, which needs no entry).
+
+        >>> car = Vehicle.from_dict({"model": "ackermann", "wheelbase": 1.2, "max_steer_deg": 30}, radius=1.0)
+        >>> car.to_scene_dict()
+        {'model': 'ackermann', 'wheelbase': 1.2, 'max_steer_deg': 30.0, 'reverse': False}
+        >>> Vehicle.from_dict(car.to_scene_dict(), radius=1.0) == car
+        True
+        """
+        out: dict = {}
+        if self.model != "point":
+            out["model"] = self.model
+        if not self.can_turn_in_place:
+            if self.wheelbase is not None:
+                out.update(wheelbase=self.wheelbase, max_steer_deg=self.max_steer_deg)
+            else:
+                out["min_turning_radius"] = self.min_turning_radius
+            out["reverse"] = self.reverse
+        if self.has_rectangle:
+            out.update(length=self.length, width=self.width, rear_overhang=self.rear_overhang)
+        if self.polygon is not None:
+            out["footprint"] = [list(p) for p in self.polygon]
+        return out or None
 
     def to_dict(self) -> dict:
         """The JSON form ``plan --json`` shows as ``vehicle``."""
