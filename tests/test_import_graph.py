@@ -1,4 +1,4 @@
-"""The package's import graph has no cycle but the listed ones: module- and function-level imports count (issue 30).
+"""The package's import graph has no cycle: module-level and function-level imports count (issue 30).
 
 A function-level import hides a cycle from Python's start-up but not from a reader: the two modules still depend
 on each other. The graph is read from the source with ``ast``, so it is the same whatever was imported first.
@@ -107,16 +107,9 @@ def test_the_graph_sees_function_level_and_relative_imports():
     assert "hybridplan.world.raster" in graph["hybridplan.world.shapes"]        # from . import raster
 
 
-#: The cycles still to be broken, each with the issue that breaks it. A ratchet: a new cycle fails, and so does a
-#: listed one that is gone (then its line goes too). Issue 30: ``astar(method="auto")`` asks grid_auto, which
-#: solves sample queries with A* and JPS; the auto choice is to become a layer above both.
-KNOWN = [["hybridplan.planners.grid_auto", "hybridplan.planners.grid_search"]]
-
-
-def test_the_package_has_no_import_cycle_but_the_listed_ones():
+def test_the_package_has_no_import_cycle():
     found = cycles(import_graph())
-    assert [c for c in found if c not in KNOWN] == [], f"import cycles (function-level imports included): {found}"
-    assert [c for c in KNOWN if c not in found] == [], "a listed cycle is gone: remove it from KNOWN"
+    assert not found, f"import cycles (function-level imports included): {found}"
 
 
 def test_no_module_but_the_vehicles_compares_a_vehicle_model_name():

@@ -50,6 +50,22 @@ AUTO_SAMPLE_QUERIES = 8
 #: ``"jump point cost,scanned cell cost"`` in A* expansions: fixes the weights instead of measuring them.
 COSTS_ENV = "HYBRIDPLAN_AUTO_COSTS"
 
+#: The two exact searches the choice is between, ``(astar, jps)``. :mod:`~hybridplan.planners.grid_search`, which
+#: runs them and asks this module which to run, hands them over when it is imported (the planners package imports
+#: it before any of its modules), so neither module imports the other.
+_SEARCHES: list = []
+
+
+def use_searches(astar, jps) -> None:
+    """The A* and JPS functions the sample queries and the calibration run (grid_search's own)."""
+    _SEARCHES[:] = [astar, jps]
+
+
+def _searches():
+    if not _SEARCHES:  # only a module loaded outside its package could get here
+        raise RuntimeError("hybridplan.planners.grid_search has not handed its searches to grid_auto")
+    return _SEARCHES
+
 def auto_method(grid) -> str:
     """The faster exact eight-direction search on this map: ``"jps"`` or ``"astar"``.
 
@@ -69,7 +85,7 @@ def auto_choice(grid) -> tuple[str, tuple[float, float]]:
 
 
 def _decide(grid: GridMap) -> tuple[str, tuple[float, float]]:
-    from .grid_search import astar, jps
+    astar, jps = _searches()
 
     costs = jps_costs()
     try:
@@ -182,7 +198,7 @@ def time_both(grid, queries, runs: int = 3):
     Returns ``(astar_rows, jps_rows)`` as :func:`fit_costs` takes them: ``(expansions, seconds)`` and
     ``(jump points, scanned cells, seconds)`` per query.
     """
-    from .grid_search import astar, jps
+    astar, jps = _searches()
 
     def best(fn):
         out, t_best = None, math.inf

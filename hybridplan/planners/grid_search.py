@@ -51,7 +51,7 @@ from ..paths import cells_length
 from .result import PlanResult
 from .warmup import register_warmup, warm_up
 from .grid_endpoints import exact_endpoints  # noqa: F401  (re-exported: the grid planners' post-step)
-from .grid_auto import auto_choice, auto_method  # noqa: F401  (auto_method re-exported)
+from .grid_auto import auto_choice, auto_method, use_searches  # noqa: F401  (auto_method re-exported)
 from ..checks import choice
 from ._search_kernel import (DIRECTIONS, EXPANDED, HEURISTICS, SIX_MODES, EMPTY, HEURISTIC_ALIASES, TIE,
                              astar_kernel, bucket_astar_kernel, trace, trace_jumps, trace_tags)
@@ -468,3 +468,7 @@ def _cell_array(a, shape, what):
     if not np.isfinite(arr).all():
         raise ParameterError(f"{what} must be finite everywhere")
     return np.ascontiguousarray(arr).ravel()
+
+
+# the auto choice compares the work of these two searches: hand them to it
+use_searches(astar, jps)
