@@ -50,7 +50,7 @@ def run(cmd, **kw):
 
 
 def setup() -> None:
-    if sys.version_info < (3, 11):
+    if sys.version_info < (3, 11):  # noqa: UP036  (dev.py runs on whatever python3 there is, to say so)
         sys.exit(f"hybridplan needs Python 3.11 or newer; this is {sys.version.split()[0]}")
     req = ROOT / "environment.txt"
     digest = hashlib.sha256(req.read_bytes() + (ROOT / "pyproject.toml").read_bytes()).hexdigest()

@@ -183,7 +183,7 @@ def build_pmp_grid(pmp: dict, grid: GridMap):
     types = pmp["TYPES"]
     type_map = np.where(grid.occupancy.T, types.OBSTACLE, types.FREE).astype(np.int8)
     pgrid = pmp["Grid"](bounds=[[x0, x1], [y0, y1]], resolution=grid.resolution, type_map=type_map)
-    pgrid.esdf  # built lazily on first access
+    _ = pgrid.esdf  # built lazily on first access
     return pgrid
 
 

@@ -130,7 +130,7 @@ def run_interleaved(grid, queries, peer_cls, repeats=3):
                 out[name]["valid"].append(valid_under_rule(blocked, [(h - 1 - r, c) for r, c in res.cells.tolist()]))
         for name in order:
             out[name]["times"].append(best[name])
-    for name, r in out.items():
+    for r in out.values():
         r["queries"] = len(r["times"])
         r["init_s"] = 0.0
     out["auto_choice"] = astar(grid, queries[0].start, queries[0].goal, method="auto").info["method"]

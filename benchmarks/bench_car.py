@@ -212,8 +212,8 @@ def ablation(probs, budget: float):
     print(f"{'settings':<70}{'reached':>8}{'expanded':>10}{'ms':>8}{'max ms':>8}{'length/first':>13}")
     first = None
     for label, params in ABLATION:
-        lengths, rows = [], []
-        for fam, name, scene in probs:
+        rows = []
+        for _fam, _name, scene in probs:
             pb = Problem.from_scene(scene)
             p = dict(params)
             if p.get("lattice_resolution") == "cell":

@@ -16,7 +16,8 @@ from hybridplan import plan
 
 def write_movingai(tmp_path, rows, scen_rows):
     mp = tmp_path / "tiny.map"
-    mp.write_text("type octile\nheight %d\nwidth %d\nmap\n%s\n" % (len(rows), len(rows[0]), "\n".join(rows)))
+    body = "\n".join(rows)
+    mp.write_text(f"type octile\nheight {len(rows)}\nwidth {len(rows[0])}\nmap\n{body}\n")
     sp = tmp_path / "tiny.map.scen"
     lines = ["version 1"] + ["\t".join(map(str, (0, "tiny.map", len(rows[0]), len(rows), *r))) for r in scen_rows]
     sp.write_text("\n".join(lines) + "\n")

@@ -143,7 +143,7 @@ def test_the_reports_footprint_verdict_is_the_brute_force_one_along_the_path():
                              "rear_overhang": 0.5}, radius=1.8)
     fp = car.footprint
     seen = set()
-    for trial in range(12):
+    for _ in range(12):
         occ = rng.random((40, 60)) < 0.01
         grid = GridMap(occ, resolution=0.5)
         t = np.linspace(0, 1, 60)
@@ -233,7 +233,7 @@ def test_the_drivability_table_judges_each_curve_from_the_query_pose():
     t = drivability(s, {"A*": "astar", "HA": ("hybrid-astar", {"time_budget": 10.0})}, queries=queries,
                     smoothers=("bspline",), keep_results=True)
     assert list(t.columns[: len(DRIVABILITY_COLUMNS)]) == list(DRIVABILITY_COLUMNS)
-    for (q, name), g in t.groupby(["query", "planner"]):
+    for (q, _planner), g in t.groupby(["query", "planner"]):
         res = g["result"].iloc[0]
         assert list(g["curve"]) == (["raw", "bspline"] if res.reached else ["raw"])
         raw = g.iloc[0]

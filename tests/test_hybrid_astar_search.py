@@ -28,10 +28,10 @@ from hybridplan.world.vehicle import Vehicle
 from test_hybrid_astar import check_body_free
 
 
-def _dense(x, y, th, ty, l, radius, n=200):
-    """``n + 1`` poses along a straight or an arc of signed length ``l`` (the same geometry as the kernel's
+def _dense(x, y, th, ty, seg_len, radius, n=200):
+    """``n + 1`` poses along a straight or an arc of signed length ``seg_len`` (the same geometry as the kernel's
     ``advance``, written again in NumPy: the oracle does not lean on the code it checks)."""
-    s = l * np.arange(n + 1) / n
+    s = seg_len * np.arange(n + 1) / n
     if ty == STRAIGHT:
         return np.column_stack([x + s * np.cos(th), y + s * np.sin(th), np.full(n + 1, th)])
     side = 1.0 if ty == LEFT else -1.0
@@ -46,7 +46,7 @@ def test_the_footprint_walk_is_sound_and_no_more_cautious_than_its_margin():
     rng = np.random.default_rng(12)
     checked = free_seen = 0
     car = Footprint.rectangle(1.6, 0.8, 0.3)
-    for trial in range(8):
+    for _ in range(8):
         occ = rng.random((40, 50)) < 0.02
         grid = GridMap(occ, resolution=0.25)
         ds, radius = 0.1, 2.0
@@ -64,16 +64,16 @@ def test_the_footprint_walk_is_sound_and_no_more_cautious_than_its_margin():
             if not model.free([(x, y, th)])[0]:
                 continue
             ty = int(rng.choice([LEFT, STRAIGHT, RIGHT]))
-            l = rng.uniform(-3, 3)
-            ok, _ = segment_walk(cm, cm, memo, field, wx, wy, x, y, th, ty, l, radius, ds, False, False, False)
-            poses = _dense(x, y, th, ty, l, radius)
+            seg_len = rng.uniform(-3, 3)
+            ok, _ = segment_walk(cm, cm, memo, field, wx, wy, x, y, th, ty, seg_len, radius, ds, False, False, False)
+            poses = _dense(x, y, th, ty, seg_len, radius)
             checked += 1
             if ok:
                 free_seen += 1
                 assert not any(outline_collides(grid, car, p, grid.resolution / 10) for p in poses[::4])
             else:
                 # the walk's pose lies between two probes: the body moves (1 + reach / R) times a probe's step
-                assert bare.clearance(poses).min() <= margin + abs(l) / 200 * (1 + 1.37 / radius) + 1e-6
+                assert bare.clearance(poses).min() <= margin + abs(seg_len) / 200 * (1 + 1.37 / radius) + 1e-6
     assert checked > 200 and 0.2 < free_seen / checked < 0.95   # both outcomes were exercised
 
 

@@ -152,7 +152,7 @@ CELL_CONFIGS = {
     "8-chebyshev": (dict(moves=8, heuristic="chebyshev"), "8", False),
     "4-octile": (dict(moves=4), "4", False),
     "8-heap": (dict(moves=8, open_list="heap"), "8", False),
-    "4-manhattan": (dict(moves=4, heuristic="manhattan"), "4", False),
+    "4-euclidean": (dict(moves=4, heuristic="euclidean"), "4", False),
     "8-euclidean-w0.5": (dict(moves=8, heuristic="euclidean", weight=0.5), "8", False),
     "hex-corner-cutting": (dict(moves=6, six="hex", corner_cutting=True, heuristic="euclidean"), "hex", True),
 }

@@ -109,8 +109,8 @@ def _fine_walk(fine, wx, wy, x, y, th, ty, sg, s0, s1, R):
 
 
 @nb.njit(cache=True)
-def segment_walk(cm, fine, memo, cost, wx, wy, x, y, th, ty, l, R, ds, first, last, with_cost):
-    """``(free, integral)`` of one segment of signed length ``l`` from pose ``(x, y, th)`` (known free).
+def segment_walk(cm, fine, memo, cost, wx, wy, x, y, th, ty, seg_len, R, ds, first, last, with_cost):
+    """``(free, integral)`` of one segment of signed length ``seg_len`` from pose ``(x, y, th)`` (known free).
 
     ``first`` / ``last``: the segment starts / ends at an endpoint checked
     only without the margin; its neighbouring step is then walked finely.
@@ -128,10 +128,10 @@ def segment_walk(cm, fine, memo, cost, wx, wy, x, y, th, ty, l, R, ds, first, la
     """
     prefix, clr, wall, res, ox, oy, inner, outer, kind, radius, verts = cm
     H, W = clr.shape
-    L = abs(l)
+    L = abs(seg_len)
     if L < EMPTY_SEGMENT * R:
         return True, 0.0
-    sg = 1.0 if l >= 0 else -1.0
+    sg = 1.0 if seg_len >= 0 else -1.0
     n = max(1, int(math.ceil(L / ds - 1e-9)))
     h = L / n
     half = res * 0.7071067811865476

@@ -96,11 +96,11 @@ def word_cost(types, lens, n, seg_cost, fp, last_dir):
     cost = 0.0
     last = last_dir
     for k in range(n):
-        l = lens[k]
-        if abs(l) < EMPTY_SEGMENT * fp[F_R]:
+        seg_len = lens[k]
+        if abs(seg_len) < EMPTY_SEGMENT * fp[F_R]:
             continue
-        d = 1.0 if l > 0 else -1.0
-        w = abs(l) * (fp[F_ARC] if types[k] != STRAIGHT else 1.0) + fp[F_PEN] * seg_cost[k]
+        d = 1.0 if seg_len > 0 else -1.0
+        w = abs(seg_len) * (fp[F_ARC] if types[k] != STRAIGHT else 1.0) + fp[F_PEN] * seg_cost[k]
         cost += w * (fp[F_REV] if d < 0 else 1.0)
         if last != 0.0 and d != last:
             cost += fp[F_CUSP]
@@ -220,11 +220,11 @@ def search(cm, fine, memo, field, hol, fp, ip, ptype, plen, pshift, nf, ni, clos
         b0 = state % B
         first = node == 0 and ip[I_START_FINE] != 0
         for p in range(n_prim):
-            ty, l, ty2, l2 = ptype[p, 0], plen[p, 0], ptype[p, 1], plen[p, 1]
-            ok, c1 = segment_walk(cm, fine, memo, field, wx, wy, x, y, th, ty, l, R, fp[F_DS], first, False, with_cost)
+            ty, seg_len, ty2, l2 = ptype[p, 0], plen[p, 0], ptype[p, 1], plen[p, 1]
+            ok, c1 = segment_walk(cm, fine, memo, field, wx, wy, x, y, th, ty, seg_len, R, fp[F_DS], first, False, with_cost)
             if not ok:
                 continue
-            nx, ny, mth = advance(x, y, th, ty, l, R)
+            nx, ny, mth = advance(x, y, th, ty, seg_len, R)
             c2 = 0.0
             if l2 != 0.0:
                 ok, c2 = segment_walk(cm, fine, memo, field, wx, wy, nx, ny, mth, ty2, l2, R, fp[F_DS], False,
@@ -239,8 +239,8 @@ def search(cm, fine, memo, field, hol, fp, ip, ptype, plen, pshift, nf, ni, clos
             if r < 0 or c < 0 or r >= LH or c >= LW:
                 continue
             nstate = (r * LW + c) * B + nbin
-            d = 1 if l > 0 else -1
-            cost = (abs(l) * (fp[F_ARC] if ty != STRAIGHT else 1.0) + abs(l2) + fp[F_PEN] * (c1 + c2)) * (
+            d = 1 if seg_len > 0 else -1
+            cost = (abs(seg_len) * (fp[F_ARC] if ty != STRAIGHT else 1.0) + abs(l2) + fp[F_PEN] * (c1 + c2)) * (
                 fp[F_REV] if d < 0 else 1.0)
             if ni[node, N_DIR] != 0 and ni[node, N_DIR] != d:
                 cost += fp[F_CUSP]

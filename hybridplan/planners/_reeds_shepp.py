@@ -169,14 +169,14 @@ def candidate_cost(cand, c, word, flip, reverse_weight, arc_weight, cusp_cost):
     cost = 0.0
     last = 0.0
     for k in range(BASE_COUNT[word]):
-        l = cand[c, k]
-        if l < EMPTY_SEGMENT:
+        seg_len = cand[c, k]
+        if seg_len < EMPTY_SEGMENT:
             continue
         d = -BASE_SIGNS[word, k] if flip else BASE_SIGNS[word, k]
         w = reverse_weight if d < 0 else 1.0
         if BASE_TYPES[word, k] != STRAIGHT:
             w *= arc_weight
-        cost += l * w
+        cost += seg_len * w
         if last != 0.0 and d != last:
             cost += cusp_cost
         last = d
@@ -235,8 +235,8 @@ def shortest_word(x, y, phi, reverse, reverse_weight, arc_weight, cusp_cost, out
 def path_length(x, y, phi, reverse):
     """Shortest Reeds-Shepp (``reverse``) or Dubins length from the origin to ``(x, y, phi)``, unit radius."""
     t = np.zeros(MAX_SEGMENTS, dtype=np.int64)
-    l = np.zeros(MAX_SEGMENTS)
-    return shortest_word(x, y, phi, reverse, 1.0, 1.0, 0.0, t, l, np.zeros((4, MAX_SEGMENTS)))[1]
+    seg_len = np.zeros(MAX_SEGMENTS)
+    return shortest_word(x, y, phi, reverse, 1.0, 1.0, 0.0, t, seg_len, np.zeros((4, MAX_SEGMENTS)))[1]
 
 
 @nb.njit(cache=True)
@@ -248,11 +248,11 @@ def relative_goal(x0, y0, th0, x1, y1, th1, radius):
 
 
 @nb.njit(cache=True, inline="always")
-def advance(x, y, th, ty, l, radius):
-    """The pose after driving signed length ``l`` (metres) on a segment of type ``ty`` at ``radius``."""
+def advance(x, y, th, ty, seg_len, radius):
+    """The pose after driving signed length ``seg_len`` (metres) on a segment of type ``ty`` at ``radius``."""
     if ty == STRAIGHT:
-        return x + l * math.cos(th), y + l * math.sin(th), th
-    a = l / radius
+        return x + seg_len * math.cos(th), y + seg_len * math.sin(th), th
+    a = seg_len / radius
     if ty == LEFT:
         return (x + radius * (math.sin(th + a) - math.sin(th)), y - radius * (math.cos(th + a) - math.cos(th)),
                 th + a)
@@ -287,11 +287,11 @@ def sample_word(x0, y0, th0, radius, types, lengths, n, step):
     last_dir = 0.0
     tol = 1e-9 * max(step, 1.0)
     for k in range(n):
-        l = lengths[k]
-        a = abs(l)
+        seg_len = lengths[k]
+        a = abs(seg_len)
         if a < EMPTY_SEGMENT * radius:
             continue
-        d = 1.0 if l > 0 else -1.0
+        d = 1.0 if seg_len > 0 else -1.0
         if last_dir != 0.0 and d != last_dir:
             s_piece = s_seg
         last_dir = d
@@ -299,7 +299,7 @@ def sample_word(x0, y0, th0, radius, types, lengths, n, step):
         ends_piece = True
         for j in range(k + 1, n):
             if abs(lengths[j]) >= EMPTY_SEGMENT * radius:
-                ends_piece = (lengths[j] > 0) != (l > 0)
+                ends_piece = (lengths[j] > 0) != (seg_len > 0)
                 break
         q = s_piece + step * math.floor((s_seg - s_piece) / step)
         while q <= s_seg + a + tol:
@@ -308,7 +308,7 @@ def sample_word(x0, y0, th0, radius, types, lengths, n, step):
                 out[m, 0], out[m, 1], out[m, 2], out[m, 3], out[m, 4], out[m, 5] = px, py, pth, d, q, k
                 m += 1
             q += step
-        x, y, th = advance(x, y, th, types[k], l, radius)
+        x, y, th = advance(x, y, th, types[k], seg_len, radius)
         s_seg += a
         if ends_piece and out[m - 1, 4] < s_seg - tol:
             out[m, 0], out[m, 1], out[m, 2], out[m, 3], out[m, 4], out[m, 5] = x, y, th, d, s_seg, k

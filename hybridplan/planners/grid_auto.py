@@ -211,8 +211,8 @@ def time_both(grid, queries, runs: int = 3):
     a_rows, j_rows = [], []
     for a, b in queries:
         a, b = (int(a[0]), int(a[1])), (int(b[0]), int(b[1]))
-        ra, ta = best(lambda: astar(grid, a, b))
-        rj, tj = best(lambda: jps(grid, a, b))
+        ra, ta = best(lambda a=a, b=b: astar(grid, a, b))
+        rj, tj = best(lambda a=a, b=b: jps(grid, a, b))
         a_rows.append((ra.expanded, ta))
         j_rows.append((rj.expanded, rj.info["scanned"], tj))
     return np.array(a_rows, dtype=float).reshape(-1, 2), np.array(j_rows, dtype=float).reshape(-1, 3)

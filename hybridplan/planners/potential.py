@@ -100,6 +100,9 @@ def _warm_kernels():
         _potential_run("warm-up", g, (1.5, 1.5), (3.5, 1.5), **{**_WARM_ARGS, **kw})
 
 
+#: The improved APF's default steering limit per step (eq. 7), radians.
+THETA1 = math.radians(30)
+
 #: The shortest step a continuous potential field may take (m), as for every motion-checking step.
 MIN_STEP = 1e-3
 
@@ -252,7 +255,7 @@ def apf(grid, start, goal, *, k_att=1.0, k_rep=100.0, rho0=5.0, step=0.5, max_st
 
 def iapf(grid, start, goal, *, k_att=1.0, k_rep=100.0, rho0=5.0, step=0.5, max_steps=2000,
          goal_tolerance=None, repulsion="boundary", collision_grid=None, window=40,
-         theta1=math.radians(30), m_d=0.6, theta=math.pi / 2, virtual_target=True, max_virtual=5,
+         theta1=THETA1, m_d=0.6, theta=math.pi / 2, virtual_target=True, max_virtual=5,
          virtual_distance=None, start_heading=None, moving=(), sigma=0.0, speed=1.0,
          time_offset=0.0, max_curvature=None, brake=True, reverse=False) -> PlanResult:
     """Improved APF (paper 000, section 3.1): steering limit, distance factor, virtual target.

@@ -349,7 +349,7 @@ def plan(where, planner: str = "astar", *, dilation: float | None = None, **para
     if spec.footprint:  # the body at each endpoint, by the collision model (any heading where the goal has none)
         check_footprint_endpoints(problem)
     else:
-        problem.start_cell, problem.goal_cell  # endpoints checked the same way for every grid planner
+        _ = problem.start_cell, problem.goal_cell  # endpoints checked the same way for every grid planner
     res = spec.run(problem, **bound)
     if len(res.points):
         res.feasibility = feasibility(res.points, problem.vehicle, kind=spec.path_kind,

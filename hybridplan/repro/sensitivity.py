@@ -124,5 +124,5 @@ def sensitivity_cell(entries, fixed: str | None = None) -> str:
         return f"not varied: {fixed}"
     if not entries:
         return "none declared"
-    return "; ".join(f"{e['setting']} (chosen {e['chosen']}; tried {', '.join(l for l, _ in e['alternatives'])}): "
+    return "; ".join(f"{e['setting']} (chosen {e['chosen']}; tried {', '.join(label for label, _ in e['alternatives'])}): "
                      f"{e['summary']}" for e in entries)
