@@ -42,7 +42,7 @@ import numpy as np
 
 from ..checks import number, whole
 from ..exceptions import InvalidEndpointError, ParameterError
-from ..world.collision import CollisionModel
+from ..world.collision import CollisionModel, ShapesCollision
 from ..world.scene import Scene
 from ..world.shapes import shapes_distance
 from ._tracking_kernel import bicycle_step
@@ -183,8 +183,7 @@ def drive(scene: Scene, *, planner: str = "hybrid-astar", controller: str = "reg
             if not after.any():
                 continue
             i0 = int(np.argmax(after))
-            hit_model = CollisionModel(world_at(at).grid, vehicle.footprint, shapes=[shape])
-            hits = np.flatnonzero(~hit_model.free(st[i0:cut + 1]))
+            hits = np.flatnonzero(~ShapesCollision(vehicle.footprint, [shape]).free(st[i0:cut + 1]))
             near = np.flatnonzero(shapes_distance([shape], st[i0:cut + 1, :2]) <= sense)
             if len(hits) and (not len(near) or hits[0] <= near[0]):
                 if i0 + hits[0] <= cut:
@@ -254,5 +253,5 @@ def _clearance(scene: Scene, appearing, poses, times) -> float:
     for at, shape in appearing:
         later = poses[times >= at]
         if len(later):
-            d = min(d, CollisionModel(scene.with_obstacles([shape]).grid, fp, shapes=[shape]).min_clearance(later))
+            d = min(d, ShapesCollision(fp, [shape]).min_clearance(later))
     return float(d)

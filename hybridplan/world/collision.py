@@ -58,7 +58,8 @@ from .dilation import boundary_buckets
 from .footprint import FOOTPRINT_KINDS, Footprint, curve_margin, dense_poses, sweep_margin
 from .grid import GridMap
 
-__all__ = ["Footprint", "CollisionModel", "FOOTPRINT_KINDS", "sweep_margin", "curve_margin", "dense_poses"]
+__all__ = ["Footprint", "CollisionModel", "ShapesCollision", "FOOTPRINT_KINDS", "sweep_margin", "curve_margin",
+           "dense_poses"]
 
 class CollisionModel:
     """A footprint against the real obstacles (see the module notes).
@@ -232,6 +233,50 @@ class CollisionModel:
         p = self._poses(poses)
         return float(self.clearance(p, running=True).min()) if len(p) else math.nan
 
+
+
+class ShapesCollision:
+    """A footprint against a few shapes alone, exactly, with no map: what a closed loop asks of each appearing
+    obstacle.  It costs the shapes' own work, where a :class:`CollisionModel` of a map with the shape painted on
+    costs a copy of the map and its clearance field (a distance transform of every cell) for each shape.
+
+    >>> from hybridplan.world.shapes import Circle
+    >>> m = ShapesCollision(Footprint.disc(0.5), [Circle(5, 0, 1)])
+    >>> m.free([(0, 0, 0), (4, 0, 0)]).tolist(), m.min_clearance([(0, 0, 0), (2, 0, 0)])
+    ([True, False], 1.5)
+    """
+
+    def __init__(self, footprint: Footprint, shapes):
+        if not isinstance(footprint, Footprint):
+            raise ParameterError(f"footprint must be a Footprint, got {type(footprint).__name__}")
+        self.footprint = footprint
+        self._kind = DISC if footprint.kind == "disc" else POLYGON
+        self._verts = np.ascontiguousarray(footprint.corners, dtype=np.float64)
+        self.outer = footprint.circumscribed_radius
+        self.shapes = tuple(shapes)
+        self._packed = pack_shapes(self.shapes)
+
+    _poses = CollisionModel._poses
+
+    def free(self, poses) -> np.ndarray:
+        """For each pose: its footprint meets none of the shapes."""
+        p = self._poses(poses)
+        out = np.empty(len(p), dtype=bool)
+        poses_shapes_free(*self._packed, self._kind, self.footprint.radius, self.outer, self._verts, p, out)
+        return out
+
+    def min_clearance(self, poses) -> float:
+        """The smallest distance from the footprint to the shapes over the poses (0 if it meets one; ``inf`` with no
+        shape; ``nan`` with no pose)."""
+        p = self._poses(poses)
+        if not len(p):
+            return math.nan
+        if not self.free(p).all():
+            return 0.0
+        out = np.full(len(p), math.inf)
+        poses_shapes_distance(*self._packed, self._kind, self.footprint.radius, self.outer, self._verts, p,
+                              np.full(len(p), math.inf), out)
+        return float(out.min())
 
 def _reach_past(shapes, extent) -> bool:
     """Some shape's bounding box reaches past the map's ``(xmin, xmax, ymin, ymax)``."""
