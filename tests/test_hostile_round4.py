@@ -61,3 +61,24 @@ def test_an_obstacle_appearing_on_the_car_is_still_a_collision():
     assert out["collided"] and out["first_collision"] == pytest.approx([5.82768779121077, 8.159346363854024])
     assert out["min_footprint_clearance"] == 0.0
 
+
+# ------------------------------------------------------------------------- answers that are not true
+
+
+@pytest.mark.parametrize("planner", ["dubins-rrtconnect", "dubins-rrtstar", "reeds-shepp-rrtstar"])
+@pytest.mark.parametrize("goal", [[5, 10, 0.0], [5, 10]], ids=["same-heading", "no-goal-heading"])
+def test_a_car_planner_started_on_its_goal_reports_a_path_of_length_0(tmp_path, capsys, planner, goal):
+    """Dubins RRTConnect joined its two trees by a 35 m loop (the fix of round two was for the grid's RRTConnect
+    only)."""
+    import json
+
+    scene = tmp_path / "s.yaml"
+    scene.write_text(f"size: [60, 40]\nresolution: 0.5\nrobot_radius: 0.5\nstart: [5, 10, 0.0]\ngoal: {goal}\n"
+                     "vehicle: {model: ackermann, wheelbase: 2, max_steer_deg: 30}\n")
+    assert main(["plan", str(scene), "--planner", planner, "--param", "iterations=200", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["reached"] and out["length"] == 0.0 and np.allclose(out["path"], [[5, 10], [5, 10]])
+    scene.write_text(scene.read_text().replace(f"goal: {goal}", "goal: [5, 10, 3.14159]"))
+    assert main(["plan", str(scene), "--planner", planner, "--param", "iterations=200", "--json"]) in (0, 1)
+    assert json.loads(capsys.readouterr().out)["length"] != 0.0  # turned round: a manoeuvre, not 0 m
+

@@ -51,7 +51,7 @@ from ..optional import require
 from ..world.collision import CollisionModel, Footprint, curve_margin, dense_poses
 from ..world.grid import GridMap
 from .result import PlanResult
-from .sampling import Budget, extent_bounds, set_check_step
+from .sampling import START_IS_GOAL, Budget, extent_bounds, set_check_step
 
 __all__ = ["car_plan", "car_plan_problem", "CAR_PLANNERS", "CAR_SPACES", "ANY_HEADINGS", "motion_directions"]
 
@@ -267,6 +267,18 @@ def car_plan(grid: GridMap, start, goal, planner: str = "rrtstar", *, turning_ra
         raise InvalidEndpointError(f"goal ({g_pose[0]:g}, {g_pose[1]:g}): the {fp.kind} footprint is off the map or "
                                    f"touches an obstacle")
     goal_headings = [h for h, ok in zip(goal_headings, ok_goal) if ok]
+    turn = min(abs(_wrap(h - start_heading)) for h in goal_headings)
+    if math.dist(s_pose[:2], g_pose[:2]) <= START_IS_GOAL and (not goal_given or turn <= START_IS_GOAL):
+        # the car already stands on the goal: RRTConnect did not look, and joined its two trees by a loop (35 m)
+        pts = np.array([s_pose[:2], s_pose[:2]], dtype=float)
+        headings = np.full(2, start_heading)
+        info = {"seed": seed, "solve_ms": 0.0, "turning_radius": radius, "space": kind,
+                "ompl_planner": CAR_PLANNERS[name], "validity_checks": 0, "start_heading": start_heading,
+                "goal_heading_given": goal_given, "termination_checks": 0, "stopped_by": "start_is_goal", "cusps": 0,
+                "has_cusps": False, "goal_heading": start_heading, "path_states": 2, "samples_length": 0.0}
+        return PlanResult(f"{kind}-{name}", True, "reached", points=pts, length=0.0, expanded=0,
+                          time_ms=(time.perf_counter() - t0) * 1e3, info=info,
+                          arrays={"heading": headings, "direction": np.ones(2, dtype=np.int64)})
 
     # re-seeding once OMPL's RNG exists works but logs an Error line: silence the log around it
     ou.setLogLevel(ou.LogLevel.LOG_NONE)
