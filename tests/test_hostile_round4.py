@@ -82,3 +82,59 @@ def test_a_car_planner_started_on_its_goal_reports_a_path_of_length_0(tmp_path, 
     assert main(["plan", str(scene), "--planner", planner, "--param", "iterations=200", "--json"]) in (0, 1)
     assert json.loads(capsys.readouterr().out)["length"] != 0.0  # turned round: a manoeuvre, not 0 m
 
+
+# ------------------------------------------------------------------------- the library: smoothing
+
+PATH6 = [[0, 0], [1, 0], [2, 1], [3, 1], [4, 2], [5, 2]]
+
+
+@pytest.mark.parametrize("method, params", [
+    ("poly", {"degree": float("nan")}), ("poly", {"degree": float("inf")}), ("poly", {"refits": float("inf")}),
+    ("poly", {"degree": True}), ("bspline", {"order": float("nan")}), ("bspline", {"order": float("inf")}),
+    ("bspline", {"fit": "lsq", "n_control": float("nan")}), ("bezier", {"segment": float("nan")}),
+    ("poly", {"refits": 10 ** 9}), ("poly", {"degree": 10 ** 5000}), ("bspline", {"order": 10 ** 5000}),
+    ("polyline", {"collision_grid": "map.png"}), ("polyline", {"clearance_fn": 5}),
+    ("bspline", {"turn_deg": float("nan")}),
+], ids=lambda v: v if isinstance(v, str) else next(iter(v)))
+def test_smoothing_values_of_the_wrong_kind_are_parameter_errors(method, params):
+    """NaN and infinite degrees were ValueError and OverflowError from int(); a huge one could not be quoted; a
+    billion refits ran a billion fits; a collision grid or clearance of the wrong kind failed inside the report; a NaN
+    bend angle counted no turning point, quietly."""
+    from hybridplan import smooth
+    from hybridplan.exceptions import ParameterError
+
+    with pytest.raises(ParameterError) as e:
+        smooth(PATH6, method, **params)
+    assert len(str(e.value)) < 300 and str(e.value).split()[0] in {"polynomial", "degree", "refits", "B-spline", "a",
+                                                                    "n_control",
+                                                                    "Bezier", "collision_grid", "clearance_fn",
+                                                                    "turn_deg"}, str(e.value)
+
+
+@pytest.mark.parametrize("points", ["abc", [[0, 0], ["a", 1]], {"a": 1}])
+def test_waypoints_that_are_not_numbers_are_parameter_errors(points):
+    from hybridplan import smooth
+    from hybridplan.exceptions import ParameterError
+
+    with pytest.raises(ParameterError, match="waypoints must be"):
+        smooth(points, "bezier")
+
+
+def test_a_cusp_in_a_bezier_leaks_no_numpy_warning():
+    import warnings
+
+    from hybridplan import smooth
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r = smooth([[0, 0], [1, 0], [0, 0]], "bezier")  # out and back: the tangent turns where the curve stops
+    assert r.report["max_curvature"] == float("inf")
+
+
+def test_smoothing_a_path_of_length_0_says_so(tmp_path, capsys):
+    """The planners' 2-point path from a start on its goal was called 'got shape (1, 2)', an array nobody gave."""
+    scene = tmp_path / "s.yaml"
+    scene.write_text("size: [3, 3]\nrobot_radius: 0\nstart: [1.5, 1.5]\ngoal: [1.5, 1.5]\n")
+    assert main(["plan", str(scene), "--smooth", "bezier"]) == 2
+    assert one_error_line(capsys) == ("--smooth: waypoints must be at least 2 distinct points, got 2 copies of one "
+                                      "point (a path of length 0: nothing to smooth)")

@@ -34,6 +34,7 @@ reported as such, never as safe.
 from __future__ import annotations
 
 import math
+import numbers
 import warnings
 
 import numpy as np
@@ -52,19 +53,39 @@ __all__ = ["Curve", "polyline", "bezier_curve", "bspline_curve", "polynomial_cur
 _KINK_TOL = 1e-7
 #: The most points a curve is sampled at (or its curvature checked at).
 MAX_SAMPLES = 1_000_000
+#: The most times a polynomial is fitted again to itself (each refit is a whole fit).
+MAX_REFITS = 1000
 #: Heading changes (radians) per sample below this count as straight.
 _STRAIGHT_TOL = 1e-9
 
 
+def _whole(value, what: str, low: int, note: str = "", high: int | None = None) -> int:
+    """``value`` as an int of at least ``low`` (and at most ``high``), else a ParameterError: NaN, infinity, text,
+    truth values and fractions alike (``int()`` of them raised ValueError or OverflowError)."""
+    ok = (isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))) or (
+        isinstance(value, (float, np.floating)) and math.isfinite(value) and value == int(value))
+    if not ok or value < low or (high is not None and value > high):
+        span = f">= {low}" if high is None else f"in [{low}, {high}]"
+        raise ParameterError(f"{what} must be a whole number {span}{note}, got {excerpt(value)}")
+    return int(value)
+
+
 def waypoints(points) -> np.ndarray:
-    p = np.asarray(points, dtype=float)
+    try:
+        p = np.asarray(points, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise ParameterError(f"waypoints must be a finite (N >= 2, 2) array of coordinates, got "
+                             f"{excerpt(points)}") from None
     # bounded like the shapes' coordinates: the fits square differences of them, which must not overflow
-    if p.ndim != 2 or p.shape[1] != 2 or len(p) < 2 or not np.isfinite(p).all() or np.abs(p).max() > 1e12:
+    if p.ndim != 2 or p.shape[1] != 2 or not np.isfinite(p).all() or (p.size and np.abs(p).max() > 1e12):
         raise ParameterError(f"waypoints must be a finite (N >= 2, 2) array of coordinates of at most 1e12 m, "
                              f"got shape {p.shape}")
-    keep = np.r_[True, np.hypot(*np.diff(p, axis=0).T) > 1e-12]  # repeated points carry no direction
+    keep = np.r_[True, np.hypot(*np.diff(p, axis=0).T) > 1e-12][:len(p)]  # repeated points carry no direction
+    if keep.sum() < 2:
+        what = "none" if not len(p) else "1 point" if len(p) == 1 else f"{len(p)} copies of one point"
+        raise ParameterError(f"waypoints must be at least 2 distinct points, got {what}"
+                             + (" (a path of length 0: nothing to smooth)" if len(p) else ""))
     return p[keep]
-
 
 class Curve:
     """A fitted planar curve ``p(u)``, ``0 <= u <= 1``, with its derivatives.
@@ -149,8 +170,9 @@ class Curve:
         u = self.parameters(samples)
         cross, speed = self._cross_speed(u)
         if (speed <= 0).any():  # a cusp: the tangent turns without the curve moving
-            return math.inf, corner + float(np.trapezoid(np.where(speed > 0, cross / np.maximum(speed, 1e-300) ** 2,
-                                                                    0.0), u))
+            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # the where() drops those
+                bend = np.where(speed > 0, cross / np.maximum(speed, 1e-300) ** 2, 0.0)
+            return math.inf, corner + float(np.trapezoid(np.nan_to_num(bend, posinf=0.0), u))
         k = cross / speed**3
         return max(kmax, float(k.max())), corner + float(np.trapezoid(cross / speed**2, u))
 
@@ -198,11 +220,9 @@ def chord_parameter(points) -> np.ndarray:
 def _bezier(points, segment: int | None = None) -> Curve:
     """One Bezier curve through the waypoints as control points, or a chain of degree-``segment`` pieces."""
     p = waypoints(points)
-    if segment is None or segment >= len(p) - 1:
+    m = None if segment is None else _whole(segment, "Bezier segment degree", 1)
+    if m is None or m >= len(p) - 1:
         return Curve(Bezier(p))
-    if int(segment) != segment or segment < 1:
-        raise ParameterError(f"Bezier segment degree must be a whole number >= 1, got {excerpt(segment)}")
-    m = int(segment)
     starts = list(range(0, len(p) - 1, m))
     pieces = [elevate(p[i:min(i + m, len(p) - 1) + 1], m) for i in starts]
     kinks = []
@@ -234,21 +254,22 @@ def bezier_curve(points, samples: int = 400, segment: int | None = None) -> np.n
 
 def _bspline(points, order: int = 4, fit: str = "control", n_control: int | None = None) -> Curve:
     p = waypoints(points)
-    if int(order) != order or order < 2:
-        raise ParameterError(f"B-spline order must be a whole number >= 2 (degree order - 1), got {excerpt(order)}")
-    k = int(order) - 1
+    order = _whole(order, "B-spline order", 2, " (degree order - 1)")
+    k = order - 1
     if fit == "control":
         n = len(p)
         if n < order:
-            raise ParameterError(f"a B-spline of order {order} needs at least {order} control points, got {n}")
+            raise ParameterError(f"a B-spline of order {excerpt(order)} needs at least {excerpt(order)} control points, "
+                                 f"got {n}")
         inner = np.linspace(0.0, 1.0, n - k + 1)[1:-1]
         knots = np.r_[[0.0] * (k + 1), inner, [1.0] * (k + 1)]
         spline = BSpline(knots, p, k)
     elif fit == "lsq":
         u = chord_parameter(p)
-        n = max(order, len(p) // 3) if n_control is None else int(n_control)
+        n = max(order, len(p) // 3) if n_control is None else _whole(n_control, "n_control", 1)
         if not order <= n <= len(p):
-            raise ParameterError(f"n_control must be between the order ({order}) and the waypoints ({len(p)})")
+            raise ParameterError(f"n_control must be between the order ({excerpt(order)}) and the waypoints "
+                                 f"({len(p)}), got {excerpt(n)}")
         inner = np.quantile(u, np.linspace(0.0, 1.0, n - k + 1)[1:-1])  # Schoenberg-Whitney: knots follow the data
         knots = np.r_[[0.0] * (k + 1), inner, [1.0] * (k + 1)]
         spline = make_lsq_spline(u, p, knots, k)
@@ -321,13 +342,10 @@ def _poly(points, degree: int = 5, refits: int = 0, solver: str = "numpy", param
     p = waypoints(points)
     if not isinstance(reparametrise, (bool, np.bool_)):
         raise ParameterError(f"reparametrise must be True or False, got {excerpt(reparametrise)}")
-    if int(degree) != degree or degree < 1:
-        raise ParameterError(f"polynomial degree must be a whole number >= 1, got {excerpt(degree)}")
+    degree = _whole(degree, "polynomial degree", 1)
     if degree >= len(p):
-        raise ParameterError(f"degree {degree} needs more than {degree} waypoints, got {len(p)}")
-    if int(refits) != refits or refits < 0:
-        raise ParameterError(f"refits must be a whole number >= 0, got {excerpt(refits)}")
-    degree = int(degree)
+        raise ParameterError(f"degree {excerpt(degree)} needs more than {excerpt(degree)} waypoints, got {len(p)}")
+    refits = _whole(refits, "refits", 0, high=MAX_REFITS)
     if parameter == "x":  # eq. 2 as written: y = f(x), sampled from the first waypoint's x to the last's
         x = p[:, 0]
         if len(np.unique(x)) <= degree:
@@ -335,7 +353,7 @@ def _poly(points, degree: int = 5, refits: int = 0, solver: str = "numpy", param
         if x[-1] == x[0]:
             raise ParameterError("y = f(x) cannot join two ends with the same x")
         f = least_squares_fit(x, p[:, 1], degree, solver)
-        for _ in range(int(refits)):  # the same abscissae: refitting a fitted polynomial returns it
+        for _ in range(refits):  # the same abscissae: refitting a fitted polynomial returns it
             f = least_squares_fit(x, f(x), degree, solver)
         xu = Polynomial([x[0], x[-1] - x[0]])
         return Curve(_PolyPair(xu, f(xu)))
@@ -343,7 +361,7 @@ def _poly(points, degree: int = 5, refits: int = 0, solver: str = "numpy", param
         raise ParameterError(f"parameter must be 'chord' or 'x', got {excerpt(parameter)}")
     u = chord_parameter(p)
     polys = [least_squares_fit(u, p[:, j], degree, solver) for j in range(2)]
-    for _ in range(int(refits)):  # fit again to the fitted curve, on its own chord-length parameter
+    for _ in range(refits):  # fit again to the fitted curve, on its own chord-length parameter
         target = np.stack([q(u) for q in polys], axis=1)
         if reparametrise and polyline_length(target) > 0:
             u = chord_parameter(target)

@@ -15,6 +15,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..checks import number
+from ..exceptions import ParameterError
 from ..paths import point_to_polyline_distance, sample_polyline, signed_turn_angles
 from ..world.grid import GridMap
 from .curves import Curve, curvature, fit_curve, polyline, waypoints
@@ -108,6 +110,12 @@ def curve_report(curve, path, *, collision_grid: GridMap | None = None, clearanc
         in an occupied cell of ``collision_grid``).
     """
     path = waypoints(path)
+    if collision_grid is not None and not isinstance(collision_grid, GridMap):
+        raise ParameterError(f"collision_grid must be a GridMap or None, got {type(collision_grid).__name__}")
+    if clearance_fn is not None and not callable(clearance_fn):
+        raise ParameterError(f"clearance_fn must be a function of world points or None, got "
+                             f"{type(clearance_fn).__name__}")
+    turn_deg = number(turn_deg, "turn_deg", low=0, high=180, unit=" of degrees")
     if isinstance(curve, Curve):
         c = curve.sample(len(curve.parameters(samples)))
         kmax, turning = curve.bending(samples)
