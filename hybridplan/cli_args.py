@@ -71,6 +71,14 @@ def _track_gain(text: str):
         raise argparse.ArgumentTypeError(str(e).removeprefix("value: ")) from None
 
 
+def _workers(value, what: str) -> int:
+    """``--workers``: a whole number of local processes this machine's memory holds (checked by the sweep's own
+    :func:`~hybridplan.analysis.backends.check_workers`, imported only when the flag is given)."""
+    from .analysis.backends import check_workers
+
+    return check_workers(value, what)
+
+
 def checked(check, **limits):
     """An argparse ``type``: the text as a YAML scalar, then ``check(value, "value", **limits)``
     (:func:`~hybridplan.checks.number` or :func:`~hybridplan.checks.whole`)."""
@@ -231,7 +239,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--out", metavar="DIR", help="folder for runs.jsonl, results.csv and executed notebooks "
                                                 "(a notebook sweep's default: sweeps/<notebook name>)")
     s.add_argument("--format", choices=("csv", "parquet"), default="csv", help="results table format")
-    s.add_argument("--workers", type=checked(whole, low=1, high=MAX_WORKERS), metavar="N",
+    s.add_argument("--workers", type=checked(_workers), metavar="N",
                    help=f"run on a local Dask cluster of N processes (1 to {MAX_WORKERS})")
     s.add_argument("--strict", action="store_true",
                    help="exit 1 when any run failed (default: only when every run failed)")

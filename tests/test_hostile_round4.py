@@ -138,3 +138,30 @@ def test_smoothing_a_path_of_length_0_says_so(tmp_path, capsys):
     assert main(["plan", str(scene), "--smooth", "bezier"]) == 2
     assert one_error_line(capsys) == ("--smooth: waypoints must be at least 2 distinct points, got 2 copies of one "
                                       "point (a path of length 0: nothing to smooth)")
+
+
+# ------------------------------------------------------------------------- sweeps
+
+
+def test_more_local_workers_than_memory_holds_are_refused(monkeypatch, tmp_path, capsys):
+    """--workers 256 on a 24 GB machine gave each worker 94 MB: they passed their budget, were restarted, and the
+    sweep never finished (2,920 lines of Dask warnings in 400 s)."""
+    from hybridplan.analysis import backends
+    from hybridplan.exceptions import ParameterError
+
+    monkeypatch.setattr(backends, "_free_memory", lambda: 4 * 2**30)
+    argv = ["sweep", "--planner", "astar", "--scenes", UT, "--no-progress", "--out", str(tmp_path / "o")]
+    assert main([*argv, "--workers", "9"]) == 2
+    assert one_error_line(capsys) == ("--workers: 9 worker processes need about 4 GB (512 MB each), more than the "
+                                      "4.0 GB this machine has available; give at most 8 (see hybridplan sweep --help)")
+    with pytest.raises(ParameterError, match="give at most 8"):
+        backends.run_tasks([{"key": "a"}], lambda t: t, [], workers=9)
+    started = []
+
+    def cluster(n):
+        started.append(n)
+        raise KeyboardInterrupt  # stop before a cluster starts
+
+    monkeypatch.setattr(backends, "local_cluster", cluster)
+    assert main([*argv, "--workers", "8"]) == 130  # the command line's answer to an interrupt
+    assert started == [1]  # one run: one worker, not eight

@@ -8,6 +8,7 @@ it arrives, so a killed run set loses at most the runs in flight.
 from __future__ import annotations
 
 import math
+import os
 import re
 import time
 
@@ -89,6 +90,40 @@ def execute(tasks, fn, store: ResultStore, table_of, *, workers=None, scheduler=
     return final, len(todo)
 
 
+#: The memory a local worker process must have: its interpreter with numpy, pandas, numba's kernels and a planner's
+#: run (about 250 MB at rest).  Dask gives each worker the machine's memory over the workers; with less, workers
+#: pass their budget, are restarted and never finish (256 workers on a 24 GB machine: 94 MB each, a hang).
+WORKER_MEMORY = 512 * 2**20
+#: The most local worker processes (the command line's ``--workers`` bound).
+MAX_WORKERS = 256
+
+
+def _free_memory() -> int | None:
+    """Bytes of memory this machine has available, or None if it cannot tell."""
+    try:
+        import psutil
+
+        return int(psutil.virtual_memory().available)
+    except ImportError:
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def check_workers(workers, what: str = "workers") -> int:
+    """``workers`` local processes, if this machine's available memory holds :data:`WORKER_MEMORY` for each."""
+    n = whole(workers, what, low=1, high=MAX_WORKERS)
+    free = _free_memory()
+    if free is not None and n * WORKER_MEMORY > free:
+        most = max(1, free // WORKER_MEMORY)
+        raise ParameterError(f"{n} worker processes need about {n * WORKER_MEMORY / 2**30:.0f} GB "
+                             f"({WORKER_MEMORY // 2**20} MB each), more than the {free / 2**30:.1f} GB this machine "
+                             f"has available; give at most {most}")
+    return n
+
+
 def local_cluster(workers: int):
     """A Dask ``LocalCluster`` of single-threaded worker processes, tuned for many short runs.
 
@@ -119,7 +154,7 @@ def _execute_dask(todo, fn, finished, workers, scheduler):
         except (OSError, ValueError, TimeoutError, AssertionError) as e:  # Dask's ways of saying "not there"
             raise HybridPlanError(f"scheduler {shown(scheduler)}: cannot connect ({excerpt(str(e), 120)})") from None
     else:
-        cluster = local_cluster(int(workers))
+        cluster = local_cluster(min(int(workers), len(todo)))  # no worker without a run to do
         client = Client(cluster)
     try:
         n = max(1, sum(client.nthreads().values()))
@@ -147,7 +182,7 @@ def run_tasks(tasks, fn, first, out=None, table="csv", workers=None, scheduler=N
     ``links_refused`` are more entries of ``out`` that must not be links.
     """
     if workers is not None:
-        workers = whole(workers, "workers", low=1)
+        workers = check_workers(workers)
     if workers and scheduler:
         raise ParameterError("give workers (a local cluster) or scheduler (a running one), not both")
     if scheduler is not None:

@@ -259,8 +259,8 @@ def _bspline(points, order: int = 4, fit: str = "control", n_control: int | None
     if fit == "control":
         n = len(p)
         if n < order:
-            raise ParameterError(f"a B-spline of order {excerpt(order)} needs at least {excerpt(order)} control points, "
-                                 f"got {n}")
+            raise ParameterError(f"a B-spline of order {excerpt(order)} needs at least {excerpt(order)} control "
+                                 f"points, got {n}")
         inner = np.linspace(0.0, 1.0, n - k + 1)[1:-1]
         knots = np.r_[[0.0] * (k + 1), inner, [1.0] * (k + 1)]
         spline = BSpline(knots, p, k)
