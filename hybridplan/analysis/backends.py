@@ -100,13 +100,14 @@ MAX_WORKERS = 256
 
 def _free_memory() -> int | None:
     """Bytes of memory this machine has available, or None if it cannot tell."""
-    try:
-        import psutil
-
-        return int(psutil.virtual_memory().available)
-    except ImportError:
+    try:  # Linux: what the kernel says can be given to new processes without swapping (page cache included)
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
         pass
-    try:
+    try:  # elsewhere: the free pages alone (less than what is available)
         return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
     except (ValueError, OSError, AttributeError):
         return None
