@@ -373,19 +373,18 @@ def run_field(sx, sy, gx, gy, heading0, k_att, k_rep, rho0, step, max_steps, tol
                 hd = want
             nx = px + move * math.cos(hd)
             ny = py + move * math.sin(hd)
-        if checked:
-            pass
-        elif arc:
-            if segment_hits(occ, ox, oy, res, px, py, mx, my) or segment_hits(occ, ox, oy, res, mx, my, nx, ny):
+        if not checked:  # a full step: its chord (two halves for an arc), then the moving discs along it
+            if arc:
+                if segment_hits(occ, ox, oy, res, px, py, mx, my) or segment_hits(occ, ox, oy, res, mx, my, nx, ny):
+                    return COLLIDED, it - 1, used, 0
+            elif segment_hits(occ, ox, oy, res, px, py, nx, ny):
                 return COLLIDED, it - 1, used, 0
-        elif segment_hits(occ, ox, oy, res, px, py, nx, ny):
-            return COLLIDED, it - 1, used, 0
-        for j in range(n_moving if not checked else 0):
-            for f in (0.5, 1.0):  # midpoint and end of the step, the disc moving meanwhile
-                cx = mpos[it - 1, j, 0] + f * (mpos[it, j, 0] - mpos[it - 1, j, 0])
-                cy = mpos[it - 1, j, 1] + f * (mpos[it, j, 1] - mpos[it - 1, j, 1])
-                if math.hypot(px + f * (nx - px) - cx, py + f * (ny - py) - cy) <= mrad[j]:
-                    return COLLIDED, it - 1, used, j + 1
+            for j in range(n_moving):
+                for f in (0.5, 1.0):  # midpoint and end of the step, the disc moving meanwhile
+                    cx = mpos[it - 1, j, 0] + f * (mpos[it, j, 0] - mpos[it - 1, j, 0])
+                    cy = mpos[it - 1, j, 1] + f * (mpos[it, j, 1] - mpos[it - 1, j, 1])
+                    if math.hypot(px + f * (nx - px) - cx, py + f * (ny - py) - cy) <= mrad[j]:
+                        return COLLIDED, it - 1, used, j + 1
         vx = (nx - px) / step * speed
         vy = (ny - py) / step * speed
         px = nx
